@@ -1,7 +1,41 @@
 //! Physics of the elastica arm scale, `no_std`, without allocation.
 //!
-//! See the crate README section in the repository and `../shared/PHYSICS.md`.
+//! An elastic lamina (bending stiffness B, N m^2) slides in a sleeve
+//! inclined at alpha from the vertical; the counterweight P1 (N) hangs from
+//! the left tip, the weight P2 (N) from the right tip. Configurational
+//! (Eshelby-like) forces at the sleeve ends balance the rod axially.
+//!
+//! # Conventions (one per quantity, everywhere)
+//! * SI units: N, m, N m^2, N m, rad; function and field names carry them.
+//! * psi = alpha + theta: tangent angle from the upward vertical, clockwise;
+//!   psi0 in [0, alpha] at the left tip, psie in [pi/2, pi] at the right tip.
+//! * Elliptic integrals take the modulus k (see [`elliptic`]).
+//!
+//! # Layout
+//! * [`elliptic`]: K, E, F, E(phi), K - F, Jacobi am/sn/cn/dn.
+//! * [`Scale`]: validated parameters.
+//! * [`equilibrium`], [`derivatives`], [`sensitivity`]: the forward model.
+//! * [`invert`]: every way to read P2 (and B) from the sensors.
+//! * [`range`]: minimum measurable weight and the sensitivity limit.
+//! * [`shape`]: the deformed rod as points, into a caller's buffer.
+//!
+//! Nothing here panics on any input: failures are typed [`Error`]s, and no
+//! weight is ever NaN or infinite.
 #![no_std]
 #![deny(missing_docs)]
 
+mod arm;
 pub mod elliptic;
+mod error;
+mod forward;
+pub mod invert;
+mod params;
+pub mod range;
+mod roots;
+pub mod shape;
+
+pub use error::{Error, Problem, Quantity, Result};
+pub use forward::{
+    Derivatives, Equilibrium, derivatives, equilibrium, sensitivity, steelyard_a_eq, steelyard_sensitivity,
+};
+pub use params::Scale;

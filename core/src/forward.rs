@@ -1,0 +1,278 @@
+//! The forward model: a weight P2 on a given scale -> its equilibrium.
+//!
+//! Unknown: `delta = alpha - psi0 >= 0`, solved by Brent's method in
+//! `w = sqrt(delta)` (the left arm grows like sqrt(delta) near the sleeve)
+//! on the monotone equation of the free length
+//!
+//! `g(delta) = sqrt(B/P1) Lambda_L(delta) + sqrt(B/P2) Lambda_R(psie(delta)) - lbar = 0`,
+//!
+//! where psie follows from the axial balance (213),
+//! `cos psie = -P1 cos psi0 / P2`. g rises from `g(0)` to `+inf`: an
+//! equilibrium exists iff `g(0) <= 0` (uniqueness: section 7.1 of the notes).
+//! At alpha = 0 the left arm hangs straight (psi0 = 0, k1 = 1 and
+//! K - F = 0 * inf): a_eq then follows from the right arm alone.
+
+use crate::arm::Arm;
+use crate::error::{Error, Quantity, Result, positive};
+use crate::params::Scale;
+use crate::roots::brent;
+use core::f64::consts::FRAC_PI_2;
+
+/// The static equilibrium of the scale under a weight P2.
+///
+/// Angles in rad; psi from the upward vertical (clockwise), theta = psi -
+/// alpha from the sleeve axis. Moments are the bending moments `B theta'`
+/// at the two sleeve ends (N m), both non-negative in this convention.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Equilibrium {
+    /// The weight P2 (N).
+    pub p2_n: f64,
+    /// Left-tip angle psi0 = alpha + theta0 (rad), in [0, alpha].
+    pub psi0_rad: f64,
+    /// Right-tip angle psie = alpha + theta_end (rad), in [pi/2, pi].
+    pub psie_rad: f64,
+    /// Left-tip rotation from the sleeve axis, theta0 = psi0 - alpha (rad), <= 0.
+    pub theta0_rad: f64,
+    /// Right-tip rotation from the sleeve axis, theta_end = psie - alpha (rad).
+    pub theta_end_rad: f64,
+    /// Length of the left arm a_eq (m), in [0, lbar].
+    pub a_eq_m: f64,
+    /// Bending moment at the left sleeve end M1 (N m).
+    pub m1_nm: f64,
+    /// Bending moment at the right sleeve end M2 (N m).
+    pub m2_nm: f64,
+    /// alpha - psi0, carried exactly (rad).
+    pub(crate) delta: f64,
+    /// psie - pi/2, carried exactly (rad).
+    pub(crate) q: f64,
+}
+
+/// Rates of change of the readings with the weight at an equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derivatives {
+    /// d psi0 / d P2 (rad/N).
+    pub dpsi0_dp2: f64,
+    /// d psie / d P2 (rad/N).
+    pub dpsie_dp2: f64,
+    /// d a_eq / d P2 = the sensitivity S (m/N), eq. (220).
+    pub da_dp2: f64,
+}
+
+/// Left arm for `delta = alpha - psi0` (alpha > 0).
+pub(crate) struct Left {
+    pub arm: Arm,
+    /// sin(psi0/2).
+    pub sx: f64,
+    pub psi0: f64,
+}
+
+pub(crate) fn left_arm(s: &Scale, delta: f64) -> Left {
+    let psi0 = s.alpha_rad() - delta;
+    let half = 0.5 * psi0;
+    let (sx, cx) = (libm::sin(half), libm::cos(half));
+    let arm = Arm { rho: sx / s.sa, cx, sa: s.sa, ca: s.ca, wd: libm::sin(0.5 * delta) / s.sa };
+    Left { arm, sx, psi0 }
+}
+
+/// Right arm, described by its tip.
+pub(crate) struct Right {
+    pub arm: Arm,
+    /// q = psie - pi/2 (rad).
+    pub q: f64,
+    /// sin(eps/2), cos(eps/2) with eps = pi - psie.
+    pub se: f64,
+    pub ce: f64,
+}
+
+fn right_from_half_eps(s: &Scale, q: f64, se: f64, ce: f64) -> Right {
+    // Left-arm form of (pi - psie, pi - alpha): sin a' = cos(alpha/2),
+    // cos a' = sin(alpha/2), d' = (psie - alpha)/2 = (q + (pi/2 - alpha))/2.
+    let wd = libm::sin(0.5 * (q + s.comp_alpha)) / s.ca;
+    Right { arm: Arm { rho: se / s.ca, cx: ce, sa: s.ca, ca: s.sa, wd }, q, se, ce }
+}
+
+/// Right arm from the axial balance: `t1 = P1 cos psi0` and
+/// `num = P2 - t1 > 0` formed by the caller without cancellation.
+pub(crate) fn right_from_load(s: &Scale, p2: f64, t1: f64, num: f64) -> Option<Right> {
+    if num <= 0.0 {
+        return None;
+    }
+    let sum = p2 + t1;
+    let se = libm::sqrt(num / (2.0 * p2));
+    let ce = libm::sqrt(sum / (2.0 * p2));
+    let q = libm::atan2(t1, libm::sqrt(num * sum));
+    Some(right_from_half_eps(s, q, se, ce))
+}
+
+/// Right arm from q = psie - pi/2 in [0, pi/2].
+pub(crate) fn right_from_q(s: &Scale, q: f64) -> Right {
+    let u = 0.25 * core::f64::consts::PI - 0.5 * q;
+    right_from_half_eps(s, q, libm::sin(u), libm::cos(u))
+}
+
+/// Right arm from a measured tip angle psie in [pi/2, pi].
+pub(crate) fn right_from_psie(s: &Scale, psie: f64) -> Right {
+    let half_eps = 0.5 * (core::f64::consts::PI - psie);
+    right_from_half_eps(s, psie - FRAC_PI_2, libm::sin(half_eps), libm::cos(half_eps))
+}
+
+/// The equilibrium at a known `delta = alpha - psi0` (from an inversion).
+pub(crate) fn equilibrium_at(s: &Scale, p2: f64, delta: f64) -> Result<Equilibrium> {
+    let t = trial(s, p2, delta).ok_or(Error::BelowRange)?;
+    Ok(build(s, p2, delta, &t))
+}
+
+/// `P2 - P1 cos psi0 = (P2 - P1) + 2 P1 sin^2(psi0/2)`.
+fn excess(p1: f64, p2: f64, sx: f64) -> f64 {
+    (p2 - p1) + 2.0 * p1 * sx * sx
+}
+
+/// One trial state of the forward equation.
+struct Trial {
+    left: Option<Left>,
+    right: Right,
+    g: f64,
+}
+
+fn trial(s: &Scale, p2: f64, delta: f64) -> Option<Trial> {
+    let p1 = s.p1_n();
+    let c2 = libm::sqrt(s.b_nm2() / p2);
+    if s.alpha_rad() == 0.0 {
+        let right = right_from_load(s, p2, p1, p2 - p1)?;
+        let g = c2 * right.arm.length() - s.lbar_m();
+        return Some(Trial { left: None, right, g });
+    }
+    let left = left_arm(s, delta);
+    let t1 = p1 * libm::cos(left.psi0);
+    let right = right_from_load(s, p2, t1, excess(p1, p2, left.sx))?;
+    let c1 = libm::sqrt(s.b_nm2() / p1);
+    let g = c1 * left.arm.length() + c2 * right.arm.length() - s.lbar_m();
+    Some(Trial { left: Some(left), right, g })
+}
+
+/// Solves the equilibrium under the weight `p2_n` (N).
+///
+/// Errors: invalid P2; [`Error::BelowRange`] when no equilibrium exists
+/// (P2 below the minimum measurable weight, see [`crate::range`]).
+///
+/// ```
+/// use elastica_core::{Scale, equilibrium};
+/// // Fig. 39 of the notes (loads as corrected in PHYSICS.md).
+/// let s = Scale::new(0.0, 2.0, 0.1, 0.5, 0.1).unwrap();
+/// let e = equilibrium(&s, 3.0).unwrap();
+/// assert!((e.theta_end_rad.to_degrees() - 131.810_314_895_779).abs() < 1e-9);
+/// ```
+pub fn equilibrium(s: &Scale, p2_n: f64) -> Result<Equilibrium> {
+    let p2 = positive(p2_n, Quantity::P2)?;
+    let t0 = trial(s, p2, 0.0).ok_or(Error::BelowRange)?;
+    if t0.g > 0.0 {
+        return Err(Error::BelowRange);
+    }
+    if s.alpha_rad() == 0.0 || t0.g == 0.0 {
+        return Ok(build(s, p2, 0.0, &t0));
+    }
+    let p1 = s.p1_n();
+    let psi0_lo = if p2 >= p1 { 0.0 } else { libm::acos(p2 / p1) };
+    let w_hi = libm::sqrt(s.alpha_rad() - psi0_lo);
+    let f = |w: f64| trial(s, p2, w * w).map_or(f64::INFINITY, |t| t.g);
+    let w = brent(f, 0.0, w_hi, t0.g, f64::INFINITY, 1e-300)?;
+    let delta = w * w;
+    let t = trial(s, p2, delta).ok_or(Error::NoConvergence)?;
+    Ok(build(s, p2, delta, &t))
+}
+
+fn build(s: &Scale, p2: f64, delta: f64, t: &Trial) -> Equilibrium {
+    let b = s.b_nm2();
+    let (a_eq, m1, psi0) = match &t.left {
+        Some(l) => {
+            let a = libm::sqrt(b / s.p1_n()) * l.arm.length();
+            let w1 = l.arm.wd * (l.arm.cx + l.arm.ca * l.arm.rho);
+            (a.min(s.lbar_m()), 2.0 * s.sa * libm::sqrt(b * s.p1_n() * w1), l.psi0)
+        }
+        None => {
+            let a = s.lbar_m() - libm::sqrt(b / p2) * t.right.arm.length();
+            (a.max(0.0), 0.0, 0.0)
+        }
+    };
+    let r = &t.right.arm;
+    let w2 = r.wd * (r.cx + r.ca * r.rho);
+    Equilibrium {
+        p2_n: p2,
+        psi0_rad: psi0,
+        psie_rad: FRAC_PI_2 + t.right.q,
+        theta0_rad: -delta,
+        theta_end_rad: t.right.q + s.comp_alpha,
+        a_eq_m: a_eq,
+        m1_nm: m1,
+        m2_nm: 2.0 * s.ca * libm::sqrt(b * p2 * w2),
+        delta,
+        q: t.right.q,
+    }
+}
+
+/// Derivatives of the three readings with respect to P2 at an equilibrium
+/// returned by [`equilibrium`] for the same scale (implicit differentiation
+/// of g = 0 with the analytic arm-length derivatives).
+pub fn derivatives(s: &Scale, e: &Equilibrium) -> Derivatives {
+    let p1 = s.p1_n();
+    let p2 = e.p2_n;
+    let b = s.b_nm2();
+    let c2 = libm::sqrt(b / p2);
+    let (t1, num, sx) = if s.alpha_rad() == 0.0 {
+        (p1, p2 - p1, 0.0)
+    } else {
+        let sx = libm::sin(0.5 * e.psi0_rad);
+        (p1 * libm::cos(e.psi0_rad), excess(p1, p2, sx), sx)
+    };
+    let Some(right) = right_from_load(s, p2, t1, num) else {
+        return Derivatives { dpsi0_dp2: 0.0, dpsie_dp2: 0.0, da_dp2: 0.0 };
+    };
+    let sin_psie = 2.0 * right.se * right.ce;
+    let lr = right.arm.length();
+    let dlr = -right.arm.dlength_dtip(); // d Lambda_R / d psie
+    let dpsie_dp2_partial = -libm::sin(right.q) / (p2 * sin_psie);
+    let g_p2 = -0.5 * c2 / p2 * lr + c2 * dlr * dpsie_dp2_partial;
+    if s.alpha_rad() == 0.0 || e.delta == 0.0 {
+        return Derivatives { dpsi0_dp2: 0.0, dpsie_dp2: dpsie_dp2_partial, da_dp2: -g_p2 };
+    }
+    let left = left_arm(s, e.delta);
+    let c1 = libm::sqrt(b / p1);
+    let a_term = -c1 * left.arm.dlength_dtip(); // c1 dLambda_L/d delta > 0
+    let dpsie_ddelta = p1 * 2.0 * sx * libm::cos(0.5 * e.psi0_rad) / (p2 * sin_psie);
+    let b_term = c2 * dlr * dpsie_ddelta;
+    let ddelta_dp2 = -g_p2 / (a_term + b_term);
+    let da = -g_p2 / (1.0 + b_term / a_term);
+    Derivatives {
+        dpsi0_dp2: -ddelta_dp2,
+        dpsie_dp2: dpsie_ddelta * ddelta_dp2 + dpsie_dp2_partial,
+        da_dp2: da,
+    }
+}
+
+/// The sensitivity `S = d a_eq / d P2` (m/N) at fixed P1, eq. (220).
+///
+/// ```
+/// use elastica_core::{Scale, sensitivity};
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+/// let v = sensitivity(&s, 8.0).unwrap();
+/// assert!((v / 0.024_678_826_828_496_4 - 1.0).abs() < 1e-10);
+/// ```
+pub fn sensitivity(s: &Scale, p2_n: f64) -> Result<f64> {
+    let e = equilibrium(s, p2_n)?;
+    Ok(derivatives(s, &e).da_dp2)
+}
+
+/// Sensitivity of the steelyard of the same counterweight and length,
+/// `S = P1 lbar / (P1 + P2)^2` (m/N), eq. (221).
+pub fn steelyard_sensitivity(s: &Scale, p2_n: f64) -> Result<f64> {
+    let p2 = positive(p2_n, Quantity::P2)?;
+    let t = s.p1_n() + p2;
+    Ok(s.p1_n() * s.lbar_m() / (t * t))
+}
+
+/// The steelyard's sliding length `a = P2 lbar / (P1 + P2)` (m) from the
+/// lever balance `P1 a = P2 (lbar - a)`, eq. (219).
+pub fn steelyard_a_eq(s: &Scale, p2_n: f64) -> Result<f64> {
+    let p2 = positive(p2_n, Quantity::P2)?;
+    Ok(p2 * s.lbar_m() / (s.p1_n() + p2))
+}

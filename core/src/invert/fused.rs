@@ -1,0 +1,239 @@
+//! The fused estimate: weighted least squares of P2 over any subset of the
+//! three readings (psi0, psie, a_eq) with their standard deviations.
+//!
+//! Model: the frictionless equilibrium `f(P2) = (psi0, psie, a_eq)` of the
+//! forward model. The estimate minimises
+//! `chi2(P2) = sum_i ((r_i - f_i(P2)) / sigma_i)^2` by Gauss-Newton with a
+//! step-halving line search, started from mode 2 (or mode 1) and kept
+//! inside the measuring range. Its standard deviation is the Cramer-Rao
+//! bound of the linearised model, `1 / sqrt(sum_i (f_i'/sigma_i)^2)`.
+//! `chi2` at the minimum has `n - 1` degrees of freedom; a large value says
+//! the readings disagree with the frictionless model (friction, a faulty
+//! sensor, wrong parameters).
+//!
+//! Friction: sleeve friction breaks only the axial balance (213). With both
+//! angles measured, its residual `F = P1 cos psi0 + P2 cos psie` (N) is
+//! the axial force the sleeve exerts on the rod, positive toward the right
+//! arm (the direction that shortens a_eq), evaluated at the readings and the
+//! fused P2.
+
+use super::angles::angles;
+use super::length::length_p2;
+use crate::error::{Error, Problem, Quantity, Result};
+use crate::forward::{Equilibrium, derivatives, equilibrium};
+use crate::params::Scale;
+use crate::range::p2_min;
+
+/// One reading with its standard deviation (same unit, > 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// The measured value (rad or m).
+    pub value: f64,
+    /// Its standard deviation (rad or m), > 0.
+    pub sigma: f64,
+}
+
+/// Any subset of the three readings.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Readings {
+    /// Left-tip angle psi0 (rad).
+    pub psi0_rad: Option<Observation>,
+    /// Right-tip angle psie (rad).
+    pub psie_rad: Option<Observation>,
+    /// Sliding length a_eq (m).
+    pub a_eq_m: Option<Observation>,
+}
+
+/// Result of [`fused`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fused {
+    /// Estimated weight P2 (N).
+    pub p2_n: f64,
+    /// Its standard deviation (N), the Cramer-Rao bound.
+    pub sigma_n: f64,
+    /// Axial-balance residual = friction force estimate (N), when both
+    /// angles were read.
+    pub friction_n: Option<f64>,
+    /// Standard deviation of the friction estimate (N).
+    pub friction_sigma_n: Option<f64>,
+    /// Chi-square of the residuals at the estimate.
+    pub chi2: f64,
+    /// Degrees of freedom of chi2 (readings - 1).
+    pub dof: u8,
+    /// Relative condition number of P2 with respect to the readings.
+    pub condition: f64,
+    /// Gauss-Newton iterations used.
+    pub iterations: u8,
+    /// The model equilibrium at the estimate.
+    pub equilibrium: Equilibrium,
+}
+
+/// Residual vector entries (r_i - f_i)/sigma_i and Jacobian f_i'/sigma_i.
+struct Lin {
+    chi2: f64,
+    grad: f64,
+    hess: f64,
+    eq: Equilibrium,
+    jac: [f64; 3],
+}
+
+const MAX_ITER: u8 = 60;
+
+fn check(o: Option<Observation>, q: Quantity) -> Result<Option<Observation>> {
+    if let Some(o) = o {
+        if !o.value.is_finite() {
+            return Err(Error::invalid(q, Problem::NotFinite));
+        }
+        if !o.sigma.is_finite() {
+            return Err(Error::invalid(Quantity::Sigma, Problem::NotFinite));
+        }
+        if o.sigma <= 0.0 {
+            return Err(Error::invalid(Quantity::Sigma, Problem::NotPositive));
+        }
+    }
+    Ok(o)
+}
+
+fn linearise(s: &Scale, obs: &[Option<Observation>; 3], p2: f64) -> Result<Lin> {
+    let eq = equilibrium(s, p2)?;
+    let d = derivatives(s, &eq);
+    let pred = [eq.psi0_rad, eq.psie_rad, eq.a_eq_m];
+    let slope = [d.dpsi0_dp2, d.dpsie_dp2, d.da_dp2];
+    let mut lin = Lin { chi2: 0.0, grad: 0.0, hess: 0.0, eq, jac: [0.0; 3] };
+    for i in 0..3 {
+        if let Some(o) = obs[i] {
+            let r = (o.value - pred[i]) / o.sigma;
+            let j = slope[i] / o.sigma;
+            lin.chi2 += r * r;
+            lin.grad += j * r;
+            lin.hess += j * j;
+            lin.jac[i] = j;
+        }
+    }
+    Ok(lin)
+}
+
+/// Fused weighted least-squares estimate of P2 from any subset of the
+/// readings. Errors: [`Error::NoReadings`], invalid values or sigmas,
+/// [`Error::BelowRange`] when the best fit lies below the minimum
+/// measurable weight, [`Error::OverRange`] when it runs off to infinity.
+///
+/// ```
+/// use elastica_core::{Scale, equilibrium};
+/// use elastica_core::invert::{fused, Observation, Readings};
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+/// let e = equilibrium(&s, 8.0).unwrap();
+/// let r = Readings {
+///     psi0_rad: Some(Observation { value: e.psi0_rad, sigma: 1e-3 }),
+///     psie_rad: Some(Observation { value: e.psie_rad, sigma: 1e-3 }),
+///     a_eq_m: Some(Observation { value: e.a_eq_m, sigma: 1e-4 }),
+/// };
+/// let f = fused(&s, &r).unwrap();
+/// assert!((f.p2_n - 8.0).abs() < 1e-11 && f.chi2 < 1e-20);
+/// assert!(f.friction_n.unwrap().abs() < 1e-12);
+/// ```
+pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
+    let obs = [
+        check(readings.psi0_rad, Quantity::Psi0)?,
+        check(readings.psie_rad, Quantity::Psie)?,
+        check(readings.a_eq_m, Quantity::AEq)?,
+    ];
+    let n = obs.iter().filter(|o| o.is_some()).count() as u8;
+    if n == 0 {
+        return Err(Error::NoReadings);
+    }
+    let p1 = s.p1_n();
+    let floor = p2_min(s)?.unwrap_or(0.0);
+    // Lowest weight the iteration may try: just inside the range.
+    let lowest = if floor > 0.0 { floor * (1.0 + 1e-12) } else { p1 * 1e-9 };
+    let mut p = start(s, &obs).max(lowest);
+    let mut lin = linearise(s, &obs, p)?;
+    let mut iterations = 0;
+    while iterations < MAX_ITER {
+        iterations += 1;
+        if !(lin.hess > 0.0) || !lin.hess.is_finite() {
+            return Err(Error::NoConvergence);
+        }
+        let step = lin.grad / lin.hess;
+        if step < 0.0 && p <= lowest * (1.0 + 1e-9) {
+            return Err(Error::BelowRange);
+        }
+        let mut t = 1.0;
+        let mut accepted = None;
+        for _ in 0..60 {
+            let mut cand = p + t * step;
+            if cand < lowest {
+                cand = lowest;
+            }
+            if let Ok(l) = linearise(s, &obs, cand) {
+                if l.chi2 <= lin.chi2 {
+                    accepted = Some((cand, l));
+                    break;
+                }
+            }
+            t *= 0.5;
+        }
+        let Some((cand, l)) = accepted else { break };
+        let moved = (cand - p).abs();
+        p = cand;
+        lin = l;
+        if p > 1e15 * p1 {
+            return Err(Error::OverRange);
+        }
+        if moved <= 4.0 * f64::EPSILON * p {
+            break;
+        }
+    }
+    let sigma = 1.0 / libm::sqrt(lin.hess);
+    let mut k = 0.0;
+    for i in 0..3 {
+        if let Some(o) = obs[i] {
+            // dP2/dr_i = (J_i / sigma_i) / H.
+            k += (o.value * lin.jac[i] / o.sigma / lin.hess).abs();
+        }
+    }
+    let (friction, friction_sigma) = match (obs[0], obs[1]) {
+        (Some(a), Some(b)) => {
+            let f = p1 * libm::cos(a.value) + p * libm::cos(b.value);
+            let t0 = p1 * libm::sin(a.value) * a.sigma;
+            let t1 = p * libm::sin(b.value) * b.sigma;
+            let t2 = libm::cos(b.value) * sigma;
+            (Some(f), Some(libm::sqrt(t0 * t0 + t1 * t1 + t2 * t2)))
+        }
+        _ => (None, None),
+    };
+    Ok(Fused {
+        p2_n: p,
+        sigma_n: sigma,
+        friction_n: friction,
+        friction_sigma_n: friction_sigma,
+        chi2: lin.chi2,
+        dof: n - 1,
+        condition: k / p,
+        iterations,
+        equilibrium: lin.eq,
+    })
+}
+
+/// A starting weight from the single modes, or a rough guess.
+fn start(s: &Scale, obs: &[Option<Observation>; 3]) -> f64 {
+    let p1 = s.p1_n();
+    if let Some(a) = obs[2] {
+        let a = a.value.clamp(0.0, s.lbar_m() * (1.0 - 1e-9));
+        if let Ok(p) = length_p2(s, a) {
+            return p;
+        }
+    }
+    if let (Some(a), Some(b)) = (obs[0], obs[1]) {
+        if let Ok(e) = angles(p1, a.value.clamp(0.0, s.alpha_rad()), b.value) {
+            return e.value;
+        }
+    }
+    if let Some(b) = obs[1] {
+        let c = libm::cos(b.value);
+        if c < 0.0 {
+            return p1 * libm::cos(0.5 * s.alpha_rad()) / -c;
+        }
+    }
+    2.0 * p1
+}

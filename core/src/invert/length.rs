@@ -1,0 +1,100 @@
+//! Mode 2: the weight from the sliding length a_eq alone (section 7.1,
+//! steps i-iii).
+//!
+//! i) `a_eq sqrt(P1/B) = Lambda_L(psi0)` gives psi0 (one monotone root in
+//!    `w = sqrt(alpha - psi0)`);
+//! ii) the balance (213) gives `P2 = P1 cos psi0 / sin q`, `q = psie - pi/2`;
+//! iii) the right arm (215)2 becomes, with that P2,
+//!    `h(q) = Lambda_R(q) sqrt(sin q) - (lbar - a_eq) sqrt(P1 cos psi0 / B) = 0`,
+//!    increasing from `h(0) < 0` to `+inf` at q = pi/2 (one root in
+//!    `v = sqrt(q)`).
+
+use super::{Estimate, Gradient};
+use crate::error::{Error, Problem, Quantity, Result};
+use crate::forward::{derivatives, equilibrium_at, left_arm, right_from_q};
+use crate::params::Scale;
+use crate::roots::brent;
+use core::f64::consts::FRAC_PI_2;
+
+/// Solves `Lambda_L(delta) = target` for `delta = alpha - psi0` (alpha > 0).
+fn solve_left_delta(s: &Scale, target: f64) -> Result<f64> {
+    if target == 0.0 {
+        return Ok(0.0);
+    }
+    let w_hi = libm::sqrt(s.alpha_rad());
+    let f = |w: f64| left_arm(s, w * w).arm.length() - target;
+    let w = brent(f, 0.0, w_hi, -target, f64::INFINITY, 1e-300)?;
+    Ok(w * w)
+}
+
+/// Solves `Lambda_R(q) sqrt(sin q) = target` for q = psie - pi/2.
+pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<f64> {
+    let v_hi = libm::sqrt(FRAC_PI_2);
+    let f = |v: f64| {
+        let q = v * v;
+        right_from_q(s, q).arm.length() * libm::sqrt(libm::sin(q)) - target
+    };
+    let v = brent(f, 0.0, v_hi, -target, f64::INFINITY, 1e-300)?;
+    Ok(v * v)
+}
+
+/// Checks a sliding length: in [0, lbar); lbar itself is over range.
+pub(crate) fn check_a_eq(s: &Scale, a_eq_m: f64) -> Result<f64> {
+    if !a_eq_m.is_finite() {
+        return Err(Error::invalid(Quantity::AEq, Problem::NotFinite));
+    }
+    if a_eq_m < 0.0 || a_eq_m > s.lbar_m() {
+        return Err(Error::invalid(Quantity::AEq, Problem::OutOfRange));
+    }
+    if a_eq_m == s.lbar_m() {
+        return Err(Error::OverRange);
+    }
+    Ok(a_eq_m)
+}
+
+/// Steps i-iii: returns `(P2, delta)`.
+fn solve(s: &Scale, a: f64) -> Result<(f64, f64)> {
+    let p1 = s.p1_n();
+    let b = s.b_nm2();
+    let (delta, t1) = if s.alpha_rad() == 0.0 {
+        (0.0, p1)
+    } else {
+        let delta = solve_left_delta(s, a * libm::sqrt(p1 / b))?;
+        (delta, p1 * libm::cos(s.alpha_rad() - delta))
+    };
+    let q = solve_right_q(s, (s.lbar_m() - a) * libm::sqrt(t1 / b))?;
+    let p2 = t1 / libm::sin(q);
+    if !p2.is_finite() || q == 0.0 {
+        return Err(Error::OverRange);
+    }
+    Ok((p2, delta))
+}
+
+/// The weight P2 (N) from the sliding length `a_eq_m` (m), fast path
+/// without gradient. See [`length`].
+///
+/// ```
+/// use elastica_core::{Scale, invert::length_p2};
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+/// let p2 = length_p2(&s, 0.278_240_709_009_155).unwrap();
+/// assert!((p2 - 8.0).abs() < 1e-10);
+/// ```
+pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
+    let a = check_a_eq(s, a_eq_m)?;
+    solve(s, a).map(|(p2, _)| p2)
+}
+
+/// Mode 2: P2 (N) from the sliding length `a_eq_m` (m), with
+/// `dP2/da_eq = 1/S` and condition number `a_eq / (P2 S)`.
+///
+/// Needs P1, B, alpha and lbar; rests on the axial balance (no friction).
+/// a_eq = 0 is the minimum measurable weight; a_eq = lbar is
+/// [`Error::OverRange`].
+pub fn length(s: &Scale, a_eq_m: f64) -> Result<Estimate> {
+    let a = check_a_eq(s, a_eq_m)?;
+    let (p2, delta) = solve(s, a)?;
+    let e = equilibrium_at(s, p2, delta)?;
+    let sens = derivatives(s, &e).da_dp2;
+    let g = if sens > 0.0 { 1.0 / sens } else { f64::INFINITY };
+    Ok(Estimate::new(p2, Gradient { a_eq: g, ..Gradient::default() }, [0.0, 0.0, a]))
+}

@@ -1,0 +1,108 @@
+//! Bracketed scalar root finding (Brent's method), without allocation.
+
+use crate::error::{Error, Result};
+
+/// Finds a root of `f` in `[a, b]` given `f(a)` and `f(b)` of opposite signs
+/// (either may be infinite). Brent's method (inverse quadratic
+/// interpolation, secant, bisection; R. P. Brent, "Algorithms for
+/// minimization without derivatives", 1973, ch. 4), falling back to
+/// bisection whenever a bracket value is infinite. Converges to an interval
+/// of width `4 eps |x| + tiny`, where `tiny` is an absolute floor given by
+/// the caller in the units of x.
+pub(crate) fn brent<F: FnMut(f64) -> f64>(
+    mut f: F,
+    mut a: f64,
+    mut b: f64,
+    mut fa: f64,
+    mut fb: f64,
+    tiny: f64,
+) -> Result<f64> {
+    if fa == 0.0 {
+        return Ok(a);
+    }
+    if fb == 0.0 {
+        return Ok(b);
+    }
+    if fa.is_nan() || fb.is_nan() || (fa > 0.0) == (fb > 0.0) {
+        return Err(Error::NoConvergence);
+    }
+    let (mut c, mut fc) = (a, fa);
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if (fb > 0.0) == (fc > 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * tiny;
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return Ok(b);
+        }
+        let finite = fa.is_finite() && fb.is_finite() && fc.is_finite();
+        if finite && e.abs() >= tol && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * m * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * m * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol { d } else if m > 0.0 { tol } else { -tol };
+        fb = f(b);
+        if fb.is_nan() {
+            return Err(Error::NoConvergence);
+        }
+    }
+    Err(Error::NoConvergence)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_roots_with_infinite_end() {
+        let r = brent(|x| libm::log(x) + 1.0, 0.0, 3.0, f64::NEG_INFINITY, libm::log(3.0) + 1.0, 0.0).unwrap();
+        assert!((r - libm::exp(-1.0)).abs() < 1e-15);
+        let r = brent(|x| x * x - 2.0, 0.0, 2.0, -2.0, 2.0, 0.0).unwrap();
+        assert!((r - core::f64::consts::SQRT_2).abs() < 4e-16);
+    }
+
+    #[test]
+    fn rejects_a_bracket_without_sign_change() {
+        assert_eq!(brent(|x| x, 1.0, 2.0, 1.0, 2.0, 0.0), Err(Error::NoConvergence));
+    }
+}
