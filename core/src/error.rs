@@ -26,6 +26,8 @@ pub enum Quantity {
     Sigma,
     /// A sensitivity threshold (m/N), > 0.
     Sensitivity,
+    /// An output buffer (its length).
+    Buffer,
 }
 
 impl Quantity {
@@ -43,6 +45,7 @@ impl Quantity {
             Quantity::AEq => "a_eq (m)",
             Quantity::Sigma => "sigma",
             Quantity::Sensitivity => "sensitivity (m/N)",
+            Quantity::Buffer => "output buffer length",
         }
     }
 }
@@ -149,4 +152,9 @@ pub(crate) fn within(v: f64, lo: f64, hi: f64, q: Quantity) -> Result<f64> {
     } else {
         Ok(v)
     }
+}
+
+/// A computed weight (N) or stiffness: finite, or over range.
+pub(crate) fn finite(v: f64) -> Result<f64> {
+    if v.is_finite() { Ok(v) } else { Err(Error::OverRange) }
 }

@@ -58,20 +58,44 @@ pub struct Derivatives {
     pub da_dp2: f64,
 }
 
-/// Left arm for `delta = alpha - psi0` (alpha > 0).
+/// Left arm for a tip angle psi0 and `delta = alpha - psi0` (alpha > 0),
+/// both passed so that whichever is small is exact.
 pub(crate) struct Left {
     pub arm: Arm,
     /// sin(psi0/2).
     pub sx: f64,
     pub psi0: f64,
+    pub delta: f64,
 }
 
-pub(crate) fn left_arm(s: &Scale, delta: f64) -> Left {
-    let psi0 = s.alpha_rad() - delta;
+pub(crate) fn left_arm(s: &Scale, psi0: f64, delta: f64) -> Left {
     let half = 0.5 * psi0;
     let (sx, cx) = (libm::sin(half), libm::cos(half));
     let arm = Arm { rho: sx / s.sa, cx, sa: s.sa, ca: s.ca, wd: libm::sin(0.5 * delta) / s.sa };
-    Left { arm, sx, psi0 }
+    Left { arm, sx, psi0, delta }
+}
+
+/// The left arm at a point of a bracket split at psi0 = alpha/2: below the
+/// split the unknown is `w = sqrt(delta)`, above it psi0 itself, so both
+/// psi0 and delta keep full relative precision.
+pub(crate) fn left_at(s: &Scale, side: Side, v: f64) -> Left {
+    let alpha = s.alpha_rad();
+    match side {
+        Side::Near => {
+            let delta = v * v;
+            left_arm(s, alpha - delta, delta)
+        }
+        Side::Far => left_arm(s, v, alpha - v),
+    }
+}
+
+/// Which half of a split bracket a root lies in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Side {
+    /// Near the sleeve: small delta = alpha - psi0 (or small q for the right arm).
+    Near,
+    /// Far from the sleeve: small psi0 (or small eps = pi - psie).
+    Far,
 }
 
 /// Right arm, described by its tip.
@@ -104,10 +128,21 @@ pub(crate) fn right_from_load(s: &Scale, p2: f64, t1: f64, num: f64) -> Option<R
     Some(right_from_half_eps(s, q, se, ce))
 }
 
-/// Right arm from q = psie - pi/2 in [0, pi/2].
-pub(crate) fn right_from_q(s: &Scale, q: f64) -> Right {
-    let u = 0.25 * core::f64::consts::PI - 0.5 * q;
-    right_from_half_eps(s, q, libm::sin(u), libm::cos(u))
+/// Right arm at a point of a bracket split at q = pi/4: on the near side
+/// the unknown is `v = sqrt(q)`, q = psie - pi/2; on the far side it is
+/// eps = pi - psie itself.
+pub(crate) fn right_at(s: &Scale, side: Side, v: f64) -> Right {
+    match side {
+        Side::Near => {
+            let q = v * v;
+            let u = 0.25 * core::f64::consts::PI - 0.5 * q;
+            right_from_half_eps(s, q, libm::sin(u), libm::cos(u))
+        }
+        Side::Far => {
+            let h = 0.5 * v;
+            right_from_half_eps(s, FRAC_PI_2 - v, libm::sin(h), libm::cos(h))
+        }
+    }
 }
 
 /// Right arm from a measured tip angle psie in [pi/2, pi].
@@ -116,10 +151,11 @@ pub(crate) fn right_from_psie(s: &Scale, psie: f64) -> Right {
     right_from_half_eps(s, psie - FRAC_PI_2, libm::sin(half_eps), libm::cos(half_eps))
 }
 
-/// The equilibrium at a known `delta = alpha - psi0` (from an inversion).
-pub(crate) fn equilibrium_at(s: &Scale, p2: f64, delta: f64) -> Result<Equilibrium> {
-    let t = trial(s, p2, delta).ok_or(Error::BelowRange)?;
-    Ok(build(s, p2, delta, &t))
+/// The equilibrium at a known left arm (from an inversion; `None` at
+/// alpha = 0).
+pub(crate) fn equilibrium_at(s: &Scale, p2: f64, left: Option<Left>) -> Result<Equilibrium> {
+    let t = trial(s, p2, left).ok_or(Error::BelowRange)?;
+    checked(build(s, p2, &t))
 }
 
 /// `P2 - P1 cos psi0 = (P2 - P1) + 2 P1 sin^2(psi0/2)`.
@@ -134,15 +170,14 @@ struct Trial {
     g: f64,
 }
 
-fn trial(s: &Scale, p2: f64, delta: f64) -> Option<Trial> {
+fn trial(s: &Scale, p2: f64, left: Option<Left>) -> Option<Trial> {
     let p1 = s.p1_n();
     let c2 = libm::sqrt(s.b_nm2() / p2);
-    if s.alpha_rad() == 0.0 {
+    let Some(left) = left else {
         let right = right_from_load(s, p2, p1, p2 - p1)?;
         let g = c2 * right.arm.length() - s.lbar_m();
         return Some(Trial { left: None, right, g });
-    }
-    let left = left_arm(s, delta);
+    };
     let t1 = p1 * libm::cos(left.psi0);
     let right = right_from_load(s, p2, t1, excess(p1, p2, left.sx))?;
     let c1 = libm::sqrt(s.b_nm2() / p1);
@@ -164,34 +199,58 @@ fn trial(s: &Scale, p2: f64, delta: f64) -> Option<Trial> {
 /// ```
 pub fn equilibrium(s: &Scale, p2_n: f64) -> Result<Equilibrium> {
     let p2 = positive(p2_n, Quantity::P2)?;
-    let t0 = trial(s, p2, 0.0).ok_or(Error::BelowRange)?;
+    let alpha = s.alpha_rad();
+    let at_sleeve = if alpha == 0.0 { None } else { Some(left_arm(s, alpha, 0.0)) };
+    let t0 = trial(s, p2, at_sleeve).ok_or(Error::BelowRange)?;
+    if t0.g.is_nan() {
+        return Err(Error::NoConvergence);
+    }
     if t0.g > 0.0 {
         return Err(Error::BelowRange);
     }
-    if s.alpha_rad() == 0.0 || t0.g == 0.0 {
-        return Ok(build(s, p2, 0.0, &t0));
+    if alpha == 0.0 || t0.g == 0.0 {
+        return checked(build(s, p2, &t0));
     }
     let p1 = s.p1_n();
     let psi0_lo = if p2 >= p1 { 0.0 } else { libm::acos(p2 / p1) };
-    let w_hi = libm::sqrt(s.alpha_rad() - psi0_lo);
-    let f = |w: f64| trial(s, p2, w * w).map_or(f64::INFINITY, |t| t.g);
-    let w = brent(f, 0.0, w_hi, t0.g, f64::INFINITY, 1e-300)?;
-    let delta = w * w;
-    let t = trial(s, p2, delta).ok_or(Error::NoConvergence)?;
-    Ok(build(s, p2, delta, &t))
+    let g_at = |side: Side, v: f64| trial(s, p2, Some(left_at(s, side, v))).map_or(f64::INFINITY, |t| t.g);
+    let half = 0.5 * alpha;
+    let (side, v) = if psi0_lo >= half {
+        let w_hi = libm::sqrt(alpha - psi0_lo);
+        (Side::Near, brent(|w| g_at(Side::Near, w), 0.0, w_hi, t0.g, f64::INFINITY, 1e-300)?)
+    } else {
+        let w_mid = libm::sqrt(half);
+        let g_mid = g_at(Side::Near, w_mid);
+        if g_mid >= 0.0 {
+            (Side::Near, brent(|w| g_at(Side::Near, w), 0.0, w_mid, t0.g, g_mid, 1e-300)?)
+        } else {
+            // g decreases in psi0 on the far side.
+            let f = |p: f64| -g_at(Side::Far, p);
+            (Side::Far, brent(f, psi0_lo, half, f64::NEG_INFINITY, -g_mid, 1e-300)?)
+        }
+    };
+    let t = trial(s, p2, Some(left_at(s, side, v))).ok_or(Error::NoConvergence)?;
+    checked(build(s, p2, &t))
 }
 
-fn build(s: &Scale, p2: f64, delta: f64, t: &Trial) -> Equilibrium {
+/// Rejects an equilibrium with a non-finite field (only reachable with
+/// parameters so extreme that sqrt(B/P) overflows).
+fn checked(e: Equilibrium) -> Result<Equilibrium> {
+    let f = [e.psi0_rad, e.psie_rad, e.theta0_rad, e.theta_end_rad, e.a_eq_m, e.m1_nm, e.m2_nm];
+    if f.iter().all(|v| v.is_finite()) { Ok(e) } else { Err(Error::NoConvergence) }
+}
+
+fn build(s: &Scale, p2: f64, t: &Trial) -> Equilibrium {
     let b = s.b_nm2();
-    let (a_eq, m1, psi0) = match &t.left {
+    let (a_eq, m1, psi0, delta) = match &t.left {
         Some(l) => {
             let a = libm::sqrt(b / s.p1_n()) * l.arm.length();
             let w1 = l.arm.wd * (l.arm.cx + l.arm.ca * l.arm.rho);
-            (a.min(s.lbar_m()), 2.0 * s.sa * libm::sqrt(b * s.p1_n() * w1), l.psi0)
+            (a.min(s.lbar_m()), 2.0 * s.sa * libm::sqrt(b * s.p1_n() * w1), l.psi0, l.delta)
         }
         None => {
             let a = s.lbar_m() - libm::sqrt(b / p2) * t.right.arm.length();
-            (a.max(0.0), 0.0, 0.0)
+            (a.max(0.0), 0.0, 0.0, 0.0)
         }
     };
     let r = &t.right.arm;
@@ -235,7 +294,7 @@ pub fn derivatives(s: &Scale, e: &Equilibrium) -> Derivatives {
     if s.alpha_rad() == 0.0 || e.delta == 0.0 {
         return Derivatives { dpsi0_dp2: 0.0, dpsie_dp2: dpsie_dp2_partial, da_dp2: -g_p2 };
     }
-    let left = left_arm(s, e.delta);
+    let left = left_arm(s, e.psi0_rad, e.delta);
     let c1 = libm::sqrt(b / p1);
     let a_term = -c1 * left.arm.dlength_dtip(); // c1 dLambda_L/d delta > 0
     let dpsie_ddelta = p1 * 2.0 * sx * libm::cos(0.5 * e.psi0_rad) / (p2 * sin_psie);

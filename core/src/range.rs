@@ -23,8 +23,8 @@ pub fn p2_min(s: &Scale) -> Result<Option<f64>> {
         return Ok(None);
     }
     let t1 = s.p1_n() * s.cos_alpha;
-    let q = solve_right_q(s, s.lbar_m() * libm::sqrt(t1 / s.b_nm2()))?;
-    Ok(Some(t1 / libm::sin(q)))
+    let (_, sin_q) = solve_right_q(s, s.lbar_m() * libm::sqrt(t1 / s.b_nm2()))?;
+    crate::error::finite(t1 / sin_q).map(Some)
 }
 
 /// The lowest weight at which the forward model can be evaluated: just

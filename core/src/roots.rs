@@ -7,8 +7,8 @@ use crate::error::{Error, Result};
 /// interpolation, secant, bisection; R. P. Brent, "Algorithms for
 /// minimization without derivatives", 1973, ch. 4), falling back to
 /// bisection whenever a bracket value is infinite. Converges to an interval
-/// of width `4 eps |x| + tiny`, where `tiny` is an absolute floor given by
-/// the caller in the units of x.
+/// of width `2 eps |x| + tiny` (about two ulp), where `tiny` is an absolute
+/// floor given by the caller in the units of x.
 pub(crate) fn brent<F: FnMut(f64) -> f64>(
     mut f: F,
     mut a: f64,
@@ -44,7 +44,7 @@ pub(crate) fn brent<F: FnMut(f64) -> f64>(
             fb = fc;
             fc = fa;
         }
-        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * tiny;
+        let tol = f64::EPSILON * b.abs() + 0.5 * tiny;
         let m = 0.5 * (c - b);
         if m.abs() <= tol || fb == 0.0 {
             return Ok(b);

@@ -111,6 +111,11 @@ pub fn ellip_f(phi: f64, k: f64) -> Result<f64, EllipticError> {
     }
     let (k, kc2) = check_modulus(k)?;
     let x = phi.abs();
+    if kc2 == 0.0 {
+        // k = 1: finite below pi/2 only (F = atanh(sin phi)).
+        let v = if x < FRAC_PI_2 { f_core(libm::sin(x), libm::cos(x), k, kc2) } else { f64::INFINITY };
+        return Ok(if phi < 0.0 { -v } else { v });
+    }
     let q = quadrant(x, libm::sin(x), libm::cos(x));
     let kk = k_from_kc(libm::sqrt(kc2));
     let v = if !q.odd {
@@ -176,6 +181,10 @@ pub fn k_minus_f(m: f64, k: f64) -> Result<f64, EllipticError> {
         return Err(EllipticError::NotFinite);
     }
     let (k, kc2) = check_modulus(k)?;
+    if kc2 == 0.0 {
+        // k = 1: K is infinite, F(m) finite for |m| < pi/2.
+        return Ok(if m <= FRAC_PI_2 { f64::INFINITY } else { f64::NEG_INFINITY });
+    }
     let tau = FRAC_PI_2 - m;
     // sin tau = cos m, cos tau = sin m; reduce |tau| (G is odd).
     let (st, ct) = (libm::cos(m), libm::sin(m));

@@ -58,7 +58,10 @@ pub fn jacobi(u: f64, k: f64) -> Result<Jacobi, EllipticError> {
     let kk = k_from_kc(kc);
     // Reduce by the half period 2K.
     let n = libm::round(u / (2.0 * kk));
-    let r = if n == 0.0 { u } else { u - 2.0 * n * kk };
+    // |r| <= K in exact arithmetic; the clamp only matters for |u| so large
+    // that the reduction itself has no correct digit (the error bound
+    // 4 eps |u| then exceeds the period).
+    let r = if n == 0.0 { u } else { (u - 2.0 * n * kk).clamp(-kk, kk) };
     let mut phi = landen_am(r, k, kc);
     // One Newton step on F(phi) = r, F' = 1/dn. F is accurate to a few ulp,
     // so this removes the error the Landen back-recurrence accumulates near

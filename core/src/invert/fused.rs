@@ -185,6 +185,9 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
         }
     }
     let sigma = 1.0 / libm::sqrt(lin.hess);
+    if !(p.is_finite() && sigma.is_finite()) {
+        return Err(Error::NoConvergence);
+    }
     let mut k = 0.0;
     for i in 0..3 {
         if let Some(o) = obs[i] {

@@ -11,31 +11,53 @@
 
 use super::{Estimate, Gradient};
 use crate::error::{Error, Problem, Quantity, Result};
-use crate::forward::{derivatives, equilibrium_at, left_arm, right_from_q};
+use crate::forward::{Left, Side, derivatives, equilibrium_at, left_at, right_at};
 use crate::params::Scale;
 use crate::roots::brent;
 use core::f64::consts::FRAC_PI_2;
 
-/// Solves `Lambda_L(delta) = target` for `delta = alpha - psi0` (alpha > 0).
-fn solve_left_delta(s: &Scale, target: f64) -> Result<f64> {
+/// Solves `Lambda_L = target` for the left arm (alpha > 0), in the
+/// variable that keeps psi0 and delta exact (see [`left_at`]).
+fn solve_left(s: &Scale, target: f64) -> Result<Left> {
+    let alpha = s.alpha_rad();
     if target == 0.0 {
-        return Ok(0.0);
+        return Ok(left_at(s, Side::Near, 0.0));
     }
-    let w_hi = libm::sqrt(s.alpha_rad());
-    let f = |w: f64| left_arm(s, w * w).arm.length() - target;
-    let w = brent(f, 0.0, w_hi, -target, f64::INFINITY, 1e-300)?;
-    Ok(w * w)
+    let half = 0.5 * alpha;
+    let w_mid = libm::sqrt(half);
+    let f_mid = left_at(s, Side::Near, w_mid).arm.length() - target;
+    if f_mid >= 0.0 {
+        let f = |w: f64| left_at(s, Side::Near, w).arm.length() - target;
+        let w = brent(f, 0.0, w_mid, -target, f_mid, 1e-300)?;
+        Ok(left_at(s, Side::Near, w))
+    } else {
+        // Lambda_L decreases in psi0.
+        let f = |p: f64| target - left_at(s, Side::Far, p).arm.length();
+        let p = brent(f, 0.0, half, f64::NEG_INFINITY, -f_mid, 1e-300)?;
+        Ok(left_at(s, Side::Far, p))
+    }
 }
 
-/// Solves `Lambda_R(q) sqrt(sin q) = target` for q = psie - pi/2.
-pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<f64> {
-    let v_hi = libm::sqrt(FRAC_PI_2);
-    let f = |v: f64| {
+/// Solves `Lambda_R(q) sqrt(sin q) = target` for q = psie - pi/2 and
+/// returns `(q, sin q)`, split at q = pi/4 (see [`right_at`]).
+pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<(f64, f64)> {
+    let quarter = 0.25 * core::f64::consts::PI;
+    let h_near = |v: f64| {
         let q = v * v;
-        right_from_q(s, q).arm.length() * libm::sqrt(libm::sin(q)) - target
+        right_at(s, Side::Near, v).arm.length() * libm::sqrt(libm::sin(q)) - target
     };
-    let v = brent(f, 0.0, v_hi, -target, f64::INFINITY, 1e-300)?;
-    Ok(v * v)
+    let v_mid = libm::sqrt(quarter);
+    let h_mid = h_near(v_mid);
+    if h_mid >= 0.0 {
+        let v = brent(h_near, 0.0, v_mid, -target, h_mid, 1e-300)?;
+        let q = v * v;
+        Ok((q, libm::sin(q)))
+    } else {
+        // On the far side the unknown is eps = pi/2 - q; h decreases in eps.
+        let h_far = |e: f64| target - right_at(s, Side::Far, e).arm.length() * libm::sqrt(libm::cos(e));
+        let e = brent(h_far, 0.0, quarter, f64::NEG_INFINITY, -h_mid, 1e-300)?;
+        Ok((FRAC_PI_2 - e, libm::cos(e)))
+    }
 }
 
 /// Checks a sliding length: in [0, lbar); lbar itself is over range.
@@ -52,22 +74,23 @@ pub(crate) fn check_a_eq(s: &Scale, a_eq_m: f64) -> Result<f64> {
     Ok(a_eq_m)
 }
 
-/// Steps i-iii: returns `(P2, delta)`.
-fn solve(s: &Scale, a: f64) -> Result<(f64, f64)> {
+/// Steps i-iii: returns P2 and the left arm (`None` at alpha = 0).
+fn solve(s: &Scale, a: f64) -> Result<(f64, Option<Left>)> {
     let p1 = s.p1_n();
     let b = s.b_nm2();
-    let (delta, t1) = if s.alpha_rad() == 0.0 {
-        (0.0, p1)
+    let (left, t1) = if s.alpha_rad() == 0.0 {
+        (None, p1)
     } else {
-        let delta = solve_left_delta(s, a * libm::sqrt(p1 / b))?;
-        (delta, p1 * libm::cos(s.alpha_rad() - delta))
+        let l = solve_left(s, a * libm::sqrt(p1 / b))?;
+        let t1 = p1 * libm::cos(l.psi0);
+        (Some(l), t1)
     };
-    let q = solve_right_q(s, (s.lbar_m() - a) * libm::sqrt(t1 / b))?;
-    let p2 = t1 / libm::sin(q);
+    let (q, sin_q) = solve_right_q(s, (s.lbar_m() - a) * libm::sqrt(t1 / b))?;
+    let p2 = t1 / sin_q;
     if !p2.is_finite() || q == 0.0 {
         return Err(Error::OverRange);
     }
-    Ok((p2, delta))
+    Ok((p2, left))
 }
 
 /// The weight P2 (N) from the sliding length `a_eq_m` (m), fast path
@@ -92,8 +115,8 @@ pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
 /// [`Error::OverRange`].
 pub fn length(s: &Scale, a_eq_m: f64) -> Result<Estimate> {
     let a = check_a_eq(s, a_eq_m)?;
-    let (p2, delta) = solve(s, a)?;
-    let e = equilibrium_at(s, p2, delta)?;
+    let (p2, left) = solve(s, a)?;
+    let e = equilibrium_at(s, p2, left)?;
     let sens = derivatives(s, &e).da_dp2;
     let g = if sens > 0.0 { 1.0 / sens } else { f64::INFINITY };
     Ok(Estimate::new(p2, Gradient { a_eq: g, ..Gradient::default() }, [0.0, 0.0, a]))

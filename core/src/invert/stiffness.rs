@@ -25,12 +25,12 @@ pub fn stiffness(s: &Scale, a_eq_m: f64, psi0_rad: f64) -> Result<Estimate> {
     if s.alpha_rad() == 0.0 || a == 0.0 || psi0 == s.alpha_rad() {
         return Err(Error::Indeterminate);
     }
-    let arm = left_arm(s, s.alpha_rad() - psi0).arm;
+    let arm = left_arm(s, psi0, s.alpha_rad() - psi0).arm;
     let ll = arm.length();
     if !(ll > 0.0 && ll.is_finite()) {
         return Err(Error::Indeterminate);
     }
-    let b = s.p1_n() * (a / ll) * (a / ll);
+    let b = crate::error::finite(s.p1_n() * (a / ll) * (a / ll))?;
     let dll = arm.dlength_dtip(); // d Lambda_L / d psi0
     let gradient = Gradient { psi0: -2.0 * b * dll / ll, psie: 0.0, a_eq: 2.0 * b / a };
     Ok(Estimate::new(b, gradient, [psi0, 0.0, a]))
