@@ -45,6 +45,9 @@ pub struct Equilibrium {
     pub(crate) delta: f64,
     /// psie - pi/2, carried exactly (rad).
     pub(crate) q: f64,
+    /// sin and cos of eps/2, eps = pi - psie, carried exactly.
+    pub(crate) se: f64,
+    pub(crate) ce: f64,
 }
 
 /// Rates of change of the readings with the weight at an equilibrium.
@@ -66,13 +69,18 @@ pub(crate) struct Left {
     pub sx: f64,
     pub psi0: f64,
     pub delta: f64,
+    /// cos(psi0), as sin((pi/2 - alpha) + delta) near the horizontal so
+    /// that alpha = 90 deg is exact.
+    pub cos_psi0: f64,
 }
 
 pub(crate) fn left_arm(s: &Scale, psi0: f64, delta: f64) -> Left {
     let half = 0.5 * psi0;
     let (sx, cx) = (libm::sin(half), libm::cos(half));
     let arm = Arm { rho: sx / s.sa, cx, sa: s.sa, ca: s.ca, wd: libm::sin(0.5 * delta) / s.sa };
-    Left { arm, sx, psi0, delta }
+    let cos_psi0 =
+        if psi0 > core::f64::consts::FRAC_PI_4 { libm::sin(s.comp_alpha + delta) } else { libm::cos(psi0) };
+    Left { arm, sx, psi0, delta, cos_psi0 }
 }
 
 /// The left arm at a point of a bracket split at psi0 = alpha/2: below the
@@ -151,16 +159,19 @@ pub(crate) fn right_from_psie(s: &Scale, psie: f64) -> Right {
     right_from_half_eps(s, psie - FRAC_PI_2, libm::sin(half_eps), libm::cos(half_eps))
 }
 
-/// The equilibrium at a known left arm (from an inversion; `None` at
+/// The equilibrium with both arms known (from an inversion; left `None` at
 /// alpha = 0).
-pub(crate) fn equilibrium_at(s: &Scale, p2: f64, left: Option<Left>) -> Result<Equilibrium> {
-    let t = trial(s, p2, left).ok_or(Error::BelowRange)?;
-    checked(build(s, p2, &t))
+pub(crate) fn equilibrium_at(s: &Scale, p2: f64, left: Option<Left>, right: Right) -> Result<Equilibrium> {
+    checked(build(s, p2, &Trial { left, right, g: 0.0 }))
 }
 
-/// `P2 - P1 cos psi0 = (P2 - P1) + 2 P1 sin^2(psi0/2)`.
-fn excess(p1: f64, p2: f64, sx: f64) -> f64 {
-    (p2 - p1) + 2.0 * p1 * sx * sx
+/// `P2 - P1 cos psi0` with the least cancellation: for P2 >= P1 as
+/// `(P2 - P1) + 2 P1 sin^2(psi0/2)` (two non-negative terms), else as
+/// `P2 - t1` with `t1 = P1 cos psi0` (which loses fewer digits than the
+/// first form once P2 < P1). The remaining loss near psie = pi is repaired
+/// by `refine_right`.
+fn excess(p1: f64, p2: f64, sx: f64, t1: f64) -> f64 {
+    if p2 >= p1 { (p2 - p1) + 2.0 * p1 * sx * sx } else { p2 - t1 }
 }
 
 /// One trial state of the forward equation.
@@ -178,8 +189,8 @@ fn trial(s: &Scale, p2: f64, left: Option<Left>) -> Option<Trial> {
         let g = c2 * right.arm.length() - s.lbar_m();
         return Some(Trial { left: None, right, g });
     };
-    let t1 = p1 * libm::cos(left.psi0);
-    let right = right_from_load(s, p2, t1, excess(p1, p2, left.sx))?;
+    let t1 = p1 * left.cos_psi0;
+    let right = right_from_load(s, p2, t1, excess(p1, p2, left.sx, t1))?;
     let c1 = libm::sqrt(s.b_nm2() / p1);
     let g = c1 * left.arm.length() + c2 * right.arm.length() - s.lbar_m();
     Some(Trial { left: Some(left), right, g })
@@ -229,8 +240,33 @@ pub fn equilibrium(s: &Scale, p2_n: f64) -> Result<Equilibrium> {
             (Side::Far, brent(f, psi0_lo, half, f64::NEG_INFINITY, -g_mid, 1e-300)?)
         }
     };
-    let t = trial(s, p2, Some(left_at(s, side, v))).ok_or(Error::NoConvergence)?;
+    let mut t = trial(s, p2, Some(left_at(s, side, v))).ok_or(Error::NoConvergence)?;
+    if p2 < p1 && t.right.se < 0.25 {
+        // P2 < P1 with psie near pi: eps from the balance, through
+        // P2 - P1 cos psi0, has lost digits to cancellation. The right arm's
+        // own equation Lambda_R(eps) = (lbar - a_eq) / c2 fixes eps to full
+        // precision (its error is eps * log-small there).
+        if let Some(left) = &t.left {
+            let a = libm::sqrt(s.b_nm2() / p1) * left.arm.length();
+            if let Some(r) = refine_right(s, p2, a) {
+                t.right = r;
+            }
+        }
+    }
     checked(build(s, p2, &t))
+}
+
+/// Solves the right arm for eps = pi - psie in (0, pi/4] from its length.
+fn refine_right(s: &Scale, p2: f64, a: f64) -> Option<Right> {
+    let target = (s.lbar_m() - a) / libm::sqrt(s.b_nm2() / p2);
+    let quarter = core::f64::consts::FRAC_PI_4;
+    let f = |e: f64| target - right_at(s, Side::Far, e).arm.length();
+    let f_hi = f(quarter);
+    if !(f_hi > 0.0) {
+        return None;
+    }
+    let e = brent(f, 0.0, quarter, f64::NEG_INFINITY, f_hi, 1e-300).ok()?;
+    Some(right_at(s, Side::Far, e))
 }
 
 /// Rejects an equilibrium with a non-finite field (only reachable with
@@ -266,6 +302,8 @@ fn build(s: &Scale, p2: f64, t: &Trial) -> Equilibrium {
         m2_nm: 2.0 * s.ca * libm::sqrt(b * p2 * w2),
         delta,
         q: t.right.q,
+        se: t.right.se,
+        ce: t.right.ce,
     }
 }
 
@@ -277,35 +315,31 @@ pub fn derivatives(s: &Scale, e: &Equilibrium) -> Derivatives {
     let p2 = e.p2_n;
     let b = s.b_nm2();
     let c2 = libm::sqrt(b / p2);
-    let (t1, num, sx) = if s.alpha_rad() == 0.0 {
-        (p1, p2 - p1, 0.0)
-    } else {
-        let sx = libm::sin(0.5 * e.psi0_rad);
-        (p1 * libm::cos(e.psi0_rad), excess(p1, p2, sx), sx)
-    };
-    let Some(right) = right_from_load(s, p2, t1, num) else {
-        return Derivatives { dpsi0_dp2: 0.0, dpsie_dp2: 0.0, da_dp2: 0.0 };
-    };
+    let left = (s.alpha_rad() > 0.0).then(|| left_arm(s, e.psi0_rad, e.delta));
+    let sx = left.as_ref().map_or(0.0, |l| l.sx);
+    let right = right_from_half_eps(s, e.q, e.se, e.ce);
     let sin_psie = 2.0 * right.se * right.ce;
     let lr = right.arm.length();
     let dlr = -right.arm.dlength_dtip(); // d Lambda_R / d psie
     let dpsie_dp2_partial = -libm::sin(right.q) / (p2 * sin_psie);
     let g_p2 = -0.5 * c2 / p2 * lr + c2 * dlr * dpsie_dp2_partial;
-    if s.alpha_rad() == 0.0 || e.delta == 0.0 {
-        return Derivatives { dpsi0_dp2: 0.0, dpsie_dp2: dpsie_dp2_partial, da_dp2: -g_p2 };
-    }
-    let left = left_arm(s, e.psi0_rad, e.delta);
+    // Each reading's slope from its own arm equation, given S: the left arm
+    // a = c1 Lambda_L(psi0) and the right arm (lbar - a) / c2 = Lambda_R(psie).
+    // Unlike the chain rule through the balance (213), these stay accurate
+    // as psie -> pi, where the two chain-rule terms grow like 1/sin(psie)
+    // and cancel.
+    let dpsie = |da: f64| ((s.lbar_m() - e.a_eq_m) / (2.0 * p2) - da) / (c2 * dlr);
+    let Some(left) = left.filter(|_| e.delta > 0.0) else {
+        let da = -g_p2;
+        return Derivatives { dpsi0_dp2: 0.0, dpsie_dp2: dpsie(da), da_dp2: da };
+    };
     let c1 = libm::sqrt(b / p1);
-    let a_term = -c1 * left.arm.dlength_dtip(); // c1 dLambda_L/d delta > 0
+    let dll = left.arm.dlength_dtip(); // d Lambda_L / d psi0 < 0
+    let a_term = -c1 * dll; // c1 d Lambda_L / d delta > 0
     let dpsie_ddelta = p1 * 2.0 * sx * libm::cos(0.5 * e.psi0_rad) / (p2 * sin_psie);
     let b_term = c2 * dlr * dpsie_ddelta;
-    let ddelta_dp2 = -g_p2 / (a_term + b_term);
     let da = -g_p2 / (1.0 + b_term / a_term);
-    Derivatives {
-        dpsi0_dp2: -ddelta_dp2,
-        dpsie_dp2: dpsie_ddelta * ddelta_dp2 + dpsie_dp2_partial,
-        da_dp2: da,
-    }
+    Derivatives { dpsi0_dp2: da / (c1 * dll), dpsie_dp2: dpsie(da), da_dp2: da }
 }
 
 /// The sensitivity `S = d a_eq / d P2` (m/N) at fixed P1, eq. (220).

@@ -23,7 +23,7 @@ pub fn p2_min(s: &Scale) -> Result<Option<f64>> {
         return Ok(None);
     }
     let t1 = s.p1_n() * s.cos_alpha;
-    let (_, sin_q) = solve_right_q(s, s.lbar_m() * libm::sqrt(t1 / s.b_nm2()))?;
+    let (_, sin_q, _) = solve_right_q(s, s.lbar_m() * libm::sqrt(t1 / s.b_nm2()))?;
     crate::error::finite(t1 / sin_q).map(Some)
 }
 

@@ -14,10 +14,16 @@ Run from the repository root:
     pip install mpmath
     python3 tools/reference/scale_table.py
 
-Rows: kind, alpha_deg, p1_n, b_nm2, lbar_m, p2_n, psi0_deg, psie_deg, a_eq_m,
+Every input is an exact binary64 value (alpha_rad is written with repr
+and the solve uses that very number), so the Rust test poses the same
+problem to the last bit; near the range limits the outputs are sensitive
+enough to the inputs' rounding that this matters.
+
+Rows: kind, alpha_deg, alpha_rad, p1_n, b_nm2, lbar_m, p2_n, psi0_deg, psie_deg, a_eq_m,
 m1_nm, m2_nm, s_m_per_n. kind = eq (an equilibrium) or min (p2_n is the
 minimum measurable weight; the other outputs are those of a_eq = 0).
 """
+import math
 import os
 
 import mpmath
@@ -107,12 +113,20 @@ def moments(alpha, p1, b, p2, psi0, psie):
     return m1, m2
 
 
+def exact_alpha(alpha_deg):
+    """The binary64 alpha that the Rust side uses; at 90 deg core takes the
+    f64 nearest pi/2 as exactly horizontal, so the reference uses pi/2."""
+    return pi / 2 if alpha_deg == 90 else mpf(math.radians(alpha_deg))
+
+
 def row(kind, alpha_deg, p1, b, lbar, p2, sol, s):
     psi0, psie, a = sol
-    alpha = mp.radians(alpha_deg)
+    alpha = exact_alpha(alpha_deg)
     m1, m2 = moments(alpha, p1, b, p2, psi0, psie)
     vals = [alpha_deg, p1, b, lbar, p2, mp.degrees(psi0), mp.degrees(psie), a, m1, m2, s]
-    return kind + "," + ",".join(mpmath.nstr(mpf(v), 20, min_fixed=-30, max_fixed=30) for v in vals)
+    out = [mpmath.nstr(mpf(v), 20, min_fixed=-30, max_fixed=30) for v in vals]
+    out.insert(1, repr(math.pi / 2 if alpha_deg == 90 else float(alpha)))
+    return kind + "," + ",".join(out)
 
 
 def main():
@@ -126,16 +140,16 @@ def main():
         (10, "0.05", "0.6"),
     ]
     for alpha_deg in alphas:
-        alpha = pi / 2 if alpha_deg == 90 else mp.radians(alpha_deg)
+        alpha = exact_alpha(alpha_deg)
         for p1, b, lbar in configs:
-            p1, b, lbar = mpf(p1), mpf(b), mpf(lbar)
+            p1, b, lbar = mpf(p1), mpf(float(b)), mpf(float(lbar))
             pmin = p2_min(alpha, p1, b, lbar)
             base = pmin if pmin is not None else p1 * mpf("0.05")
             if pmin is not None:
                 rows.append(row("min", alpha_deg, p1, b, lbar, pmin, (alpha, pi - acos(p1 * cos(alpha) / pmin), mpf(0)), mpf(0)))
             for factor in ("1.02", "1.3", "2", "4", "15"):
                 p2 = base * mpf(factor) if pmin is not None else base * mpf(factor) * 20
-                p2 = mpf(mpmath.nstr(p2, 12))  # a round decimal weight
+                p2 = mpf(float(mpmath.nstr(p2, 12)))  # a round weight, as binary64
                 sol = solve(alpha, p1, b, lbar, p2)
                 if sol is None:
                     continue
@@ -149,7 +163,7 @@ def main():
     os.makedirs(os.path.dirname(OUT), exist_ok=True)
     with open(OUT, "w") as f:
         f.write("# scale reference, mpmath %s at %d digits; see tools/reference/scale_table.py\n" % (mpmath.__version__, mp.dps))
-        f.write("kind,alpha_deg,p1_n,b_nm2,lbar_m,p2_n,psi0_deg,psie_deg,a_eq_m,m1_nm,m2_nm,s_m_per_n\n")
+        f.write("kind,alpha_deg,alpha_rad,p1_n,b_nm2,lbar_m,p2_n,psi0_deg,psie_deg,a_eq_m,m1_nm,m2_nm,s_m_per_n\n")
         for r in rows:
             f.write(r + "\n")
     print("wrote %d rows to %s" % (len(rows), OUT))

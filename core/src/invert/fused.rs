@@ -146,8 +146,26 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
     let floor = p2_min(s)?.unwrap_or(0.0);
     // Lowest weight the iteration may try: just inside the range.
     let lowest = if floor > 0.0 { floor * (1.0 + 1e-12) } else { p1 * 1e-9 };
-    let mut p = start(s, &obs).max(lowest);
-    let mut lin = linearise(s, &obs, p)?;
+    let first = gauss_newton(s, &obs, start(s, &obs).max(lowest), lowest);
+    let (p, lin, iterations) = match first {
+        // Accept a fit as good as the noise allows (chi2 about dof = n - 1,
+        // and an exact fit for a single reading).
+        Ok(r) if r.1.chi2 <= 4.0 * (n - 1) as f64 + 1e-6 => r,
+        // A poor start (readings far outside the model, or a single angle
+        // whose curve turns) can end at the range boundary or at a local
+        // minimum: restart from the grid's local minima and keep the best.
+        _ => match multistart(s, &obs, floor, lowest) {
+            Ok(r) if first.as_ref().map_or(true, |f| r.1.chi2 < f.1.chi2) => r,
+            _ => first?,
+        },
+    };
+    finish(s, &obs, n, p, lin, iterations)
+}
+
+/// Gauss-Newton with step halving from `p`, kept at or above `lowest`.
+fn gauss_newton(s: &Scale, obs: &[Option<Observation>; 3], mut p: f64, lowest: f64) -> Result<(f64, Lin, u8)> {
+    let p1 = s.p1_n();
+    let mut lin = linearise(s, obs, p)?;
     let mut iterations = 0;
     while iterations < MAX_ITER {
         iterations += 1;
@@ -158,6 +176,18 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
         if step < 0.0 && p <= lowest * (1.0 + 1e-9) {
             return Err(Error::BelowRange);
         }
+        // A step below 1e-8 P2 is in Gauss-Newton's quadratic regime: take it
+        // as it is, since chi2 there is at rounding level and cannot rank it.
+        if step.abs() <= 1e-8 * p && p + step >= lowest {
+            let cand = p + step;
+            lin = linearise(s, obs, cand)?;
+            let moved = (cand - p).abs();
+            p = cand;
+            if moved <= 4.0 * f64::EPSILON * p {
+                break;
+            }
+            continue;
+        }
         let mut t = 1.0;
         let mut accepted = None;
         for _ in 0..60 {
@@ -165,7 +195,7 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
             if cand < lowest {
                 cand = lowest;
             }
-            if let Ok(l) = linearise(s, &obs, cand) {
+            if let Ok(l) = linearise(s, obs, cand) {
                 if l.chi2 <= lin.chi2 {
                     accepted = Some((cand, l));
                     break;
@@ -184,6 +214,47 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
             break;
         }
     }
+    Ok((p, lin, iterations))
+}
+
+/// Restarts Gauss-Newton from the (at most four) lowest local minima of
+/// chi2 on a grid that is geometric in the distance to the bottom of the
+/// range (so the structure just above the minimum weight is resolved), and
+/// keeps the best result.
+fn multistart(s: &Scale, obs: &[Option<Observation>; 3], floor: f64, lowest: f64) -> Result<(f64, Lin, u8)> {
+    const N: usize = 160;
+    let at = |i: usize| {
+        let x = libm::pow(10.0, -12.0 + 18.0 * i as f64 / (N - 1) as f64);
+        if floor > 0.0 { floor * (1.0 + x) } else { s.p1_n() * x * 1e3 }
+    };
+    let mut chi = [f64::INFINITY; N];
+    for (i, c) in chi.iter_mut().enumerate() {
+        if let Ok(l) = linearise(s, obs, at(i).max(lowest)) {
+            *c = l.chi2;
+        }
+    }
+    let mut minima = [(f64::INFINITY, 0usize); 4];
+    for i in 0..N {
+        let left = if i == 0 { f64::INFINITY } else { chi[i - 1] };
+        let right = if i + 1 == N { f64::INFINITY } else { chi[i + 1] };
+        if chi[i] <= left && chi[i] <= right && chi[i] < minima[3].0 {
+            minima[3] = (chi[i], i);
+            minima.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        }
+    }
+    let mut best: Option<(f64, Lin, u8)> = None;
+    for &(_, i) in minima.iter().filter(|m| m.0.is_finite()) {
+        if let Ok(r) = gauss_newton(s, obs, at(i).max(lowest), lowest) {
+            if best.as_ref().map_or(true, |b| r.1.chi2 < b.1.chi2) {
+                best = Some(r);
+            }
+        }
+    }
+    best.ok_or(Error::BelowRange)
+}
+
+fn finish(s: &Scale, obs: &[Option<Observation>; 3], n: u8, p: f64, lin: Lin, iterations: u8) -> Result<Fused> {
+    let p1 = s.p1_n();
     let sigma = 1.0 / libm::sqrt(lin.hess);
     if !(p.is_finite() && sigma.is_finite()) {
         return Err(Error::NoConvergence);

@@ -11,7 +11,7 @@
 
 use super::{Estimate, Gradient};
 use crate::error::{Error, Problem, Quantity, Result};
-use crate::forward::{Left, Side, derivatives, equilibrium_at, left_at, right_at};
+use crate::forward::{Left, Right, Side, derivatives, equilibrium_at, left_at, right_at};
 use crate::params::Scale;
 use crate::roots::brent;
 use core::f64::consts::FRAC_PI_2;
@@ -39,8 +39,8 @@ fn solve_left(s: &Scale, target: f64) -> Result<Left> {
 }
 
 /// Solves `Lambda_R(q) sqrt(sin q) = target` for q = psie - pi/2 and
-/// returns `(q, sin q)`, split at q = pi/4 (see [`right_at`]).
-pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<(f64, f64)> {
+/// returns `(q, sin q, arm)`, split at q = pi/4 (see [`right_at`]).
+pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<(f64, f64, Right)> {
     let quarter = 0.25 * core::f64::consts::PI;
     let h_near = |v: f64| {
         let q = v * v;
@@ -51,12 +51,12 @@ pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<(f64, f64)> {
     if h_mid >= 0.0 {
         let v = brent(h_near, 0.0, v_mid, -target, h_mid, 1e-300)?;
         let q = v * v;
-        Ok((q, libm::sin(q)))
+        Ok((q, libm::sin(q), right_at(s, Side::Near, v)))
     } else {
         // On the far side the unknown is eps = pi/2 - q; h decreases in eps.
         let h_far = |e: f64| target - right_at(s, Side::Far, e).arm.length() * libm::sqrt(libm::cos(e));
         let e = brent(h_far, 0.0, quarter, f64::NEG_INFINITY, -h_mid, 1e-300)?;
-        Ok((FRAC_PI_2 - e, libm::cos(e)))
+        Ok((FRAC_PI_2 - e, libm::cos(e), right_at(s, Side::Far, e)))
     }
 }
 
@@ -74,23 +74,23 @@ pub(crate) fn check_a_eq(s: &Scale, a_eq_m: f64) -> Result<f64> {
     Ok(a_eq_m)
 }
 
-/// Steps i-iii: returns P2 and the left arm (`None` at alpha = 0).
-fn solve(s: &Scale, a: f64) -> Result<(f64, Option<Left>)> {
+/// Steps i-iii: returns P2 and the two arms (left: `None` at alpha = 0).
+fn solve(s: &Scale, a: f64) -> Result<(f64, Option<Left>, Right)> {
     let p1 = s.p1_n();
     let b = s.b_nm2();
     let (left, t1) = if s.alpha_rad() == 0.0 {
         (None, p1)
     } else {
         let l = solve_left(s, a * libm::sqrt(p1 / b))?;
-        let t1 = p1 * libm::cos(l.psi0);
+        let t1 = p1 * l.cos_psi0;
         (Some(l), t1)
     };
-    let (q, sin_q) = solve_right_q(s, (s.lbar_m() - a) * libm::sqrt(t1 / b))?;
+    let (q, sin_q, right) = solve_right_q(s, (s.lbar_m() - a) * libm::sqrt(t1 / b))?;
     let p2 = t1 / sin_q;
     if !p2.is_finite() || q == 0.0 {
         return Err(Error::OverRange);
     }
-    Ok((p2, left))
+    Ok((p2, left, right))
 }
 
 /// The weight P2 (N) from the sliding length `a_eq_m` (m), fast path
@@ -104,7 +104,7 @@ fn solve(s: &Scale, a: f64) -> Result<(f64, Option<Left>)> {
 /// ```
 pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
     let a = check_a_eq(s, a_eq_m)?;
-    solve(s, a).map(|(p2, _)| p2)
+    solve(s, a).map(|(p2, _, _)| p2)
 }
 
 /// Mode 2: P2 (N) from the sliding length `a_eq_m` (m), with
@@ -115,8 +115,8 @@ pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
 /// [`Error::OverRange`].
 pub fn length(s: &Scale, a_eq_m: f64) -> Result<Estimate> {
     let a = check_a_eq(s, a_eq_m)?;
-    let (p2, left) = solve(s, a)?;
-    let e = equilibrium_at(s, p2, left)?;
+    let (p2, left, right) = solve(s, a)?;
+    let e = equilibrium_at(s, p2, left, right)?;
     let sens = derivatives(s, &e).da_dp2;
     let g = if sens > 0.0 { 1.0 / sens } else { f64::INFINITY };
     Ok(Estimate::new(p2, Gradient { a_eq: g, ..Gradient::default() }, [0.0, 0.0, a]))

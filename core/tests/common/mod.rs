@@ -8,6 +8,7 @@ use elastica_core::Scale;
 pub struct RefRow {
     pub kind: String,
     pub alpha_deg: f64,
+    pub alpha_rad: f64,
     pub p1: f64,
     pub b: f64,
     pub lbar: f64,
@@ -22,7 +23,7 @@ pub struct RefRow {
 
 impl RefRow {
     pub fn scale(&self) -> Scale {
-        Scale::new(self.alpha_deg.to_radians(), self.p1, self.b, self.lbar, 0.1).unwrap()
+        Scale::new(self.alpha_rad, self.p1, self.b, self.lbar, 0.1).unwrap()
     }
 }
 
@@ -36,16 +37,17 @@ pub fn scale_reference() -> Vec<RefRow> {
             RefRow {
                 kind: f[0].to_string(),
                 alpha_deg: p(1),
-                p1: p(2),
-                b: p(3),
-                lbar: p(4),
-                p2: p(5),
-                psi0_deg: p(6),
-                psie_deg: p(7),
-                a_eq: p(8),
-                m1: p(9),
-                m2: p(10),
-                s: p(11),
+                alpha_rad: p(2),
+                p1: p(3),
+                b: p(4),
+                lbar: p(5),
+                p2: p(6),
+                psi0_deg: p(7),
+                psie_deg: p(8),
+                a_eq: p(9),
+                m1: p(10),
+                m2: p(11),
+                s: p(12),
             }
         })
         .collect()
