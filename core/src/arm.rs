@@ -46,7 +46,11 @@ impl Arm {
     /// The scaled Carlson arguments (X, Y, Z) / sin^2 a.
     fn xyz(&self) -> (f64, f64, f64) {
         let r2 = self.rho * self.rho;
-        (r2 * self.ca * self.ca, self.cx * self.cx, r2 * self.cx * self.cx)
+        (
+            r2 * self.ca * self.ca,
+            self.cx * self.cx,
+            r2 * self.cx * self.cx,
+        )
     }
 
     /// Normalised length Lambda (dimensionless): arm length times sqrt(P/B).
@@ -82,7 +86,11 @@ impl Arm {
         let cos2x = (self.cx - sx) * (self.cx + sx);
         // ca^2 R_D(Y, Z, X) -> 0 like ca as ca -> 0 (X = rho^2 ca^2 -> 0):
         // take the limit instead of 0 * inf.
-        let first = if x == 0.0 { 0.0 } else { self.ca * self.ca * rd(y, z, x) };
+        let first = if x == 0.0 {
+            0.0
+        } else {
+            self.ca * self.ca * rd(y, z, x)
+        };
         let bracket = first - self.sa * self.sa * rd(z, x, y) + cos2x * rd(x, y, z);
         -0.5 * (self.rho * self.cx / self.sa) * (rf(x, y, z) / sw + sw / 3.0 * bracket)
     }

@@ -156,5 +156,9 @@ pub(crate) fn within(v: f64, lo: f64, hi: f64, q: Quantity) -> Result<f64> {
 
 /// A computed weight (N) or stiffness: finite, or over range.
 pub(crate) fn finite(v: f64) -> Result<f64> {
-    if v.is_finite() { Ok(v) } else { Err(Error::OverRange) }
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::OverRange)
+    }
 }

@@ -77,10 +77,25 @@ pub(crate) struct Left {
 pub(crate) fn left_arm(s: &Scale, psi0: f64, delta: f64) -> Left {
     let half = 0.5 * psi0;
     let (sx, cx) = (libm::sin(half), libm::cos(half));
-    let arm = Arm { rho: sx / s.sa, cx, sa: s.sa, ca: s.ca, wd: libm::sin(0.5 * delta) / s.sa };
-    let cos_psi0 =
-        if psi0 > core::f64::consts::FRAC_PI_4 { libm::sin(s.comp_alpha + delta) } else { libm::cos(psi0) };
-    Left { arm, sx, psi0, delta, cos_psi0 }
+    let arm = Arm {
+        rho: sx / s.sa,
+        cx,
+        sa: s.sa,
+        ca: s.ca,
+        wd: libm::sin(0.5 * delta) / s.sa,
+    };
+    let cos_psi0 = if psi0 > core::f64::consts::FRAC_PI_4 {
+        libm::sin(s.comp_alpha + delta)
+    } else {
+        libm::cos(psi0)
+    };
+    Left {
+        arm,
+        sx,
+        psi0,
+        delta,
+        cos_psi0,
+    }
 }
 
 /// The left arm at a point of a bracket split at psi0 = alpha/2: below the
@@ -120,7 +135,18 @@ fn right_from_half_eps(s: &Scale, q: f64, se: f64, ce: f64) -> Right {
     // Left-arm form of (pi - psie, pi - alpha): sin a' = cos(alpha/2),
     // cos a' = sin(alpha/2), d' = (psie - alpha)/2 = (q + (pi/2 - alpha))/2.
     let wd = libm::sin(0.5 * (q + s.comp_alpha)) / s.ca;
-    Right { arm: Arm { rho: se / s.ca, cx: ce, sa: s.ca, ca: s.sa, wd }, q, se, ce }
+    Right {
+        arm: Arm {
+            rho: se / s.ca,
+            cx: ce,
+            sa: s.ca,
+            ca: s.sa,
+            wd,
+        },
+        q,
+        se,
+        ce,
+    }
 }
 
 /// Right arm from the axial balance: `t1 = P1 cos psi0` and
@@ -156,13 +182,31 @@ pub(crate) fn right_at(s: &Scale, side: Side, v: f64) -> Right {
 /// Right arm from a measured tip angle psie in [pi/2, pi].
 pub(crate) fn right_from_psie(s: &Scale, psie: f64) -> Right {
     let half_eps = 0.5 * (core::f64::consts::PI - psie);
-    right_from_half_eps(s, psie - FRAC_PI_2, libm::sin(half_eps), libm::cos(half_eps))
+    right_from_half_eps(
+        s,
+        psie - FRAC_PI_2,
+        libm::sin(half_eps),
+        libm::cos(half_eps),
+    )
 }
 
 /// The equilibrium with both arms known (from an inversion; left `None` at
 /// alpha = 0).
-pub(crate) fn equilibrium_at(s: &Scale, p2: f64, left: Option<Left>, right: Right) -> Result<Equilibrium> {
-    checked(build(s, p2, &Trial { left, right, g: 0.0 }))
+pub(crate) fn equilibrium_at(
+    s: &Scale,
+    p2: f64,
+    left: Option<Left>,
+    right: Right,
+) -> Result<Equilibrium> {
+    checked(build(
+        s,
+        p2,
+        &Trial {
+            left,
+            right,
+            g: 0.0,
+        },
+    ))
 }
 
 /// `P2 - P1 cos psi0` with the least cancellation: for P2 >= P1 as
@@ -171,7 +215,11 @@ pub(crate) fn equilibrium_at(s: &Scale, p2: f64, left: Option<Left>, right: Righ
 /// first form once P2 < P1). The remaining loss near psie = pi is repaired
 /// by `refine_right`.
 fn excess(p1: f64, p2: f64, sx: f64, t1: f64) -> f64 {
-    if p2 >= p1 { (p2 - p1) + 2.0 * p1 * sx * sx } else { p2 - t1 }
+    if p2 >= p1 {
+        (p2 - p1) + 2.0 * p1 * sx * sx
+    } else {
+        p2 - t1
+    }
 }
 
 /// One trial state of the forward equation.
@@ -187,13 +235,21 @@ fn trial(s: &Scale, p2: f64, left: Option<Left>) -> Option<Trial> {
     let Some(left) = left else {
         let right = right_from_load(s, p2, p1, p2 - p1)?;
         let g = c2 * right.arm.length() - s.lbar_m();
-        return Some(Trial { left: None, right, g });
+        return Some(Trial {
+            left: None,
+            right,
+            g,
+        });
     };
     let t1 = p1 * left.cos_psi0;
     let right = right_from_load(s, p2, t1, excess(p1, p2, left.sx, t1))?;
     let c1 = libm::sqrt(s.b_nm2() / p1);
     let g = c1 * left.arm.length() + c2 * right.arm.length() - s.lbar_m();
-    Some(Trial { left: Some(left), right, g })
+    Some(Trial {
+        left: Some(left),
+        right,
+        g,
+    })
 }
 
 /// Solves the equilibrium under the weight `p2_n` (N).
@@ -211,7 +267,11 @@ fn trial(s: &Scale, p2: f64, left: Option<Left>) -> Option<Trial> {
 pub fn equilibrium(s: &Scale, p2_n: f64) -> Result<Equilibrium> {
     let p2 = positive(p2_n, Quantity::P2)?;
     let alpha = s.alpha_rad();
-    let at_sleeve = if alpha == 0.0 { None } else { Some(left_arm(s, alpha, 0.0)) };
+    let at_sleeve = if alpha == 0.0 {
+        None
+    } else {
+        Some(left_arm(s, alpha, 0.0))
+    };
     let t0 = trial(s, p2, at_sleeve).ok_or(Error::BelowRange)?;
     if t0.g.is_nan() {
         return Err(Error::NoConvergence);
@@ -224,20 +284,37 @@ pub fn equilibrium(s: &Scale, p2_n: f64) -> Result<Equilibrium> {
     }
     let p1 = s.p1_n();
     let psi0_lo = if p2 >= p1 { 0.0 } else { libm::acos(p2 / p1) };
-    let g_at = |side: Side, v: f64| trial(s, p2, Some(left_at(s, side, v))).map_or(f64::INFINITY, |t| t.g);
+    let g_at =
+        |side: Side, v: f64| trial(s, p2, Some(left_at(s, side, v))).map_or(f64::INFINITY, |t| t.g);
     let half = 0.5 * alpha;
     let (side, v) = if psi0_lo >= half {
         let w_hi = libm::sqrt(alpha - psi0_lo);
-        (Side::Near, brent(|w| g_at(Side::Near, w), 0.0, w_hi, t0.g, f64::INFINITY, 1e-300)?)
+        (
+            Side::Near,
+            brent(
+                |w| g_at(Side::Near, w),
+                0.0,
+                w_hi,
+                t0.g,
+                f64::INFINITY,
+                1e-300,
+            )?,
+        )
     } else {
         let w_mid = libm::sqrt(half);
         let g_mid = g_at(Side::Near, w_mid);
         if g_mid >= 0.0 {
-            (Side::Near, brent(|w| g_at(Side::Near, w), 0.0, w_mid, t0.g, g_mid, 1e-300)?)
+            (
+                Side::Near,
+                brent(|w| g_at(Side::Near, w), 0.0, w_mid, t0.g, g_mid, 1e-300)?,
+            )
         } else {
             // g decreases in psi0 on the far side.
             let f = |p: f64| -g_at(Side::Far, p);
-            (Side::Far, brent(f, psi0_lo, half, f64::NEG_INFINITY, -g_mid, 1e-300)?)
+            (
+                Side::Far,
+                brent(f, psi0_lo, half, f64::NEG_INFINITY, -g_mid, 1e-300)?,
+            )
         }
     };
     let mut t = trial(s, p2, Some(left_at(s, side, v))).ok_or(Error::NoConvergence)?;
@@ -272,8 +349,20 @@ fn refine_right(s: &Scale, p2: f64, a: f64) -> Option<Right> {
 /// Rejects an equilibrium with a non-finite field (only reachable with
 /// parameters so extreme that sqrt(B/P) overflows).
 fn checked(e: Equilibrium) -> Result<Equilibrium> {
-    let f = [e.psi0_rad, e.psie_rad, e.theta0_rad, e.theta_end_rad, e.a_eq_m, e.m1_nm, e.m2_nm];
-    if f.iter().all(|v| v.is_finite()) { Ok(e) } else { Err(Error::NoConvergence) }
+    let f = [
+        e.psi0_rad,
+        e.psie_rad,
+        e.theta0_rad,
+        e.theta_end_rad,
+        e.a_eq_m,
+        e.m1_nm,
+        e.m2_nm,
+    ];
+    if f.iter().all(|v| v.is_finite()) {
+        Ok(e)
+    } else {
+        Err(Error::NoConvergence)
+    }
 }
 
 fn build(s: &Scale, p2: f64, t: &Trial) -> Equilibrium {
@@ -282,7 +371,12 @@ fn build(s: &Scale, p2: f64, t: &Trial) -> Equilibrium {
         Some(l) => {
             let a = libm::sqrt(b / s.p1_n()) * l.arm.length();
             let w1 = l.arm.wd * (l.arm.cx + l.arm.ca * l.arm.rho);
-            (a.min(s.lbar_m()), 2.0 * s.sa * libm::sqrt(b * s.p1_n() * w1), l.psi0, l.delta)
+            (
+                a.min(s.lbar_m()),
+                2.0 * s.sa * libm::sqrt(b * s.p1_n() * w1),
+                l.psi0,
+                l.delta,
+            )
         }
         None => {
             let a = s.lbar_m() - libm::sqrt(b / p2) * t.right.arm.length();
@@ -331,7 +425,12 @@ pub fn derivatives(s: &Scale, e: &Equilibrium) -> Derivatives {
     let dpsie = |da: f64| ((s.lbar_m() - e.a_eq_m) / (2.0 * p2) - da) / (c2 * dlr);
     let Some(left) = left.filter(|_| e.delta > 0.0) else {
         let da = -g_p2;
-        return Derivatives { dpsi0_dp2: 0.0, dpsie_dp2: dpsie(da), da_dp2: da };
+        return Derivatives {
+            dpsi0_dp2: 0.0,
+            dpsie_dp2: dpsie(da),
+            da_dp2: da,
+        }
+        .sanitised();
     };
     let c1 = libm::sqrt(b / p1);
     let dll = left.arm.dlength_dtip(); // d Lambda_L / d psi0 < 0
@@ -339,7 +438,25 @@ pub fn derivatives(s: &Scale, e: &Equilibrium) -> Derivatives {
     let dpsie_ddelta = p1 * 2.0 * sx * libm::cos(0.5 * e.psi0_rad) / (p2 * sin_psie);
     let b_term = c2 * dlr * dpsie_ddelta;
     let da = -g_p2 / (1.0 + b_term / a_term);
-    Derivatives { dpsi0_dp2: da / (c1 * dll), dpsie_dp2: dpsie(da), da_dp2: da }
+    Derivatives {
+        dpsi0_dp2: da / (c1 * dll),
+        dpsie_dp2: dpsie(da),
+        da_dp2: da,
+    }
+    .sanitised()
+}
+
+impl Derivatives {
+    /// Slopes that over- or underflow (only for weights beyond ~1e300 P1,
+    /// where every slope is zero to f64 range) are reported as 0, never NaN.
+    fn sanitised(self) -> Self {
+        let f = |v: f64| if v.is_nan() { 0.0 } else { v };
+        Derivatives {
+            dpsi0_dp2: f(self.dpsi0_dp2),
+            dpsie_dp2: f(self.dpsie_dp2),
+            da_dp2: f(self.da_dp2),
+        }
+    }
 }
 
 /// The sensitivity `S = d a_eq / d P2` (m/N) at fixed P1, eq. (220).
@@ -352,7 +469,7 @@ pub fn derivatives(s: &Scale, e: &Equilibrium) -> Derivatives {
 /// ```
 pub fn sensitivity(s: &Scale, p2_n: f64) -> Result<f64> {
     let e = equilibrium(s, p2_n)?;
-    Ok(derivatives(s, &e).da_dp2)
+    crate::error::finite(derivatives(s, &e).da_dp2)
 }
 
 /// Sensitivity of the steelyard of the same counterweight and length,
@@ -360,12 +477,12 @@ pub fn sensitivity(s: &Scale, p2_n: f64) -> Result<f64> {
 pub fn steelyard_sensitivity(s: &Scale, p2_n: f64) -> Result<f64> {
     let p2 = positive(p2_n, Quantity::P2)?;
     let t = s.p1_n() + p2;
-    Ok(s.p1_n() * s.lbar_m() / (t * t))
+    crate::error::finite((s.p1_n() / t) * (s.lbar_m() / t))
 }
 
 /// The steelyard's sliding length `a = P2 lbar / (P1 + P2)` (m) from the
 /// lever balance `P1 a = P2 (lbar - a)`, eq. (219).
 pub fn steelyard_a_eq(s: &Scale, p2_n: f64) -> Result<f64> {
     let p2 = positive(p2_n, Quantity::P2)?;
-    Ok(p2 * s.lbar_m() / (s.p1_n() + p2))
+    crate::error::finite(p2 / (s.p1_n() + p2) * s.lbar_m())
 }

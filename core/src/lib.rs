@@ -36,6 +36,7 @@ pub mod shape;
 
 pub use error::{Error, Problem, Quantity, Result};
 pub use forward::{
-    Derivatives, Equilibrium, derivatives, equilibrium, sensitivity, steelyard_a_eq, steelyard_sensitivity,
+    Derivatives, Equilibrium, derivatives, equilibrium, sensitivity, steelyard_a_eq,
+    steelyard_sensitivity,
 };
 pub use params::Scale;

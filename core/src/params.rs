@@ -58,7 +58,11 @@ impl Scale {
             l_star,
             sa: libm::sin(half),
             ca: libm::cos(half),
-            cos_alpha: if horizontal { 0.0 } else { libm::cos(alpha_rad) },
+            cos_alpha: if horizontal {
+                0.0
+            } else {
+                libm::cos(alpha_rad)
+            },
             comp_alpha: FRAC_PI_2 - alpha_rad,
         })
     }

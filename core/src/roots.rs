@@ -80,7 +80,13 @@ pub(crate) fn brent<F: FnMut(f64) -> f64>(
         }
         a = b;
         fa = fb;
-        b += if d.abs() > tol { d } else if m > 0.0 { tol } else { -tol };
+        b += if d.abs() > tol {
+            d
+        } else if m > 0.0 {
+            tol
+        } else {
+            -tol
+        };
         fb = f(b);
         if fb.is_nan() {
             return Err(Error::NoConvergence);
@@ -95,7 +101,15 @@ mod tests {
 
     #[test]
     fn finds_roots_with_infinite_end() {
-        let r = brent(|x| libm::log(x) + 1.0, 0.0, 3.0, f64::NEG_INFINITY, libm::log(3.0) + 1.0, 0.0).unwrap();
+        let r = brent(
+            |x| libm::log(x) + 1.0,
+            0.0,
+            3.0,
+            f64::NEG_INFINITY,
+            libm::log(3.0) + 1.0,
+            0.0,
+        )
+        .unwrap();
         assert!((r - libm::exp(-1.0)).abs() < 1e-15);
         let r = brent(|x| x * x - 2.0, 0.0, 2.0, -2.0, 2.0, 0.0).unwrap();
         assert!((r - core::f64::consts::SQRT_2).abs() < 4e-16);
@@ -103,6 +117,9 @@ mod tests {
 
     #[test]
     fn rejects_a_bracket_without_sign_change() {
-        assert_eq!(brent(|x| x, 1.0, 2.0, 1.0, 2.0, 0.0), Err(Error::NoConvergence));
+        assert_eq!(
+            brent(|x| x, 1.0, 2.0, 1.0, 2.0, 0.0),
+            Err(Error::NoConvergence)
+        );
     }
 }

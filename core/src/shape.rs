@@ -73,11 +73,22 @@ pub fn rod_shape(s: &Scale, e: &Equilibrium, out: &mut [Point]) -> Result<usize>
     let k1 = libm::cos(0.5 * e.psi0_rad);
     let straight = s.alpha_rad() == 0.0 || e.delta == 0.0;
     let lk = if straight { (0.0, 0.0) } else { complete(k1)? };
-    let end = if straight { (0.0, a) } else { arm_offset(k1, c1, a, lk.0, lk.1)? };
+    let end = if straight {
+        (0.0, a)
+    } else {
+        arm_offset(k1, c1, a, lk.0, lk.1)?
+    };
     for (i, p) in left.iter_mut().enumerate() {
         let sigma = a * i as f64 / (nl - 1) as f64;
-        let o = if straight { (0.0, sigma) } else { arm_offset(k1, c1, sigma, lk.0, lk.1)? };
-        *p = Point { x_m: o.0 - end.0, y_m: o.1 - end.1 };
+        let o = if straight {
+            (0.0, sigma)
+        } else {
+            arm_offset(k1, c1, sigma, lk.0, lk.1)?
+        };
+        *p = Point {
+            x_m: o.0 - end.0,
+            y_m: o.1 - end.1,
+        };
     }
 
     // Right arm: sleeve exit at index 0 of `right`, tip at the last index.
@@ -85,13 +96,19 @@ pub fn rod_shape(s: &Scale, e: &Equilibrium, out: &mut [Point]) -> Result<usize>
     let c2 = libm::sqrt(s.b_nm2() / e.p2_n);
     let k2 = libm::sin(0.5 * e.psie_rad);
     let rk = complete(k2)?;
-    let exit = (s.l_star_m() * libm::sin(s.alpha_rad()), s.l_star_m() * libm::cos(s.alpha_rad()));
+    let exit = (
+        s.l_star_m() * libm::sin(s.alpha_rad()),
+        s.l_star_m() * libm::cos(s.alpha_rad()),
+    );
     let back = arm_offset(k2, c2, lr, rk.0, rk.1)?;
     let tip = (exit.0 + back.0, exit.1 - back.1);
     for (i, p) in right.iter_mut().enumerate() {
         let sigma = lr * (1.0 - i as f64 / (nr - 1) as f64);
         let o = arm_offset(k2, c2, sigma, rk.0, rk.1)?;
-        *p = Point { x_m: tip.0 - o.0, y_m: tip.1 + o.1 };
+        *p = Point {
+            x_m: tip.0 - o.0,
+            y_m: tip.1 + o.1,
+        };
     }
     Ok(n)
 }

@@ -22,7 +22,13 @@ fn table() -> Vec<Row> {
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
             let p = |i: usize| f[i].parse::<f64>().unwrap();
-            Row { func: f[0].to_string(), x: p(1), k: p(2), hi: p(3), lo: p(4) }
+            Row {
+                func: f[0].to_string(),
+                x: p(1),
+                k: p(2),
+                hi: p(3),
+                lo: p(4),
+            }
         })
         .collect()
 }
@@ -74,7 +80,9 @@ fn integrals_within_4_ulp() {
     let names = ["K", "E", "F", "Einc", "KmF"];
     let mut worst: Vec<Worst> = names.iter().map(|_| Worst::default()).collect();
     for r in table() {
-        let Some(i) = names.iter().position(|n| *n == r.func) else { continue };
+        let Some(i) = names.iter().position(|n| *n == r.func) else {
+            continue;
+        };
         let got = match i {
             0 => ellip_k(r.k),
             1 => ellip_e(r.k),
@@ -87,7 +95,10 @@ fn integrals_within_4_ulp() {
     }
     let mut ok = true;
     for (n, w) in names.iter().zip(&worst) {
-        println!("{n:5} {:5} points, worst {:.2} ulp at x = {:e}, k = {:e}", w.n, w.err, w.at.0, w.at.1);
+        println!(
+            "{n:5} {:5} points, worst {:.2} ulp at x = {:e}, k = {:e}",
+            w.n, w.err, w.at.0, w.at.1
+        );
         assert!(w.n > 100, "{n}: too few points");
         ok &= w.err <= 4.0;
     }
@@ -99,7 +110,9 @@ fn jacobi_within_4_eps_times_u() {
     let names = ["sn", "cn", "dn", "am"];
     let mut worst: Vec<Worst> = names.iter().map(|_| Worst::default()).collect();
     for r in table() {
-        let Some(i) = names.iter().position(|n| *n == r.func) else { continue };
+        let Some(i) = names.iter().position(|n| *n == r.func) else {
+            continue;
+        };
         let j = jacobi(r.x, r.k).unwrap();
         let got = [j.sn, j.cn, j.dn, j.am][i];
         let err = ((got - r.hi) - r.lo).abs() / (f64::EPSILON * r.x.abs().max(1.0));
@@ -107,7 +120,10 @@ fn jacobi_within_4_eps_times_u() {
     }
     let mut ok = true;
     for (n, w) in names.iter().zip(&worst) {
-        println!("{n:3} {:5} points, worst {:.2} eps*max(1,|u|) at u = {:e}, k = {:e}", w.n, w.err, w.at.0, w.at.1);
+        println!(
+            "{n:3} {:5} points, worst {:.2} eps*max(1,|u|) at u = {:e}, k = {:e}",
+            w.n, w.err, w.at.0, w.at.1
+        );
         ok &= w.err <= 4.0;
     }
     assert!(ok, "a Jacobi function exceeds 4 eps * max(1, |u|)");

@@ -39,7 +39,11 @@ fn physics_md_reference_point() {
 
 #[test]
 fn minimum_measurable_weight_exists_below_90_deg_only() {
-    let expected = [(0.0, 5.129_390_544_87), (30.0, 4.438_386_565_52), (60.0, 2.665_130_479_87)];
+    let expected = [
+        (0.0, 5.129_390_544_87),
+        (30.0, 4.438_386_565_52),
+        (60.0, 2.665_130_479_87),
+    ];
     for (alpha, p) in expected {
         let s = scale(alpha, 5.0, 0.1, 0.5);
         let pmin = p2_min(&s).unwrap().unwrap();
@@ -47,7 +51,11 @@ fn minimum_measurable_weight_exists_below_90_deg_only() {
         assert!(pmin > 5.0 * alpha.to_radians().cos());
         assert_eq!(equilibrium(&s, pmin * (1.0 - 1e-9)), Err(Error::BelowRange));
         let e = equilibrium(&s, pmin * (1.0 + 1e-9)).unwrap();
-        assert!(e.a_eq_m < 1e-6, "a_eq at the minimum should vanish: {}", e.a_eq_m);
+        assert!(
+            e.a_eq_m < 1e-6,
+            "a_eq at the minimum should vanish: {}",
+            e.a_eq_m
+        );
     }
     let s = scale(90.0, 5.0, 0.1, 0.5);
     assert_eq!(p2_min(&s).unwrap(), None);
@@ -101,14 +109,19 @@ fn lower_stiffness_widens_range_and_raises_sensitivity() {
             // S is largest at the bottom of the range.
             assert!(peak > sensitivity(&s, pmin * 1.05).unwrap());
             if let Some((p, k)) = prev {
-                assert!(pmin < p && peak > k, "alpha {alpha} B {b}: range {pmin} vs {p}, S {peak} vs {k}");
+                assert!(
+                    pmin < p && peak > k,
+                    "alpha {alpha} B {b}: range {pmin} vs {p}, S {peak} vs {k}"
+                );
             }
             prev = Some((pmin, peak));
         }
     }
     // Longer rod, same B: also a lower B/lbar^2.
     let long = scale(30.0, 5.0, 0.1, 0.7);
-    assert!(p2_min(&long).unwrap().unwrap() < p2_min(&scale(30.0, 5.0, 0.1, 0.5)).unwrap().unwrap());
+    assert!(
+        p2_min(&long).unwrap().unwrap() < p2_min(&scale(30.0, 5.0, 0.1, 0.5)).unwrap().unwrap()
+    );
 }
 
 #[test]
@@ -118,11 +131,16 @@ fn against_the_steelyard() {
         let s = scale(alpha, 5.0, 0.1, 0.5);
         let p = p2_min(&s).unwrap().unwrap() * (1.0 + 1e-9);
         let ratio = sensitivity(&s, p).unwrap() / steelyard_sensitivity(&s, p).unwrap();
-        assert!((14.5..27.0).contains(&ratio), "alpha {alpha}: ratio {ratio}");
+        assert!(
+            (14.5..27.0).contains(&ratio),
+            "alpha {alpha}: ratio {ratio}"
+        );
     }
     // ... and less sensitive above about 11-14 N for alpha >= 30 deg.
     for alpha in [30.0, 60.0] {
-        let x = steelyard_crossover(&scale(alpha, 5.0, 0.1, 0.5)).unwrap().unwrap();
+        let x = steelyard_crossover(&scale(alpha, 5.0, 0.1, 0.5))
+            .unwrap()
+            .unwrap();
         assert!((11.0..14.5).contains(&x), "alpha {alpha}: crossover {x}");
     }
 }

@@ -35,11 +35,16 @@ fn forward_matches_reference() {
         }
         assert!(errs[0] < 1e-10 && errs[1] < 1e-10, "angles {r:?}: {errs:?}");
         assert!(errs[2] < 1e-11, "a_eq {r:?}: {errs:?}");
-        assert!(errs[3] < 1e-10 && errs[4] < 1e-10, "moments {r:?}: {errs:?}");
+        assert!(
+            errs[3] < 1e-10 && errs[4] < 1e-10,
+            "moments {r:?}: {errs:?}"
+        );
         assert!(errs[5] < 1e-8, "S {r:?}: {errs:?}");
     }
-    println!("worst: psi0 {:.1e} deg, psie {:.1e} deg, a_eq {:.1e}, M1 {:.1e}, M2 {:.1e}, S {:.1e} (relative)",
-        worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]);
+    println!(
+        "worst: psi0 {:.1e} deg, psie {:.1e} deg, a_eq {:.1e}, M1 {:.1e}, M2 {:.1e}, S {:.1e} (relative)",
+        worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]
+    );
 }
 
 #[test]
@@ -62,21 +67,45 @@ fn inversions_recover_reference_weight() {
         // tolerance scales with each mode's condition number.
         let tol = |k: f64| 1e-12_f64.max(64.0 * f64::EPSILON * (1.0 + k));
         let m1 = invert::angles(r.p1, psi0, psie).unwrap();
-        assert!(rel(m1.value, r.p2) < tol(m1.condition), "angles {r:?} {m1:?}");
+        assert!(
+            rel(m1.value, r.p2) < tol(m1.condition),
+            "angles {r:?} {m1:?}"
+        );
         let m2 = invert::length(&s, r.a_eq).unwrap();
-        assert!(rel(m2.value, r.p2) < tol(m2.condition), "length {r:?} {m2:?}");
+        assert!(
+            rel(m2.value, r.p2) < tol(m2.condition),
+            "length {r:?} {m2:?}"
+        );
         let m3 = invert::right_arm(&s, r.a_eq, psie).unwrap();
-        assert!(rel(m3.value, r.p2) < tol(m3.condition), "right arm {r:?} {m3:?}");
+        assert!(
+            rel(m3.value, r.p2) < tol(m3.condition),
+            "right arm {r:?} {m3:?}"
+        );
         if r.alpha_deg > 0.0 {
             let m4 = invert::stiffness(&s, r.a_eq, psi0.min(s.alpha_rad())).unwrap();
-            assert!(rel(m4.value, r.b) < tol(m4.condition), "stiffness {r:?} {m4:?}");
+            assert!(
+                rel(m4.value, r.b) < tol(m4.condition),
+                "stiffness {r:?} {m4:?}"
+            );
         }
-        let o = |v: f64, sd: f64| Some(Observation { value: v, sigma: sd });
-        let rd = Readings { psi0_rad: o(psi0, 1e-3), psie_rad: o(psie, 1e-3), a_eq_m: o(r.a_eq, 1e-4) };
+        let o = |v: f64, sd: f64| {
+            Some(Observation {
+                value: v,
+                sigma: sd,
+            })
+        };
+        let rd = Readings {
+            psi0_rad: o(psi0, 1e-3),
+            psie_rad: o(psie, 1e-3),
+            a_eq_m: o(r.a_eq, 1e-4),
+        };
         let f = invert::fused(&s, &rd).unwrap();
         assert!(rel(f.p2_n, r.p2) < tol(f.condition), "fused {r:?} {f:?}");
         // With S from the reference, the Cramer-Rao sigma of mode 2 alone is
         // sigma_a / S; fusing more readings can only lower it.
-        assert!(f.sigma_n <= 1e-4 / r.s * (1.0 + 1e-6), "fused sigma {r:?} {f:?}");
+        assert!(
+            f.sigma_n <= 1e-4 / r.s * (1.0 + 1e-6),
+            "fused sigma {r:?} {f:?}"
+        );
     }
 }

@@ -21,7 +21,13 @@ fn rk4(psi: f64, dpsi: f64, load: f64, len: f64, n: usize) -> [f64; 4] {
 
 #[test]
 fn shape_matches_ode_integration() {
-    for (alpha, p2) in [(30.0, 8.0), (60.0, 4.0), (0.0, 6.0), (90.0, 2.0), (10.0, 20.0)] {
+    for (alpha, p2) in [
+        (30.0, 8.0),
+        (60.0, 4.0),
+        (0.0, 6.0),
+        (90.0, 2.0),
+        (10.0, 20.0),
+    ] {
         let s = Scale::new(f64::to_radians(alpha), 5.0, 0.1, 0.5, 0.08).unwrap();
         let e = equilibrium(&s, p2).unwrap();
         let mut pts = [Point::default(); 200];
@@ -29,14 +35,36 @@ fn shape_matches_ode_integration() {
         assert_eq!(n, 200);
         // Left arm from its tip: psi0, zero moment, to the sleeve.
         let l = rk4(e.psi0_rad, 0.0, 5.0 / 0.1, e.a_eq_m, 20_000);
-        assert!((l[0] - s.alpha_rad()).abs() < 1e-9, "alpha {alpha}: left arm ends at {}", l[0]);
-        assert!((pts[0].x_m + l[2]).abs() < 1e-9 && (pts[0].y_m + l[3]).abs() < 1e-9, "alpha {alpha}: left tip {:?} vs {:?}", pts[0], l);
+        assert!(
+            (l[0] - s.alpha_rad()).abs() < 1e-9,
+            "alpha {alpha}: left arm ends at {}",
+            l[0]
+        );
+        assert!(
+            (pts[0].x_m + l[2]).abs() < 1e-9 && (pts[0].y_m + l[3]).abs() < 1e-9,
+            "alpha {alpha}: left tip {:?} vs {:?}",
+            pts[0],
+            l
+        );
         // Right arm from the sleeve exit: psi = alpha, psi' = M2/B, to the tip.
-        let r = rk4(s.alpha_rad(), e.m2_nm / 0.1, -p2 / 0.1, 0.5 - e.a_eq_m, 20_000);
-        assert!((r[0] - e.psie_rad).abs() < 1e-8 && r[1].abs() < 1e-6, "alpha {alpha}: right tip {:?}", r);
+        let r = rk4(
+            s.alpha_rad(),
+            e.m2_nm / 0.1,
+            -p2 / 0.1,
+            0.5 - e.a_eq_m,
+            20_000,
+        );
+        assert!(
+            (r[0] - e.psie_rad).abs() < 1e-8 && r[1].abs() < 1e-6,
+            "alpha {alpha}: right tip {:?}",
+            r
+        );
         let exit = (0.08 * s.alpha_rad().sin(), 0.08 * s.alpha_rad().cos());
         let tip = pts[199];
-        assert!((tip.x_m - exit.0 - r[2]).abs() < 1e-9 && (tip.y_m - exit.1 - r[3]).abs() < 1e-9, "alpha {alpha}: {tip:?} vs {r:?}");
+        assert!(
+            (tip.x_m - exit.0 - r[2]).abs() < 1e-9 && (tip.y_m - exit.1 - r[3]).abs() < 1e-9,
+            "alpha {alpha}: {tip:?} vs {r:?}"
+        );
         // Consecutive points are never farther apart than the arc between them.
         let step: f64 = 0.5 / 40.0;
         for w in pts.windows(2) {

@@ -38,7 +38,12 @@ fn quadrant(x: f64, sx: f64, cx: f64) -> Quadrant {
         2 => (-sx, -cx),
         _ => (cx, -sx),
     };
-    Quadrant { j, odd: libm::fmod(j, 2.0) != 0.0, s, c: c.abs() }
+    Quadrant {
+        j,
+        odd: libm::fmod(j, 2.0) != 0.0,
+        s,
+        c: c.abs(),
+    }
 }
 
 /// `F(t)` for |t| < pi/2 from sin t, cos t >= 0 (odd in s).
@@ -113,7 +118,11 @@ pub fn ellip_f(phi: f64, k: f64) -> Result<f64, EllipticError> {
     let x = phi.abs();
     if kc2 == 0.0 {
         // k = 1: finite below pi/2 only (F = atanh(sin phi)).
-        let v = if x < FRAC_PI_2 { f_core(libm::sin(x), libm::cos(x), k, kc2) } else { f64::INFINITY };
+        let v = if x < FRAC_PI_2 {
+            f_core(libm::sin(x), libm::cos(x), k, kc2)
+        } else {
+            f64::INFINITY
+        };
         return Ok(if phi < 0.0 { -v } else { v });
     }
     let q = quadrant(x, libm::sin(x), libm::cos(x));
@@ -183,7 +192,11 @@ pub fn k_minus_f(m: f64, k: f64) -> Result<f64, EllipticError> {
     let (k, kc2) = check_modulus(k)?;
     if kc2 == 0.0 {
         // k = 1: K is infinite, F(m) finite for |m| < pi/2.
-        return Ok(if m <= FRAC_PI_2 { f64::INFINITY } else { f64::NEG_INFINITY });
+        return Ok(if m <= FRAC_PI_2 {
+            f64::INFINITY
+        } else {
+            f64::NEG_INFINITY
+        });
     }
     let tau = FRAC_PI_2 - m;
     // sin tau = cos m, cos tau = sin m; reduce |tau| (G is odd).
@@ -200,4 +213,3 @@ pub fn k_minus_f(m: f64, k: f64) -> Result<f64, EllipticError> {
     };
     Ok(if tau < 0.0 { -v } else { v })
 }
-

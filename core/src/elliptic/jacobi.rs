@@ -42,7 +42,12 @@ pub fn jacobi(u: f64, k: f64) -> Result<Jacobi, EllipticError> {
     let (k, kc2) = check_modulus(k)?;
     if k == 0.0 {
         let (sn, cn) = (libm::sin(u), libm::cos(u));
-        return Ok(Jacobi { am: u, sn, cn, dn: 1.0 });
+        return Ok(Jacobi {
+            am: u,
+            sn,
+            cn,
+            dn: 1.0,
+        });
     }
     if kc2 == 0.0 {
         let ch = libm::cosh(u);
@@ -61,7 +66,11 @@ pub fn jacobi(u: f64, k: f64) -> Result<Jacobi, EllipticError> {
     // |r| <= K in exact arithmetic; the clamp only matters for |u| so large
     // that the reduction itself has no correct digit (the error bound
     // 4 eps |u| then exceeds the period).
-    let r = if n == 0.0 { u } else { (u - 2.0 * n * kk).clamp(-kk, kk) };
+    let r = if n == 0.0 {
+        u
+    } else {
+        (u - 2.0 * n * kk).clamp(-kk, kk)
+    };
     let mut phi = landen_am(r, k, kc);
     // One Newton step on F(phi) = r, F' = 1/dn. F is accurate to a few ulp,
     // so this removes the error the Landen back-recurrence accumulates near
@@ -75,7 +84,12 @@ pub fn jacobi(u: f64, k: f64) -> Result<Jacobi, EllipticError> {
     let dn = libm::sqrt(kc2 + k * k * c * c);
     let odd = libm::fmod(n, 2.0) != 0.0;
     let (sn, cn) = if odd { (-s, -c) } else { (s, c) };
-    Ok(Jacobi { am: phi + n * PI, sn, cn, dn })
+    Ok(Jacobi {
+        am: phi + n * PI,
+        sn,
+        cn,
+        dn,
+    })
 }
 
 /// Amplitude of `u` (|u| <= K) by the descending Landen transformation.

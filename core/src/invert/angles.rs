@@ -30,6 +30,10 @@ pub fn angles(p1_n: f64, psi0_rad: f64, psie_rad: f64) -> Result<Estimate> {
     }
     // dP2/dpsi0 = P1 sin psi0 / cos psie;
     // dP2/dpsie = -P1 cos psi0 sin psie / cos^2 psie = P2 sin psie / cos psie.
-    let gradient = Gradient { psi0: p1 * libm::sin(psi0) / ce, psie: p2 * libm::sin(psie) / ce, a_eq: 0.0 };
+    let gradient = Gradient {
+        psi0: p1 * libm::sin(psi0) / ce,
+        psie: p2 * libm::sin(psie) / ce,
+        a_eq: 0.0,
+    };
     Ok(Estimate::new(p2, gradient, [psi0, psie, 0.0]))
 }

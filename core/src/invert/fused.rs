@@ -99,7 +99,13 @@ fn linearise(s: &Scale, obs: &[Option<Observation>; 3], p2: f64) -> Result<Lin> 
     let d = derivatives(s, &eq);
     let pred = [eq.psi0_rad, eq.psie_rad, eq.a_eq_m];
     let slope = [d.dpsi0_dp2, d.dpsie_dp2, d.da_dp2];
-    let mut lin = Lin { chi2: 0.0, grad: 0.0, hess: 0.0, eq, jac: [0.0; 3] };
+    let mut lin = Lin {
+        chi2: 0.0,
+        grad: 0.0,
+        hess: 0.0,
+        eq,
+        jac: [0.0; 3],
+    };
     for i in 0..3 {
         if let Some(o) = obs[i] {
             let r = (o.value - pred[i]) / o.sigma;
@@ -145,7 +151,11 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
     let p1 = s.p1_n();
     let floor = p2_min(s)?.unwrap_or(0.0);
     // Lowest weight the iteration may try: just inside the range.
-    let lowest = if floor > 0.0 { floor * (1.0 + 1e-12) } else { p1 * 1e-9 };
+    let lowest = if floor > 0.0 {
+        floor * (1.0 + 1e-12)
+    } else {
+        p1 * 1e-9
+    };
     let first = gauss_newton(s, &obs, start(s, &obs).max(lowest), lowest);
     let (p, lin, iterations) = match first {
         // Accept a fit as good as the noise allows (chi2 about dof = n - 1,
@@ -163,7 +173,12 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
 }
 
 /// Gauss-Newton with step halving from `p`, kept at or above `lowest`.
-fn gauss_newton(s: &Scale, obs: &[Option<Observation>; 3], mut p: f64, lowest: f64) -> Result<(f64, Lin, u8)> {
+fn gauss_newton(
+    s: &Scale,
+    obs: &[Option<Observation>; 3],
+    mut p: f64,
+    lowest: f64,
+) -> Result<(f64, Lin, u8)> {
     let p1 = s.p1_n();
     let mut lin = linearise(s, obs, p)?;
     let mut iterations = 0;
@@ -221,11 +236,20 @@ fn gauss_newton(s: &Scale, obs: &[Option<Observation>; 3], mut p: f64, lowest: f
 /// chi2 on a grid that is geometric in the distance to the bottom of the
 /// range (so the structure just above the minimum weight is resolved), and
 /// keeps the best result.
-fn multistart(s: &Scale, obs: &[Option<Observation>; 3], floor: f64, lowest: f64) -> Result<(f64, Lin, u8)> {
+fn multistart(
+    s: &Scale,
+    obs: &[Option<Observation>; 3],
+    floor: f64,
+    lowest: f64,
+) -> Result<(f64, Lin, u8)> {
     const N: usize = 160;
     let at = |i: usize| {
         let x = libm::pow(10.0, -12.0 + 18.0 * i as f64 / (N - 1) as f64);
-        if floor > 0.0 { floor * (1.0 + x) } else { s.p1_n() * x * 1e3 }
+        if floor > 0.0 {
+            floor * (1.0 + x)
+        } else {
+            s.p1_n() * x * 1e3
+        }
     };
     let mut chi = [f64::INFINITY; N];
     for (i, c) in chi.iter_mut().enumerate() {
@@ -236,7 +260,11 @@ fn multistart(s: &Scale, obs: &[Option<Observation>; 3], floor: f64, lowest: f64
     let mut minima = [(f64::INFINITY, 0usize); 4];
     for i in 0..N {
         let left = if i == 0 { f64::INFINITY } else { chi[i - 1] };
-        let right = if i + 1 == N { f64::INFINITY } else { chi[i + 1] };
+        let right = if i + 1 == N {
+            f64::INFINITY
+        } else {
+            chi[i + 1]
+        };
         if chi[i] <= left && chi[i] <= right && chi[i] < minima[3].0 {
             minima[3] = (chi[i], i);
             minima.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
@@ -253,7 +281,14 @@ fn multistart(s: &Scale, obs: &[Option<Observation>; 3], floor: f64, lowest: f64
     best.ok_or(Error::BelowRange)
 }
 
-fn finish(s: &Scale, obs: &[Option<Observation>; 3], n: u8, p: f64, lin: Lin, iterations: u8) -> Result<Fused> {
+fn finish(
+    s: &Scale,
+    obs: &[Option<Observation>; 3],
+    n: u8,
+    p: f64,
+    lin: Lin,
+    iterations: u8,
+) -> Result<Fused> {
     let p1 = s.p1_n();
     let sigma = 1.0 / libm::sqrt(lin.hess);
     if !(p.is_finite() && sigma.is_finite()) {

@@ -54,7 +54,8 @@ pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<(f64, f64, Right)>
         Ok((q, libm::sin(q), right_at(s, Side::Near, v)))
     } else {
         // On the far side the unknown is eps = pi/2 - q; h decreases in eps.
-        let h_far = |e: f64| target - right_at(s, Side::Far, e).arm.length() * libm::sqrt(libm::cos(e));
+        let h_far =
+            |e: f64| target - right_at(s, Side::Far, e).arm.length() * libm::sqrt(libm::cos(e));
         let e = brent(h_far, 0.0, quarter, f64::NEG_INFINITY, -h_mid, 1e-300)?;
         Ok((FRAC_PI_2 - e, libm::cos(e), right_at(s, Side::Far, e)))
     }
@@ -118,6 +119,17 @@ pub fn length(s: &Scale, a_eq_m: f64) -> Result<Estimate> {
     let (p2, left, right) = solve(s, a)?;
     let e = equilibrium_at(s, p2, left, right)?;
     let sens = derivatives(s, &e).da_dp2;
-    let g = if sens > 0.0 { 1.0 / sens } else { f64::INFINITY };
-    Ok(Estimate::new(p2, Gradient { a_eq: g, ..Gradient::default() }, [0.0, 0.0, a]))
+    let g = if sens > 0.0 {
+        1.0 / sens
+    } else {
+        f64::INFINITY
+    };
+    Ok(Estimate::new(
+        p2,
+        Gradient {
+            a_eq: g,
+            ..Gradient::default()
+        },
+        [0.0, 0.0, a],
+    ))
 }

@@ -34,8 +34,8 @@ mod stiffness;
 
 pub use angles::angles;
 pub use fused::{Fused, Observation, Readings, fused};
-pub use length::{length, length_p2};
 pub(crate) use length::solve_right_q;
+pub use length::{length, length_p2};
 pub use right_arm::right_arm;
 pub use stiffness::stiffness;
 
@@ -80,19 +80,39 @@ impl Estimate {
         let g = [gradient.psi0, gradient.psie, gradient.a_eq];
         let mut k = 0.0;
         for (gi, ri) in g.iter().zip(readings.iter()) {
-            if *gi != 0.0 {
+            // A zero reading (or an unused one) contributes no relative
+            // perturbation, even where the slope is infinite.
+            if *gi != 0.0 && *ri != 0.0 {
                 k += (gi * ri).abs();
             }
         }
-        let condition = if value != 0.0 { k / value.abs() } else { f64::INFINITY };
-        Estimate { value, gradient, condition }
+        let condition = if value != 0.0 {
+            k / value.abs()
+        } else {
+            f64::INFINITY
+        };
+        Estimate {
+            value,
+            gradient,
+            condition,
+        }
     }
 
     /// Standard deviation of the value propagated linearly from the
-    /// readings' standard deviations (same unit as the value).
+    /// readings' standard deviations (same unit as the value); a
+    /// non-finite sigma gives +inf.
     pub fn sigma(&self, s: &Sigmas) -> f64 {
         let g = &self.gradient;
-        let t = [g.psi0 * s.psi0_rad, g.psie * s.psie_rad, g.a_eq * s.a_eq_m];
-        libm::sqrt(t.iter().map(|v| if v.is_finite() { v * v } else { f64::INFINITY }).sum())
+        let term = |g: f64, sd: f64| if sd == 0.0 || g == 0.0 { 0.0 } else { g * sd };
+        let t = [
+            term(g.psi0, s.psi0_rad),
+            term(g.psie, s.psie_rad),
+            term(g.a_eq, s.a_eq_m),
+        ];
+        libm::sqrt(
+            t.iter()
+                .map(|v| if v.is_finite() { v * v } else { f64::INFINITY })
+                .sum(),
+        )
     }
 }

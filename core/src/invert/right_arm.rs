@@ -33,6 +33,10 @@ pub fn right_arm(s: &Scale, a_eq_m: f64, psie_rad: f64) -> Result<Estimate> {
     }
     let dlr = -arm.dlength_dtip();
     let g_psie = if lr > 0.0 { 2.0 * p2 * dlr / lr } else { 0.0 };
-    let gradient = Gradient { psi0: 0.0, psie: g_psie, a_eq: 2.0 * p2 / r };
+    let gradient = Gradient {
+        psi0: 0.0,
+        psie: g_psie,
+        a_eq: 2.0 * p2 / r,
+    };
     Ok(Estimate::new(p2, gradient, [0.0, psie, a]))
 }

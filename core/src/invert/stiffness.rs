@@ -32,6 +32,10 @@ pub fn stiffness(s: &Scale, a_eq_m: f64, psi0_rad: f64) -> Result<Estimate> {
     }
     let b = crate::error::finite(s.p1_n() * (a / ll) * (a / ll))?;
     let dll = arm.dlength_dtip(); // d Lambda_L / d psi0
-    let gradient = Gradient { psi0: -2.0 * b * dll / ll, psie: 0.0, a_eq: 2.0 * b / a };
+    let gradient = Gradient {
+        psi0: -2.0 * b * dll / ll,
+        psie: 0.0,
+        a_eq: 2.0 * b / a,
+    };
     Ok(Estimate::new(b, gradient, [psi0, 0.0, a]))
 }

@@ -55,5 +55,9 @@ pub fn scale_reference() -> Vec<RefRow> {
 
 /// Relative difference |a - b| / |b| (absolute when b = 0).
 pub fn rel(a: f64, b: f64) -> f64 {
-    if b == 0.0 { a.abs() } else { ((a - b) / b).abs() }
+    if b == 0.0 {
+        a.abs()
+    } else {
+        ((a - b) / b).abs()
+    }
 }
