@@ -339,7 +339,7 @@ fn refine_right(s: &Scale, p2: f64, a: f64) -> Option<Right> {
     let quarter = core::f64::consts::FRAC_PI_4;
     let f = |e: f64| target - right_at(s, Side::Far, e).arm.length();
     let f_hi = f(quarter);
-    if !(f_hi > 0.0) {
+    if f_hi.is_nan() || f_hi <= 0.0 {
         return None;
     }
     let e = brent(f, 0.0, quarter, f64::NEG_INFINITY, f_hi, 1e-300).ok()?;
@@ -389,7 +389,7 @@ fn build(s: &Scale, p2: f64, t: &Trial) -> Equilibrium {
         p2_n: p2,
         psi0_rad: psi0,
         psie_rad: FRAC_PI_2 + t.right.q,
-        theta0_rad: -delta,
+        theta0_rad: 0.0 - delta,
         theta_end_rad: t.right.q + s.comp_alpha,
         a_eq_m: a_eq,
         m1_nm: m1,

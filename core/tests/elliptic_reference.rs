@@ -63,7 +63,7 @@ struct Worst {
 impl Worst {
     fn add(&mut self, e: f64, x: f64, k: f64) {
         self.n += 1;
-        if !(e <= self.err) {
+        if e.is_nan() || e > self.err {
             self.err = e;
             self.at = (x, k);
         }

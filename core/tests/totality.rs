@@ -39,8 +39,8 @@ proptest! {
     fn elliptic_functions_are_total(x in wild(), k in wild()) {
         for v in [elliptic::ellip_k(k), elliptic::ellip_e(k), elliptic::ellip_f(x, k),
                   elliptic::ellip_e_inc(x, k), elliptic::k_minus_f(x, k), elliptic::am(x, k),
-                  elliptic::sn(x, k), elliptic::cn(x, k), elliptic::dn(x, k)] {
-            if let Ok(v) = v { prop_assert!(!v.is_nan(), "NaN at x={x:e} k={k:e}"); }
+                  elliptic::sn(x, k), elliptic::cn(x, k), elliptic::dn(x, k)].into_iter().flatten() {
+            prop_assert!(!v.is_nan(), "NaN at x={x:e} k={k:e}");
         }
     }
 
@@ -67,11 +67,9 @@ proptest! {
             if let Ok(Some(p)) = p2_min(&s) { prop_assert!(p.is_finite()); }
             let sig = Sigmas { psi0_rad: sg.abs(), psie_rad: sg.abs(), a_eq_m: sg.abs() };
             for m in [invert::angles(p1, r0, r1), invert::length(&s, r2), invert::right_arm(&s, r2, r1),
-                      invert::stiffness(&s, r2, r0)] {
-                if let Ok(m) = m {
-                    prop_assert!(m.value.is_finite(), "{m:?}");
-                    prop_assert!(!m.condition.is_nan() && !m.sigma(&sig).is_nan());
-                }
+                      invert::stiffness(&s, r2, r0)].into_iter().flatten() {
+                prop_assert!(m.value.is_finite(), "{m:?}");
+                prop_assert!(!m.condition.is_nan() && !m.sigma(&sig).is_nan());
             }
             prop_assert!(ok_weight(&invert::length_p2(&s, r2)));
             let o = |v: f64| Some(Observation { value: v, sigma: sg });

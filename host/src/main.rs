@@ -1,1 +1,65 @@
-fn main() {}
+//! `elastica`: the host tool of the elastica arm scale.
+
+mod cli;
+mod commands;
+mod error;
+mod output;
+
+use clap::Parser;
+use clap::error::ErrorKind;
+use cli::{Cli, Command};
+use error::{CliError, EXIT_INVALID};
+
+fn wants_json() -> bool {
+    std::env::args().any(|a| a == "--json")
+}
+
+/// Prints a failure: one line on stderr, and the JSON error on stdout when
+/// `--json` was asked for.
+fn fail(e: &CliError) -> ! {
+    eprintln!("error: {}", e.message);
+    if wants_json() {
+        println!("{}", output::json_error(e.kind, &e.message));
+    }
+    std::process::exit(e.code)
+}
+
+fn main() {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e)
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) =>
+        {
+            e.exit()
+        }
+        Err(e) => {
+            let text = e.render().to_string();
+            let line = text
+                .lines()
+                .next()
+                .unwrap_or("invalid arguments")
+                .trim_start_matches("error: ")
+                .to_string();
+            fail(&CliError {
+                kind: "invalid_input",
+                message: format!("{line} (see --help)"),
+                code: EXIT_INVALID,
+            })
+        }
+    };
+    let (result, json) = match &cli.command {
+        Command::Forward(a) => (commands::forward::run(a), a.scale.json),
+        Command::Invert(a) => (commands::invert::run(a), a.scale.json),
+        Command::Range(a) => (commands::range::run(a), a.scale.json),
+    };
+    match result {
+        Ok(r) if json => println!("{}", r.to_json()),
+        Ok(r) => print!("{}", r.to_text()),
+        Err(e) => fail(&e),
+    }
+}

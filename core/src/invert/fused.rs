@@ -165,7 +165,7 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
         // whose curve turns) can end at the range boundary or at a local
         // minimum: restart from the grid's local minima and keep the best.
         _ => match multistart(s, &obs, floor, lowest) {
-            Ok(r) if first.as_ref().map_or(true, |f| r.1.chi2 < f.1.chi2) => r,
+            Ok(r) if first.as_ref().is_ok_and(|f| r.1.chi2 < f.1.chi2) || first.is_err() => r,
             _ => first?,
         },
     };
@@ -184,7 +184,7 @@ fn gauss_newton(
     let mut iterations = 0;
     while iterations < MAX_ITER {
         iterations += 1;
-        if !(lin.hess > 0.0) || !lin.hess.is_finite() {
+        if lin.hess.is_nan() || lin.hess <= 0.0 || !lin.hess.is_finite() {
             return Err(Error::NoConvergence);
         }
         let step = lin.grad / lin.hess;
@@ -273,7 +273,7 @@ fn multistart(
     let mut best: Option<(f64, Lin, u8)> = None;
     for &(_, i) in minima.iter().filter(|m| m.0.is_finite()) {
         if let Ok(r) = gauss_newton(s, obs, at(i).max(lowest), lowest) {
-            if best.as_ref().map_or(true, |b| r.1.chi2 < b.1.chi2) {
+            if best.as_ref().is_none_or(|b| r.1.chi2 < b.1.chi2) {
                 best = Some(r);
             }
         }
@@ -295,10 +295,10 @@ fn finish(
         return Err(Error::NoConvergence);
     }
     let mut k = 0.0;
-    for i in 0..3 {
-        if let Some(o) = obs[i] {
+    for (o, j) in obs.iter().zip(lin.jac) {
+        if let Some(o) = o {
             // dP2/dr_i = (J_i / sigma_i) / H.
-            k += (o.value * lin.jac[i] / o.sigma / lin.hess).abs();
+            k += (o.value * j / o.sigma / lin.hess).abs();
         }
     }
     let (friction, friction_sigma) = match (obs[0], obs[1]) {

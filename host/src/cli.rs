@@ -1,0 +1,126 @@
+//! Command-line definitions (clap derive).
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Host tool for the elastica arm scale: offline computation with the
+/// physics core (and, in later releases, the instrument link).
+///
+/// Units: angles in degrees on the command line, everything else SI
+/// (N, m, N m^2). psi is the tangent angle from the upward vertical: psi0
+/// at the counterweight tip in [0, alpha], psie at the weight tip in
+/// [90, 180] deg.
+#[derive(Debug, Parser)]
+#[command(name = "elastica", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Equilibrium of the scale under a weight P2 (forward model).
+    #[command(
+        after_help = "Example (Fig. 39 of the notes):\n  elastica forward --alpha-deg 0 --p1 2 --b 0.1 --lbar 0.5 --p2 3\n  elastica forward --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --p2 8 --json"
+    )]
+    Forward(ForwardArgs),
+    /// Weight P2 from measured angles and/or the sliding length a_eq.
+    #[command(
+        after_help = "Examples:\n  elastica invert --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --a-eq 0.27824\n  elastica invert --alpha-deg 30 --p1 5 --psi0-deg 8.2921 --psie-deg 128.2042 --mode angles\n  elastica invert --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --psi0-deg 8.29 --psie-deg 128.2 \\\n      --a-eq 0.2782 --sigma-psi-deg 0.05 --sigma-a-eq 1e-4 --json"
+    )]
+    Invert(InvertArgs),
+    /// Measuring range: minimum measurable weight, sensitivity limit, steelyard crossover.
+    #[command(
+        after_help = "Example:\n  elastica range --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --s-min 0.01"
+    )]
+    Range(RangeArgs),
+}
+
+/// The scale's parameters.
+#[derive(Debug, Args, Clone)]
+pub struct ScaleArgs {
+    /// Sleeve inclination from the vertical alpha (deg), 0 to 90.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub alpha_deg: f64,
+    /// Counterweight P1 (N).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub p1: f64,
+    /// Bending stiffness of the lamina B = E I (N m^2).
+    #[arg(long, value_name = "NM2", allow_negative_numbers = true)]
+    pub b: Option<f64>,
+    /// Free length of the rod outside the sleeve lbar (m).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub lbar: Option<f64>,
+    /// Sleeve length l* (m); only drawn shapes use it.
+    #[arg(
+        long,
+        value_name = "M",
+        default_value_t = 0.1,
+        allow_negative_numbers = true
+    )]
+    pub l_star: f64,
+    /// Print one JSON object (units in every key) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `elastica forward`.
+#[derive(Debug, Args)]
+pub struct ForwardArgs {
+    #[command(flatten)]
+    pub scale: ScaleArgs,
+    /// The weight P2 on the pan (N).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub p2: f64,
+}
+
+/// How `invert` reads the weight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Mode {
+    /// Mode 1: both tip angles, axial balance (213); B not needed.
+    Angles,
+    /// Mode 2: the sliding length a_eq alone.
+    Length,
+    /// Mode 3: a_eq and psie, right arm alone (friction-proof).
+    RightArm,
+    /// Mode 4: B in situ from a_eq and psi0 (prints B, not P2).
+    Stiffness,
+    /// Weighted least squares over every reading given.
+    Fused,
+}
+
+/// `elastica invert`.
+#[derive(Debug, Args)]
+pub struct InvertArgs {
+    #[command(flatten)]
+    pub scale: ScaleArgs,
+    /// Measured left-tip angle psi0 (deg).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub psi0_deg: Option<f64>,
+    /// Measured right-tip angle psie (deg).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub psie_deg: Option<f64>,
+    /// Measured sliding length a_eq (m).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub a_eq: Option<f64>,
+    /// Standard deviation of each angle reading (deg); enables p2_sigma_n.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub sigma_psi_deg: Option<f64>,
+    /// Standard deviation of the a_eq reading (m); enables p2_sigma_n.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub sigma_a_eq: Option<f64>,
+    /// Inversion mode (default: fused over the readings given).
+    #[arg(long, value_enum, default_value_t = Mode::Fused)]
+    pub mode: Mode,
+}
+
+/// `elastica range`.
+#[derive(Debug, Args)]
+pub struct RangeArgs {
+    #[command(flatten)]
+    pub scale: ScaleArgs,
+    /// Report the largest weight whose sensitivity is still at least this (m/N).
+    #[arg(long, value_name = "M_PER_N", allow_negative_numbers = true)]
+    pub s_min: Option<f64>,
+}

@@ -1,0 +1,154 @@
+//! `elastica invert`: the weight (or B) from readings, by any mode.
+
+use crate::cli::{InvertArgs, Mode};
+use crate::error::CliError;
+use crate::output::Report;
+use elastica_core::invert::{self, Estimate, Observation, Readings, Sigmas};
+
+/// Weights used by the fused fit when no sigma is given (for weighting
+/// only; no p2_sigma_n is reported then): 0.1 deg and 0.1 mm.
+const DEFAULT_SIGMA_PSI_DEG: f64 = 0.1;
+const DEFAULT_SIGMA_A_EQ_M: f64 = 1e-4;
+
+fn need(v: Option<f64>, flag: &str, mode: &str) -> Result<f64, CliError> {
+    v.ok_or_else(|| CliError::invalid(format!("{flag} is required for mode {mode}")))
+}
+
+fn sigmas(a: &InvertArgs) -> Sigmas {
+    Sigmas {
+        psi0_rad: a.sigma_psi_deg.unwrap_or(0.0).to_radians(),
+        psie_rad: a.sigma_psi_deg.unwrap_or(0.0).to_radians(),
+        a_eq_m: a.sigma_a_eq.unwrap_or(0.0),
+    }
+}
+
+/// Whether every reading the mode uses has its sigma on the command line.
+fn sigma_given(a: &InvertArgs, angles: bool, length: bool) -> bool {
+    (!angles || a.sigma_psi_deg.is_some()) && (!length || a.sigma_a_eq.is_some())
+}
+
+fn report_estimate(
+    r: &mut Report,
+    mode: &str,
+    key: (&'static str, &'static str),
+    e: &Estimate,
+    sigma: Option<f64>,
+) {
+    r.text("mode", mode).num(key.0, e.value, key.1);
+    if let Some(sd) = sigma {
+        r.num(
+            if key.0 == "p2_n" {
+                "p2_sigma_n"
+            } else {
+                "b_sigma_nm2"
+            },
+            sd,
+            key.1,
+        );
+    }
+    r.num("condition", e.condition, "");
+}
+
+/// Runs the chosen inversion.
+pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
+    for (v, flag) in [
+        (a.sigma_psi_deg, "--sigma-psi-deg"),
+        (a.sigma_a_eq, "--sigma-a-eq"),
+    ] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(CliError::invalid(format!(
+                    "{flag} must be a positive number"
+                )));
+            }
+        }
+    }
+    let rad = |v: Option<f64>| v.map(f64::to_radians);
+    let (psi0, psie) = (rad(a.psi0_deg), rad(a.psie_deg));
+    let mut r = Report::default();
+    let sg = sigmas(a);
+    match a.mode {
+        Mode::Angles => {
+            let e = invert::angles(
+                a.scale.p1,
+                need(psi0, "--psi0-deg", "angles")?,
+                need(psie, "--psie-deg", "angles")?,
+            )?;
+            let sd = sigma_given(a, true, false).then(|| e.sigma(&sg));
+            report_estimate(&mut r, "angles", ("p2_n", "N"), &e, sd);
+        }
+        Mode::Length => {
+            let s = super::scale(&a.scale, "mode length")?;
+            let e = invert::length(&s, need(a.a_eq, "--a-eq", "length")?)?;
+            let sd = sigma_given(a, false, true).then(|| e.sigma(&sg));
+            report_estimate(&mut r, "length", ("p2_n", "N"), &e, sd);
+        }
+        Mode::RightArm => {
+            let s = super::scale(&a.scale, "mode right-arm")?;
+            let e = invert::right_arm(
+                &s,
+                need(a.a_eq, "--a-eq", "right-arm")?,
+                need(psie, "--psie-deg", "right-arm")?,
+            )?;
+            let sd = sigma_given(a, true, true).then(|| e.sigma(&sg));
+            report_estimate(&mut r, "right-arm", ("p2_n", "N"), &e, sd);
+        }
+        Mode::Stiffness => {
+            // B is what this mode measures; the scale needs a placeholder.
+            let args = crate::cli::ScaleArgs {
+                b: Some(a.scale.b.unwrap_or(1.0)),
+                ..a.scale.clone()
+            };
+            let s = super::scale(&args, "mode stiffness")?;
+            let e = invert::stiffness(
+                &s,
+                need(a.a_eq, "--a-eq", "stiffness")?,
+                need(psi0, "--psi0-deg", "stiffness")?,
+            )?;
+            let sd = sigma_given(a, true, true).then(|| e.sigma(&sg));
+            report_estimate(&mut r, "stiffness", ("b_nm2", "N m^2"), &e, sd);
+        }
+        Mode::Fused => fused(a, psi0, psie, &mut r)?,
+    }
+    Ok(r)
+}
+
+fn fused(
+    a: &InvertArgs,
+    psi0: Option<f64>,
+    psie: Option<f64>,
+    r: &mut Report,
+) -> Result<(), CliError> {
+    let s = super::scale(&a.scale, "mode fused")?;
+    let sp = a
+        .sigma_psi_deg
+        .unwrap_or(DEFAULT_SIGMA_PSI_DEG)
+        .to_radians();
+    let sa = a.sigma_a_eq.unwrap_or(DEFAULT_SIGMA_A_EQ_M);
+    let obs = |v: Option<f64>, sd: f64| v.map(|value| Observation { value, sigma: sd });
+    let readings = Readings {
+        psi0_rad: obs(psi0, sp),
+        psie_rad: obs(psie, sp),
+        a_eq_m: obs(a.a_eq, sa),
+    };
+    if psi0.is_none() && psie.is_none() && a.a_eq.is_none() {
+        return Err(CliError::invalid(
+            "give at least one reading: --psi0-deg, --psie-deg or --a-eq",
+        ));
+    }
+    let f = invert::fused(&s, &readings)?;
+    let angles = psi0.is_some() || psie.is_some();
+    let with_sigma = sigma_given(a, angles, a.a_eq.is_some());
+    r.text("mode", "fused").num("p2_n", f.p2_n, "N");
+    if with_sigma {
+        r.num("p2_sigma_n", f.sigma_n, "N");
+    }
+    r.opt("friction_n", f.friction_n, "N");
+    if with_sigma {
+        r.opt("friction_sigma_n", f.friction_sigma_n, "N");
+    }
+    r.num("chi2", f.chi2, "")
+        .int("dof", f.dof as i64)
+        .num("condition", f.condition, "");
+    Ok(())
+}

@@ -1,0 +1,267 @@
+//! The `elastica` binary end to end: values, JSON keys, exit codes, and no
+//! panic on any input.
+
+use proptest::prelude::*;
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_elastica"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Extracts a number from the flat JSON object the tool prints.
+fn field(json: &str, key: &str) -> Option<f64> {
+    let at = json.find(&format!("\"{key}\": "))? + key.len() + 4;
+    let rest = &json[at..];
+    let end = rest.find([',', '}']).unwrap();
+    rest[..end].trim().parse().ok()
+}
+
+const SCALE30: [&str; 8] = [
+    "--alpha-deg",
+    "30",
+    "--p1",
+    "5",
+    "--b",
+    "0.1",
+    "--lbar",
+    "0.5",
+];
+
+#[test]
+fn forward_fig39_json() {
+    let o = run(&[
+        "forward",
+        "--alpha-deg",
+        "0",
+        "--p1",
+        "2",
+        "--b",
+        "0.1",
+        "--lbar",
+        "0.5",
+        "--p2",
+        "3",
+        "--json",
+    ]);
+    assert!(o.status.success());
+    let j = String::from_utf8(o.stdout).unwrap();
+    for key in [
+        "psi0_deg",
+        "psie_deg",
+        "theta0_deg",
+        "theta_end_deg",
+        "a_eq_m",
+        "m1_nm",
+        "m2_nm",
+        "sensitivity_m_per_n",
+        "steelyard_sensitivity_m_per_n",
+    ] {
+        assert!(field(&j, key).is_some(), "missing {key} in {j}");
+    }
+    assert!((field(&j, "theta_end_deg").unwrap() - 131.810_314_895_779).abs() < 1e-10);
+    assert!((field(&j, "a_eq_m").unwrap() - 0.072_685_653_263_4).abs() < 1e-12);
+    // 17 significant digits.
+    assert!(j.contains("\"a_eq_m\": 7.2685653263359"), "{j}");
+}
+
+#[test]
+fn invert_every_mode() {
+    let e = [
+        "--psi0-deg",
+        "8.292126844127479",
+        "--psie-deg",
+        "128.20420073132021",
+        "--a-eq",
+        "0.27824070900915499",
+    ];
+    for mode in ["angles", "length", "right-arm", "fused"] {
+        let mut args = vec!["invert"];
+        args.extend(SCALE30);
+        args.extend(e);
+        args.extend(["--mode", mode, "--json"]);
+        let o = run(&args);
+        let j = String::from_utf8(o.stdout).unwrap();
+        assert!(o.status.success(), "{mode}: {j}");
+        assert!(
+            (field(&j, "p2_n").unwrap() - 8.0).abs() < 1e-9,
+            "{mode}: {j}"
+        );
+        assert!(field(&j, "condition").is_some());
+        assert!(j.contains(&format!("\"mode\": \"{mode}\"")));
+        assert!(!j.contains("p2_sigma_n"), "no sigma without --sigma-*: {j}");
+    }
+    let mut args = vec!["invert"];
+    args.extend(SCALE30);
+    args.extend(e);
+    args.extend(["--sigma-psi-deg", "0.05", "--sigma-a-eq", "1e-4", "--json"]);
+    let j = String::from_utf8(run(&args).stdout).unwrap();
+    for key in ["p2_sigma_n", "friction_n", "chi2"] {
+        assert!(field(&j, key).is_some(), "{key}: {j}");
+    }
+    // Mode angles needs no B.
+    let o = run(&[
+        "invert",
+        "--alpha-deg",
+        "30",
+        "--p1",
+        "5",
+        "--psi0-deg",
+        "8.2921268441",
+        "--psie-deg",
+        "128.2042007313",
+        "--mode",
+        "angles",
+    ]);
+    assert!(o.status.success());
+    let o = run(&[
+        "invert",
+        "--alpha-deg",
+        "30",
+        "--p1",
+        "5",
+        "--b",
+        "0.1",
+        "--lbar",
+        "0.5",
+        "--a-eq",
+        "0.2782407090091550",
+        "--psi0-deg",
+        "8.292126844127479",
+        "--mode",
+        "stiffness",
+        "--json",
+    ]);
+    let j = String::from_utf8(o.stdout).unwrap();
+    assert!((field(&j, "b_nm2").unwrap() - 0.1).abs() < 1e-12, "{j}");
+}
+
+#[test]
+fn range_reports_minimum_and_null_at_90() {
+    let mut args = vec!["range"];
+    args.extend(SCALE30);
+    args.push("--json");
+    let j = String::from_utf8(run(&args).stdout).unwrap();
+    assert!(
+        (field(&j, "p2_min_n").unwrap() - 4.438_386_565_52).abs() < 1e-9,
+        "{j}"
+    );
+    let j = String::from_utf8(
+        run(&[
+            "range",
+            "--alpha-deg",
+            "90",
+            "--p1",
+            "5",
+            "--b",
+            "0.1",
+            "--lbar",
+            "0.5",
+            "--json",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert!(j.contains("\"p2_min_n\": null"), "{j}");
+}
+
+#[test]
+fn errors_have_codes_and_json() {
+    let mut args = vec!["forward"];
+    args.extend(SCALE30);
+    args.extend(["--p2", "1", "--json"]);
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(3));
+    let j = String::from_utf8(o.stdout).unwrap();
+    assert!(j.contains("\"error\": {\"kind\": \"below_range\""), "{j}");
+    assert_eq!(String::from_utf8(o.stderr).unwrap().lines().count(), 1);
+    let o = run(&[
+        "forward",
+        "--alpha-deg",
+        "95",
+        "--p1",
+        "5",
+        "--b",
+        "0.1",
+        "--lbar",
+        "0.5",
+        "--p2",
+        "8",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8(o.stderr).unwrap().contains("--alpha-deg"));
+    let o = run(&[
+        "invert",
+        "--alpha-deg",
+        "30",
+        "--p1",
+        "5",
+        "--a-eq",
+        "0.2",
+        "--mode",
+        "length",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8(o.stderr).unwrap().contains("--b"));
+    let o = run(&["forward", "--nonsense"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(String::from_utf8(o.stderr).unwrap().lines().count(), 1);
+}
+
+#[test]
+fn help_has_examples() {
+    for cmd in ["forward", "invert", "range"] {
+        let o = run(&[cmd, "--help"]);
+        assert!(o.status.success());
+        assert!(
+            String::from_utf8(o.stdout).unwrap().contains("Example"),
+            "{cmd}"
+        );
+    }
+}
+
+fn arg() -> impl Strategy<Value = String> {
+    prop_oneof![
+        any::<f64>().prop_map(|v| format!("{v:e}")),
+        Just("nan".to_string()),
+        Just("inf".to_string()),
+        Just("-inf".to_string()),
+        (-10.0f64..200.0).prop_map(|v| v.to_string()),
+        Just("1e308".to_string()),
+        Just("".to_string()),
+        Just("x".to_string()),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(150))]
+    #[test]
+    fn cli_never_panics(v in proptest::collection::vec(arg(), 9), which in 0usize..4) {
+        let (a, p1, b, l) = (&v[0], &v[1], &v[2], &v[3]);
+        let base = ["--alpha-deg", a, "--p1", p1, "--b", b, "--lbar", l];
+        let mut args: Vec<&str> = match which {
+            0 => vec!["forward"],
+            1 => vec!["invert"],
+            2 => vec!["range"],
+            _ => vec!["invert", "--mode", "angles"],
+        };
+        args.extend(base);
+        match which {
+            0 => args.extend(["--p2", &v[4]]),
+            2 => args.extend(["--s-min", &v[8]]),
+            _ => args.extend(["--psi0-deg", &v[5], "--psie-deg", &v[6], "--a-eq", &v[7], "--sigma-psi-deg", &v[8]]),
+        }
+        args.push("--json");
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
+        prop_assert!(matches!(o.status.code(), Some(0..=3)), "{args:?}: {:?}", o.status);
+        let out = String::from_utf8_lossy(&o.stdout);
+        prop_assert!(!out.contains("NaN") && !out.contains("inf"), "{args:?}: {out}");
+        if o.status.success() {
+            prop_assert!(!out.contains("null") || which == 2, "{args:?}: {out}");
+        }
+    }
+}
