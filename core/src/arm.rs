@@ -66,32 +66,23 @@ impl Arm {
 
     /// dLambda/dt, the derivative with respect to the tip angle t (rad) at
     /// fixed sleeve angle; negative (a larger tip angle means a shorter
-    /// arm), `-inf` at t = s.
+    /// arm), `-inf` at t = s and at a tip angle of 0.
     ///
-    /// From `dR_F/dX = -R_D(Y, Z, X)/6` and its permutations:
-    /// `dLambda/dx = -(rho cx / sa) [R_F / sqrt(W) + sqrt(W)/3 (ca^2 R_D(Y,Z,X)
-    ///  - sa^2 R_D(Z,X,Y) + cos 2x R_D(X,Y,Z))]` in the scaled arguments.
+    /// Differentiating `K(k) - F(m, k)` with `k = cos x`, `k sin m = cos a`,
+    /// the `Lambda / k` terms of dK/dk and dF/dk cancel exactly and what is
+    /// left is two negative terms with a single R_D:
+    /// `dLambda/dt = -(sin x cos x / 6) W^{3/2} R_D(X, Y, Z)
+    ///               - sin a cos a / (2 sin x cos x sqrt W)`,
+    /// here in the arguments scaled by `sin^2 a`.
     pub fn dlength_dtip(&self) -> f64 {
         let w = self.w();
-        if w <= 0.0 {
+        if w <= 0.0 || self.rho == 0.0 {
             return f64::NEG_INFINITY;
         }
         let (x, y, z) = self.xyz();
-        if self.rho == 0.0 {
-            // Tip at psi = 0: the length is infinite; the slope has no meaning.
-            return f64::NEG_INFINITY;
-        }
         let sw = libm::sqrt(w);
-        let sx = self.rho * self.sa;
-        let cos2x = (self.cx - sx) * (self.cx + sx);
-        // ca^2 R_D(Y, Z, X) -> 0 like ca as ca -> 0 (X = rho^2 ca^2 -> 0):
-        // take the limit instead of 0 * inf.
-        let first = if x == 0.0 {
-            0.0
-        } else {
-            self.ca * self.ca * rd(y, z, x)
-        };
-        let bracket = first - self.sa * self.sa * rd(z, x, y) + cos2x * rd(x, y, z);
-        -0.5 * (self.rho * self.cx / self.sa) * (rf(x, y, z) / sw + sw / 3.0 * bracket)
+        let first = self.rho * self.sa * self.cx / 6.0 * (w * sw) * rd(x, y, z);
+        let second = self.ca / (2.0 * self.rho * self.cx * self.sa * sw);
+        -(first + second)
     }
 }

@@ -76,7 +76,7 @@ pub(crate) struct Left {
 
 pub(crate) fn left_arm(s: &Scale, psi0: f64, delta: f64) -> Left {
     let half = 0.5 * psi0;
-    let (sx, cx) = (libm::sin(half), libm::cos(half));
+    let (sx, cx) = libm::sincos(half);
     let arm = Arm {
         rho: sx / s.sa,
         cx,
@@ -170,11 +170,13 @@ pub(crate) fn right_at(s: &Scale, side: Side, v: f64) -> Right {
         Side::Near => {
             let q = v * v;
             let u = 0.25 * core::f64::consts::PI - 0.5 * q;
-            right_from_half_eps(s, q, libm::sin(u), libm::cos(u))
+            let (su, cu) = libm::sincos(u);
+            right_from_half_eps(s, q, su, cu)
         }
         Side::Far => {
             let h = 0.5 * v;
-            right_from_half_eps(s, FRAC_PI_2 - v, libm::sin(h), libm::cos(h))
+            let (sh, ch) = libm::sincos(h);
+            right_from_half_eps(s, FRAC_PI_2 - v, sh, ch)
         }
     }
 }

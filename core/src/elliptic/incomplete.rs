@@ -93,9 +93,10 @@ fn ge_core(s: f64, c: f64, k: f64, kc2: f64) -> f64 {
     if s < 0.0 { -v } else { v }
 }
 
-/// `j * v`, with `0 * inf` taken as 0 (no whole periods).
-fn periods(j: f64, v: f64) -> f64 {
-    if j == 0.0 { 0.0 } else { j * v }
+/// `j * v()`, with no evaluation (and `0 * inf` taken as 0) when there are
+/// no whole quarter periods.
+fn periods(j: f64, v: impl FnOnce() -> f64) -> f64 {
+    if j == 0.0 { 0.0 } else { j * v() }
 }
 
 /// Incomplete elliptic integral of the first kind,
@@ -119,14 +120,16 @@ pub fn ellip_f(phi: f64, k: f64) -> Result<f64, EllipticError> {
     if kc2 == 0.0 {
         // k = 1: finite below pi/2 only (F = atanh(sin phi)).
         let v = if x < FRAC_PI_2 {
-            f_core(libm::sin(x), libm::cos(x), k, kc2)
+            let (sx, cx) = libm::sincos(x);
+            f_core(sx, cx, k, kc2)
         } else {
             f64::INFINITY
         };
         return Ok(if phi < 0.0 { -v } else { v });
     }
-    let q = quadrant(x, libm::sin(x), libm::cos(x));
-    let kk = k_from_kc(libm::sqrt(kc2));
+    let (sx, cx) = libm::sincos(x);
+    let q = quadrant(x, sx, cx);
+    let kk = || k_from_kc(libm::sqrt(kc2));
     let v = if !q.odd {
         periods(q.j, kk) + f_core(q.s, q.c, k, kc2)
     } else if q.s >= 0.0 {
@@ -156,8 +159,9 @@ pub fn ellip_e_inc(phi: f64, k: f64) -> Result<f64, EllipticError> {
     }
     let (k, kc2) = check_modulus(k)?;
     let x = phi.abs();
-    let q = quadrant(x, libm::sin(x), libm::cos(x));
-    let ee = if kc2 == 0.0 { 1.0 } else { e_from(k, kc2) };
+    let (sx, cx) = libm::sincos(x);
+    let q = quadrant(x, sx, cx);
+    let ee = || if kc2 == 0.0 { 1.0 } else { e_from(k, kc2) };
     let v = if !q.odd {
         periods(q.j, ee) + e_core(q.s, q.c, k, kc2)
     } else if q.s >= 0.0 {
@@ -200,10 +204,10 @@ pub fn k_minus_f(m: f64, k: f64) -> Result<f64, EllipticError> {
     }
     let tau = FRAC_PI_2 - m;
     // sin tau = cos m, cos tau = sin m; reduce |tau| (G is odd).
-    let (st, ct) = (libm::cos(m), libm::sin(m));
+    let (ct, st) = libm::sincos(m);
     let (x, sx) = if tau < 0.0 { (-tau, -st) } else { (tau, st) };
     let q = quadrant(x, sx, ct);
-    let kk = k_from_kc(libm::sqrt(kc2));
+    let kk = || k_from_kc(libm::sqrt(kc2));
     let v = if !q.odd {
         periods(q.j, kk) + g_core(q.s, q.c, k, kc2)
     } else if q.s >= 0.0 {

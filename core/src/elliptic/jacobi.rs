@@ -41,7 +41,7 @@ pub fn jacobi(u: f64, k: f64) -> Result<Jacobi, EllipticError> {
     }
     let (k, kc2) = check_modulus(k)?;
     if k == 0.0 {
-        let (sn, cn) = (libm::sin(u), libm::cos(u));
+        let (sn, cn) = libm::sincos(u);
         return Ok(Jacobi {
             am: u,
             sn,
@@ -80,7 +80,7 @@ pub fn jacobi(u: f64, k: f64) -> Result<Jacobi, EllipticError> {
         let dn = libm::sqrt(kc2 + k * k * c * c);
         phi -= (f - r) * dn;
     }
-    let (s, c) = (libm::sin(phi), libm::cos(phi));
+    let (s, c) = libm::sincos(phi);
     let dn = libm::sqrt(kc2 + k * k * c * c);
     let odd = libm::fmod(n, 2.0) != 0.0;
     let (sn, cn) = if odd { (-s, -c) } else { (s, c) };
