@@ -49,14 +49,14 @@ fn kc(k: f64) -> f64 {
 type Fun = Box<dyn Fn(f64, f64) -> f64>;
 
 /// (name, rows used, candidates).
-fn suites(
-    t: &[Row],
-) -> Vec<(
-    &'static str,
-    Vec<(f64, f64, f64, f64)>,
-    Vec<(&'static str, Fun)>,
-)> {
-    let pick = |f: &str, keep: &dyn Fn(&Row) -> bool| -> Vec<(f64, f64, f64, f64)> {
+/// Inputs (x, k) with their reference (hi, lo).
+type Points = Vec<(f64, f64, f64, f64)>;
+
+/// A function, the rows used, and the candidate implementations.
+type Suite = (&'static str, Points, Vec<(&'static str, Fun)>);
+
+fn suites(t: &[Row]) -> Vec<Suite> {
+    let pick = |f: &str, keep: &dyn Fn(&Row) -> bool| -> Points {
         t.iter()
             .filter(|r| r.func == f && keep(r))
             .map(|r| (r.x, r.k, r.hi, r.lo))

@@ -82,6 +82,21 @@ fn bench(c: &mut Criterion) {
                 .sum::<f64>()
         })
     });
+    let tables: Vec<_> = cs
+        .iter()
+        .map(|(s, _)| invert::LengthInverter::new(s))
+        .collect();
+    g.bench_function("mode 2 LengthInverter::p2 (tables built once)", |b| {
+        b.iter(|| {
+            cs.iter()
+                .zip(&tables)
+                .map(|((_, e), t)| t.p2(black_box(e.a_eq_m)).unwrap())
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("LengthInverter::new (once per scale)", |b| {
+        b.iter(|| invert::LengthInverter::new(black_box(&cs[0].0)))
+    });
     g.bench_function("mode 2 length (with S, condition)", |b| {
         b.iter(|| {
             cs.iter()

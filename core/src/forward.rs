@@ -112,6 +112,58 @@ pub(crate) fn left_at(s: &Scale, side: Side, v: f64) -> Left {
     }
 }
 
+/// The left arm on the near side from `w = sqrt(delta)` with one sincos:
+/// `psi0/2 = alpha/2 - delta/2` by angle addition (no cancellation worth a
+/// bit: psi0 >= alpha/2 on this side). The hot path of mode 2.
+pub(crate) fn left_near_fast(s: &Scale, w: f64) -> Arm {
+    let (sd, cd) = libm::sincos(0.5 * w * w);
+    let sx = s.sa * cd - s.ca * sd;
+    let cx = s.ca * cd + s.sa * sd;
+    Arm {
+        rho: sx / s.sa,
+        cx,
+        sa: s.sa,
+        ca: s.ca,
+        wd: sd / s.sa,
+    }
+}
+
+/// The right arm with one sincos, from `v = sqrt(q)` (near side) or from
+/// eps (far side), by angle addition about precomputed angles of alpha.
+/// Returns the arm and `(sin q, cos q)` (near) or `(cos eps, sin eps)` (far).
+pub(crate) fn right_fast(s: &Scale, side: Side, v: f64) -> (Arm, f64, f64) {
+    use core::f64::consts::FRAC_1_SQRT_2;
+    let (se, ce, sd) = match side {
+        Side::Near => {
+            let (sq, cq) = libm::sincos(0.5 * v * v);
+            let (sc, cc) = s.half_comp;
+            let arm_sd = sq * cc + cq * sc;
+            let a = ((cq - sq) * FRAC_1_SQRT_2, (cq + sq) * FRAC_1_SQRT_2, arm_sd);
+            let arm = Arm {
+                rho: a.0 / s.ca,
+                cx: a.1,
+                sa: s.ca,
+                ca: s.sa,
+                wd: a.2 / s.ca,
+            };
+            return (arm, 2.0 * sq * cq, (cq - sq) * (cq + sq));
+        }
+        Side::Far => {
+            let (se, ce) = libm::sincos(0.5 * v);
+            let (sf, cf) = s.far_comp;
+            (se, ce, sf * ce - cf * se)
+        }
+    };
+    let arm = Arm {
+        rho: se / s.ca,
+        cx: ce,
+        sa: s.ca,
+        ca: s.sa,
+        wd: sd / s.ca,
+    };
+    (arm, (ce - se) * (ce + se), 2.0 * se * ce)
+}
+
 /// Which half of a split bracket a root lies in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Side {

@@ -23,6 +23,10 @@ pub struct Scale {
     pub(crate) cos_alpha: f64,
     /// pi/2 - alpha, exactly 0 at 90 deg.
     pub(crate) comp_alpha: f64,
+    /// sin, cos of (pi/2 - alpha)/2.
+    pub(crate) half_comp: (f64, f64),
+    /// sin, cos of pi/4 + (pi/2 - alpha)/2.
+    pub(crate) far_comp: (f64, f64),
 }
 
 impl Scale {
@@ -50,6 +54,7 @@ impl Scale {
         let l_star = positive(l_star_m, Quantity::LStar)?;
         let half = 0.5 * alpha_rad;
         let horizontal = alpha_rad == FRAC_PI_2;
+        let comp_alpha = FRAC_PI_2 - alpha_rad;
         Ok(Scale {
             alpha: alpha_rad,
             p1,
@@ -63,7 +68,9 @@ impl Scale {
             } else {
                 libm::cos(alpha_rad)
             },
-            comp_alpha: FRAC_PI_2 - alpha_rad,
+            comp_alpha,
+            half_comp: libm::sincos(0.5 * comp_alpha),
+            far_comp: libm::sincos(0.5 * FRAC_PI_2 + 0.5 * comp_alpha),
         })
     }
 

@@ -95,6 +95,86 @@ pub(crate) fn brent<F: FnMut(f64) -> f64>(
     Err(Error::NoConvergence)
 }
 
+/// Safeguarded Newton (Numerical Recipes' `rtsafe`): Newton steps from
+/// `x0` with the analytic derivative, kept inside the bracket `[lo, hi]`
+/// (on which `f` is increasing, `f(lo) <= 0 <= f(hi)`), and a bisection step
+/// whenever Newton would leave it, converge slower than bisection (the step
+/// fails to halve the one before last) or meet a non-finite slope. `fdf`
+/// returns `(f(x), f'(x))`; `first` may carry `fdf(x0)` when the caller has
+/// it already. Converges when the step falls below two ulp of x (quadratic
+/// convergence makes the next step negligible) or the bracket closes.
+pub(crate) fn newton_increasing<F: FnMut(f64) -> (f64, f64)>(
+    fdf: F,
+    lo: f64,
+    hi: f64,
+    x0: f64,
+    first: Option<(f64, f64)>,
+) -> Result<f64> {
+    newton_accepting(fdf, lo, hi, x0, first, 0.0)
+}
+
+/// [`newton_increasing`], which also returns a Newton step without
+/// evaluating at its end when the step is below `accept_rel |x|`: with
+/// quadratic convergence the error after such a step is of order
+/// `accept_rel^2`, so `accept_rel = 1e-9` keeps full precision. Meant for a
+/// start taken from an accurate table.
+pub(crate) fn newton_accepting<F: FnMut(f64) -> (f64, f64)>(
+    mut fdf: F,
+    mut lo: f64,
+    mut hi: f64,
+    x0: f64,
+    first: Option<(f64, f64)>,
+    accept_rel: f64,
+) -> Result<f64> {
+    let (mut x, mut fd) = if x0 >= lo && x0 <= hi && (x0 > lo || first.is_some()) {
+        (x0, first.unwrap_or_else(|| fdf(x0)))
+    } else {
+        let m = 0.5 * (lo + hi);
+        (m, fdf(m))
+    };
+    let mut dx_old = hi - lo;
+    let mut dx = dx_old;
+    for _ in 0..100 {
+        let (f, d) = fd;
+        if f.is_nan() {
+            return Err(Error::NoConvergence);
+        }
+        if f == 0.0 {
+            return Ok(x);
+        }
+        if f < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let newton = x - f / d;
+        // A Newton correction below two ulp: done (it may round back onto x,
+        // which must not be mistaken for a step out of the bracket).
+        let tol = (2.0 * f64::EPSILON).max(accept_rel) * x.abs();
+        if d.is_finite() && d > 0.0 && (f / d).abs() <= tol {
+            return Ok(newton.clamp(lo, hi));
+        }
+        let ok = d.is_finite()
+            && d > 0.0
+            && newton > lo
+            && newton < hi
+            && (2.0 * f).abs() <= (dx_old * d).abs();
+        dx_old = dx;
+        if ok {
+            dx = f / d;
+            x = newton;
+        } else {
+            dx = 0.5 * (hi - lo);
+            x = lo + dx;
+        }
+        if dx.abs() <= 2.0 * f64::EPSILON * x.abs() || hi - lo <= 2.0 * f64::EPSILON * x.abs() {
+            return Ok(x);
+        }
+        fd = fdf(x);
+    }
+    Err(Error::NoConvergence)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,6 +193,22 @@ mod tests {
         assert!((r - libm::exp(-1.0)).abs() < 1e-15);
         let r = brent(|x| x * x - 2.0, 0.0, 2.0, -2.0, 2.0, 0.0).unwrap();
         assert!((r - core::f64::consts::SQRT_2).abs() < 4e-16);
+    }
+
+    #[test]
+    fn newton_finds_roots_and_survives_bad_slopes() {
+        let r = newton_increasing(|x| (x * x * x - 2.0, 3.0 * x * x), 0.0, 2.0, 0.0, None).unwrap();
+        assert!((r - libm::cbrt(2.0)).abs() < 4e-16);
+        // An infinite slope at the start and a flat region: bisection carries it.
+        let r = newton_increasing(
+            |x| (libm::sqrt(x) - 0.5, 0.5 / libm::sqrt(x)),
+            0.0,
+            1.0,
+            0.0,
+            None,
+        )
+        .unwrap();
+        assert!((r - 0.25).abs() < 1e-16);
     }
 
     #[test]

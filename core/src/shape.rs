@@ -110,5 +110,12 @@ pub fn rod_shape(s: &Scale, e: &Equilibrium, out: &mut [Point]) -> Result<usize>
             y_m: tip.1 + o.1,
         };
     }
+    // Only parameters whose lengths overflow f64 can get here.
+    if out
+        .iter()
+        .any(|p| !(p.x_m.is_finite() && p.y_m.is_finite()))
+    {
+        return Err(Error::NoConvergence);
+    }
     Ok(n)
 }

@@ -122,7 +122,10 @@ fn linearise(s: &Scale, obs: &[Option<Observation>; 3], p2: f64) -> Result<Lin> 
 /// Fused weighted least-squares estimate of P2 from any subset of the
 /// readings. Errors: [`Error::NoReadings`], invalid values or sigmas,
 /// [`Error::BelowRange`] when the best fit lies below the minimum
-/// measurable weight, [`Error::OverRange`] when it runs off to infinity.
+/// measurable weight, [`Error::OverRange`] when it runs off to infinity,
+/// [`Error::Indeterminate`] when a single angle reading fits no weight
+/// exactly (one angle need not determine P2: on flexible rods psie(P2)
+/// turns near the bottom of the range).
 ///
 /// ```
 /// use elastica_core::{Scale, equilibrium};
@@ -157,17 +160,26 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
         p1 * 1e-9
     };
     let first = gauss_newton(s, &obs, start(s, &obs).max(lowest), lowest);
-    let (p, lin, iterations) = match first {
+    let single_angle = n == 1 && obs[2].is_none();
+    let fitted = match first {
         // Accept a fit as good as the noise allows (chi2 about dof = n - 1,
         // and an exact fit for a single reading).
-        Ok(r) if r.1.chi2 <= 4.0 * (n - 1) as f64 + 1e-6 => r,
+        Ok(r) if r.1.chi2 <= 4.0 * (n - 1) as f64 + 1e-6 => Ok(r),
         // A poor start (readings far outside the model, or a single angle
         // whose curve turns) can end at the range boundary or at a local
         // minimum: restart from the grid's local minima and keep the best.
         _ => match multistart(s, &obs, floor, lowest) {
-            Ok(r) if first.as_ref().is_ok_and(|f| r.1.chi2 < f.1.chi2) || first.is_err() => r,
-            _ => first?,
+            Ok(r) if first.as_ref().is_ok_and(|f| r.1.chi2 < f.1.chi2) || first.is_err() => Ok(r),
+            _ => first,
         },
+    };
+    // One angle alone need not determine P2 (psie(P2) and psi0(P2) turn
+    // near the bottom of the range of flexible rods): a failed or inexact
+    // single-angle fit says so rather than guessing a reason.
+    let (p, lin, iterations) = match fitted {
+        Ok(r) if single_angle && r.1.chi2 > 1e-6 => return Err(Error::Indeterminate),
+        Err(_) if single_angle => return Err(Error::Indeterminate),
+        other => other?,
     };
     finish(s, &obs, n, p, lin, iterations)
 }
@@ -242,18 +254,33 @@ fn multistart(
     floor: f64,
     lowest: f64,
 ) -> Result<(f64, Lin, u8)> {
-    const N: usize = 160;
-    let at = |i: usize| {
-        let x = libm::pow(10.0, -12.0 + 18.0 * i as f64 / (N - 1) as f64);
-        if floor > 0.0 {
+    const GEOMETRIC: usize = 160;
+    const AROUND_P1: usize = 24;
+    const N: usize = GEOMETRIC + AROUND_P1;
+    let mut grid = [0.0; N];
+    for (i, g) in grid.iter_mut().take(GEOMETRIC).enumerate() {
+        let x = libm::pow(10.0, -12.0 + 18.0 * i as f64 / (GEOMETRIC - 1) as f64);
+        *g = if floor > 0.0 {
             floor * (1.0 + x)
         } else {
             s.p1_n() * x * 1e3
-        }
-    };
+        };
+    }
+    // P2 = P1 is where the left tip reaches the vertical; for flexible rods
+    // the readings change sharply across it, so sample it closely.
+    for j in 0..AROUND_P1 / 2 {
+        let d = libm::pow(10.0, -(j as f64) - 1.0);
+        grid[GEOMETRIC + 2 * j] = s.p1_n() * (1.0 - d);
+        grid[GEOMETRIC + 2 * j + 1] = s.p1_n() * (1.0 + d);
+    }
+    for g in grid.iter_mut() {
+        *g = g.max(lowest);
+    }
+    grid.sort_unstable_by(f64::total_cmp);
+    let at = |i: usize| grid[i];
     let mut chi = [f64::INFINITY; N];
     for (i, c) in chi.iter_mut().enumerate() {
-        if let Ok(l) = linearise(s, obs, at(i).max(lowest)) {
+        if let Ok(l) = linearise(s, obs, at(i)) {
             *c = l.chi2;
         }
     }
@@ -272,7 +299,7 @@ fn multistart(
     }
     let mut best: Option<(f64, Lin, u8)> = None;
     for &(_, i) in minima.iter().filter(|m| m.0.is_finite()) {
-        if let Ok(r) = gauss_newton(s, obs, at(i).max(lowest), lowest) {
+        if let Ok(r) = gauss_newton(s, obs, at(i), lowest) {
             if best.as_ref().is_none_or(|b| r.1.chi2 < b.1.chi2) {
                 best = Some(r);
             }

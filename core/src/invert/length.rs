@@ -9,54 +9,204 @@
 //!    increasing from `h(0) < 0` to `+inf` at q = pi/2 (one root in
 //!    `v = sqrt(q)`).
 
+use super::table::InverseTable;
 use super::{Estimate, Gradient};
 use crate::error::{Error, Problem, Quantity, Result};
-use crate::forward::{Left, Right, Side, derivatives, equilibrium_at, left_at, right_at};
+use crate::forward::{
+    Left, Right, Side, derivatives, equilibrium_at, left_at, left_near_fast, right_at, right_fast,
+};
 use crate::params::Scale;
-use crate::roots::brent;
+use crate::roots::{newton_accepting, newton_increasing};
 use core::f64::consts::FRAC_PI_2;
 
+/// Lower end of the logarithmic variables: ln(1e-300). An angle below
+/// 1e-300 rad would mean an arm longer than ~690 sqrt(B/P), far beyond any
+/// rod; the bracket stays finite so bisection always has a midpoint.
+const LOG_FLOOR: f64 = -690.0;
+
+/// Span of the far-side tables in ln(angle) below the split point.
+const FAR_SPAN: f64 = 36.0;
+
+/// Newton steps below this fraction of the unknown are taken without a
+/// further evaluation when the start came from a table (see
+/// [`newton_accepting`]).
+const ACCEPT_REL: f64 = 4e-9;
+
+// The four monotone branches, as (y, dy/dx) of their unknown. Near sides:
+// y = the arm function itself; far sides: y = -(the arm function), so that
+// every branch increases in its unknown.
+
+/// Left arm, near side: `Lambda_L` against `w = sqrt(alpha - psi0)`.
+fn left_near(s: &Scale, w: f64) -> (f64, f64) {
+    let arm = left_near_fast(s, w);
+    (arm.length(), -2.0 * w * arm.dlength_dtip())
+}
+
+/// Left arm, far side: `-Lambda_L` against `z = ln(psi0)`.
+fn left_far(s: &Scale, z: f64) -> (f64, f64) {
+    let p = libm::exp(z);
+    let arm = left_at(s, Side::Far, p).arm;
+    (-arm.length(), -p * arm.dlength_dtip())
+}
+
+/// Right arm, near side: `Lambda_R sqrt(sin q)` against `v = sqrt(q)`.
+fn right_near(s: &Scale, v: f64) -> (f64, f64) {
+    let (arm, sin_q, cos_q) = right_fast(s, Side::Near, v);
+    let (l, d) = (arm.length(), arm.dlength_dtip());
+    let root = libm::sqrt(sin_q);
+    let v_over_root = if v == 0.0 { 1.0 } else { v / root };
+    (l * root, -2.0 * v * d * root + l * cos_q * v_over_root)
+}
+
+/// Right arm, far side: `-Lambda_R sqrt(cos eps)` against `z = ln(eps)`.
+fn right_far(s: &Scale, z: f64) -> (f64, f64) {
+    let e = libm::exp(z);
+    let (arm, cos_e, sin_e) = right_fast(s, Side::Far, e);
+    let (l, d) = (arm.length(), arm.dlength_dtip());
+    let root = libm::sqrt(cos_e);
+    (-l * root, e * (-d * root + l * sin_e / (2.0 * root)))
+}
+
+/// Split points of the brackets: `w = sqrt(alpha/2)` and `v = sqrt(pi/4)`.
+fn splits(s: &Scale) -> (f64, f64) {
+    (
+        libm::sqrt(0.5 * s.alpha_rad()),
+        libm::sqrt(0.25 * core::f64::consts::PI),
+    )
+}
+
+/// Starting tables for mode 2 on one scale (they depend on alpha only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Tables {
+    left_near: Option<InverseTable>,
+    left_far: Option<InverseTable>,
+    right_near: Option<InverseTable>,
+    right_far: Option<InverseTable>,
+}
+
+impl Tables {
+    pub(crate) fn new(s: &Scale) -> Self {
+        let (w_mid, v_mid) = splits(s);
+        let quarter = 0.25 * core::f64::consts::PI;
+        let left = s.alpha_rad() > 0.0;
+        let z_left = libm::log(0.5 * s.alpha_rad());
+        let z_right = libm::log(quarter);
+        Tables {
+            left_near: left
+                .then(|| InverseTable::build(|w| left_near(s, w), 1e-6 * w_mid, w_mid, false))
+                .flatten(),
+            left_far: left
+                .then(|| InverseTable::build(|z| left_far(s, z), z_left - FAR_SPAN, z_left, true))
+                .flatten(),
+            right_near: InverseTable::build(|v| right_near(s, v), 1e-6 * v_mid, v_mid, false),
+            right_far: InverseTable::build(|z| right_far(s, z), z_right - FAR_SPAN, z_right, true),
+        }
+    }
+}
+
+/// Newton on one branch from a table guess (if any) or a default start.
+fn on_branch(
+    f: impl Fn(f64) -> (f64, f64),
+    shift: f64,
+    lo: f64,
+    hi: f64,
+    table: Option<&InverseTable>,
+    default: (f64, Option<(f64, f64)>),
+) -> Result<f64> {
+    let g = |x: f64| {
+        let (y, d) = f(x);
+        (y - shift, d)
+    };
+    match table.and_then(|t| t.guess(shift)) {
+        Some(x0) => newton_accepting(g, lo, hi, x0, None, ACCEPT_REL),
+        None => newton_increasing(g, lo, hi, default.0, default.1.map(|(y, d)| (y - shift, d))),
+    }
+}
+
 /// Solves `Lambda_L = target` for the left arm (alpha > 0), in the
-/// variable that keeps psi0 and delta exact (see [`left_at`]).
-fn solve_left(s: &Scale, target: f64) -> Result<Left> {
+/// variable that keeps psi0 and delta exact (see [`left_at`]), by
+/// safeguarded Newton with the analytic slope.
+fn solve_left(s: &Scale, target: f64, t: Option<&Tables>) -> Result<Left> {
     let alpha = s.alpha_rad();
     if target == 0.0 {
         return Ok(left_at(s, Side::Near, 0.0));
     }
-    let half = 0.5 * alpha;
-    let w_mid = libm::sqrt(half);
-    let f_mid = left_at(s, Side::Near, w_mid).arm.length() - target;
-    if f_mid >= 0.0 {
-        let f = |w: f64| left_at(s, Side::Near, w).arm.length() - target;
-        let w = brent(f, 0.0, w_mid, -target, f_mid, 1e-300)?;
+    let (w_mid, _) = splits(s);
+    // The near table's last node is the split point itself.
+    let at_mid = t
+        .and_then(|t| t.left_near.as_ref())
+        .map_or_else(|| left_near(s, w_mid), |t| t.last());
+    if at_mid.0 >= target {
+        // A short arm bends like a parabola, Lambda ~ w sqrt(2 / sin alpha):
+        // the default start, unless that lies beyond the split point.
+        let w0 = target * libm::sqrt(0.5 * libm::sin(alpha));
+        let start = if w0 < w_mid {
+            (w0, None)
+        } else {
+            (w_mid, Some(at_mid))
+        };
+        let w = on_branch(
+            |w| left_near(s, w),
+            target,
+            0.0,
+            w_mid,
+            t.and_then(|t| t.left_near.as_ref()),
+            start,
+        )?;
         Ok(left_at(s, Side::Near, w))
     } else {
-        // Lambda_L decreases in psi0.
-        let f = |p: f64| target - left_at(s, Side::Far, p).arm.length();
-        let p = brent(f, 0.0, half, f64::NEG_INFINITY, -f_mid, 1e-300)?;
-        Ok(left_at(s, Side::Far, p))
+        // Lambda_L grows like -ln(psi0) as psi0 -> 0: nearly linear in z.
+        let z_hi = libm::log(0.5 * alpha);
+        let table = t.and_then(|t| t.left_far.as_ref());
+        let z = on_branch(
+            |z| left_far(s, z),
+            -target,
+            LOG_FLOOR,
+            z_hi,
+            table,
+            (z_hi - 1.0, None),
+        )?;
+        Ok(left_at(s, Side::Far, libm::exp(z)))
     }
 }
 
 /// Solves `Lambda_R(q) sqrt(sin q) = target` for q = psie - pi/2 and
-/// returns `(q, sin q, arm)`, split at q = pi/4 (see [`right_at`]).
+/// returns `(q, sin q, arm)`, split at q = pi/4 (see [`right_at`]), by
+/// safeguarded Newton with the analytic slope.
 pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<(f64, f64, Right)> {
-    let quarter = 0.25 * core::f64::consts::PI;
-    let h_near = |v: f64| {
-        let q = v * v;
-        right_at(s, Side::Near, v).arm.length() * libm::sqrt(libm::sin(q)) - target
-    };
-    let v_mid = libm::sqrt(quarter);
-    let h_mid = h_near(v_mid);
-    if h_mid >= 0.0 {
-        let v = brent(h_near, 0.0, v_mid, -target, h_mid, 1e-300)?;
+    solve_right(s, target, None)
+}
+
+fn solve_right(s: &Scale, target: f64, t: Option<&Tables>) -> Result<(f64, f64, Right)> {
+    let (_, v_mid) = splits(s);
+    let at_mid = t
+        .and_then(|t| t.right_near.as_ref())
+        .map_or_else(|| right_near(s, v_mid), |t| t.last());
+    if at_mid.0 >= target {
+        let table = t.and_then(|t| t.right_near.as_ref());
+        let v = on_branch(
+            |v| right_near(s, v),
+            target,
+            0.0,
+            v_mid,
+            table,
+            (v_mid, Some(at_mid)),
+        )?;
         let q = v * v;
         Ok((q, libm::sin(q), right_at(s, Side::Near, v)))
     } else {
-        // On the far side the unknown is eps = pi/2 - q; h decreases in eps.
-        let h_far =
-            |e: f64| target - right_at(s, Side::Far, e).arm.length() * libm::sqrt(libm::cos(e));
-        let e = brent(h_far, 0.0, quarter, f64::NEG_INFINITY, -h_mid, 1e-300)?;
+        // Far side: eps = pi/2 - q, solved in z = ln(eps).
+        let z_hi = libm::log(0.25 * core::f64::consts::PI);
+        let table = t.and_then(|t| t.right_far.as_ref());
+        let z = on_branch(
+            |z| right_far(s, z),
+            -target,
+            LOG_FLOOR,
+            z_hi,
+            table,
+            (z_hi - 1.0, None),
+        )?;
+        let e = libm::exp(z);
         Ok((FRAC_PI_2 - e, libm::cos(e), right_at(s, Side::Far, e)))
     }
 }
@@ -76,17 +226,17 @@ pub(crate) fn check_a_eq(s: &Scale, a_eq_m: f64) -> Result<f64> {
 }
 
 /// Steps i-iii: returns P2 and the two arms (left: `None` at alpha = 0).
-fn solve(s: &Scale, a: f64) -> Result<(f64, Option<Left>, Right)> {
+fn solve(s: &Scale, a: f64, t: Option<&Tables>) -> Result<(f64, Option<Left>, Right)> {
     let p1 = s.p1_n();
     let b = s.b_nm2();
     let (left, t1) = if s.alpha_rad() == 0.0 {
         (None, p1)
     } else {
-        let l = solve_left(s, a * libm::sqrt(p1 / b))?;
+        let l = solve_left(s, a * libm::sqrt(p1 / b), t)?;
         let t1 = p1 * l.cos_psi0;
         (Some(l), t1)
     };
-    let (q, sin_q, right) = solve_right_q(s, (s.lbar_m() - a) * libm::sqrt(t1 / b))?;
+    let (q, sin_q, right) = solve_right(s, (s.lbar_m() - a) * libm::sqrt(t1 / b), t)?;
     let p2 = t1 / sin_q;
     if !p2.is_finite() || q == 0.0 {
         return Err(Error::OverRange);
@@ -105,7 +255,7 @@ fn solve(s: &Scale, a: f64) -> Result<(f64, Option<Left>, Right)> {
 /// ```
 pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
     let a = check_a_eq(s, a_eq_m)?;
-    solve(s, a).map(|(p2, _, _)| p2)
+    solve(s, a, None).map(|(p2, _, _)| p2)
 }
 
 /// Mode 2: P2 (N) from the sliding length `a_eq_m` (m), with
@@ -116,7 +266,7 @@ pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
 /// [`Error::OverRange`].
 pub fn length(s: &Scale, a_eq_m: f64) -> Result<Estimate> {
     let a = check_a_eq(s, a_eq_m)?;
-    let (p2, left, right) = solve(s, a)?;
+    let (p2, left, right) = solve(s, a, None)?;
     let e = equilibrium_at(s, p2, left, right)?;
     let sens = derivatives(s, &e).da_dp2;
     let g = if sens > 0.0 {
@@ -132,4 +282,43 @@ pub fn length(s: &Scale, a_eq_m: f64) -> Result<Estimate> {
         },
         [0.0, 0.0, a],
     ))
+}
+
+/// Mode 2 for many readings on one scale: per-scale starting tables
+/// (4 x 64 nodes, built once in about 260 arm evaluations) make each
+/// inversion one or two exact Newton steps per root. Same results as
+/// [`length_p2`] to the last few ulp, several times faster; meant for the
+/// instrument's per-sample path.
+///
+/// ```
+/// use elastica_core::{Scale, invert::LengthInverter};
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+/// let inv = LengthInverter::new(&s);
+/// assert!((inv.p2(0.278_240_709_009_155).unwrap() - 8.0).abs() < 1e-10);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LengthInverter {
+    scale: Scale,
+    tables: Tables,
+}
+
+impl LengthInverter {
+    /// Builds the tables for this scale.
+    pub fn new(s: &Scale) -> Self {
+        LengthInverter {
+            scale: *s,
+            tables: Tables::new(s),
+        }
+    }
+
+    /// The scale the tables were built for.
+    pub fn scale(&self) -> &Scale {
+        &self.scale
+    }
+
+    /// P2 (N) from the sliding length `a_eq_m` (m); errors as [`length`].
+    pub fn p2(&self, a_eq_m: f64) -> Result<f64> {
+        let a = check_a_eq(&self.scale, a_eq_m)?;
+        solve(&self.scale, a, Some(&self.tables)).map(|(p2, _, _)| p2)
+    }
 }

@@ -31,11 +31,12 @@ mod fused;
 mod length;
 mod right_arm;
 mod stiffness;
+mod table;
 
 pub use angles::angles;
 pub use fused::{Fused, Observation, Readings, fused};
 pub(crate) use length::solve_right_q;
-pub use length::{length, length_p2};
+pub use length::{LengthInverter, length, length_p2};
 pub use right_arm::right_arm;
 pub use stiffness::stiffness;
 
