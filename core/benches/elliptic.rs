@@ -8,39 +8,9 @@ use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use elastica_core::elliptic::{ellip_e_inc, ellip_f, ellip_k, k_minus_f};
 use std::f64::consts::FRAC_PI_2;
 
-struct Row {
-    func: String,
-    x: f64,
-    k: f64,
-    hi: f64,
-    lo: f64,
-}
-
-fn table() -> Vec<Row> {
-    include_str!("../tests/data/elliptic_reference.csv")
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with("func"))
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            let p = |i: usize| f[i].parse::<f64>().unwrap();
-            Row {
-                func: f[0].to_string(),
-                x: p(1),
-                k: p(2),
-                hi: p(3),
-                lo: p(4),
-            }
-        })
-        .collect()
-}
-
-fn ulps(got: f64, hi: f64, lo: f64) -> f64 {
-    if !got.is_finite() {
-        return f64::INFINITY;
-    }
-    let e = hi.abs().log2().floor();
-    ((got - hi) - lo).abs() / 2f64.powf(e - 52.0)
-}
+#[path = "../tests/common/elliptic_table.rs"]
+mod elliptic_table;
+use elliptic_table::{Row, table, ulps};
 
 fn kc(k: f64) -> f64 {
     ((1.0 - k) * (1.0 + k)).sqrt()

@@ -7,51 +7,9 @@
 
 use elastica_core::elliptic::{ellip_e, ellip_e_inc, ellip_f, ellip_k, jacobi, k_minus_f};
 
-struct Row {
-    func: String,
-    x: f64,
-    k: f64,
-    hi: f64,
-    lo: f64,
-}
-
-fn table() -> Vec<Row> {
-    let text = include_str!("data/elliptic_reference.csv");
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with("func"))
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            let p = |i: usize| f[i].parse::<f64>().unwrap();
-            Row {
-                func: f[0].to_string(),
-                x: p(1),
-                k: p(2),
-                hi: p(3),
-                lo: p(4),
-            }
-        })
-        .collect()
-}
-
-/// Distance between binary64 neighbours at `v`.
-fn ulp(v: f64) -> f64 {
-    let a = v.abs();
-    if a < f64::MIN_POSITIVE {
-        return f64::from_bits(1);
-    }
-    let e = a.log2().floor();
-    let u = 2f64.powf(e - 52.0);
-    // Correct for log2 rounding at powers of two.
-    if u * 2f64.powi(52) > a { u / 2.0 } else { u }
-}
-
-/// Error of `got` in ulps of the double-double reference.
-fn ulps(got: f64, hi: f64, lo: f64) -> f64 {
-    if got == hi && lo == 0.0 {
-        return 0.0;
-    }
-    ((got - hi) - lo).abs() / ulp(hi)
-}
+#[path = "common/elliptic_table.rs"]
+mod elliptic_table;
+use elliptic_table::{table, ulps};
 
 #[derive(Default)]
 struct Worst {

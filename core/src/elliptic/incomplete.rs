@@ -99,6 +99,31 @@ fn periods(j: f64, v: impl FnOnce() -> f64) -> f64 {
     if j == 0.0 { 0.0 } else { j * v() }
 }
 
+/// An integrand's reduced pieces, as functions of (sin t, cos t, k, k'^2).
+type Piece = fn(f64, f64, f64, f64) -> f64;
+
+/// The reduction of the module docs for an odd integral of a pi-periodic
+/// integrand: `x = j pi/2 + t` (`x >= 0` with its exact sine and cosine),
+/// `quarter` the integral over a quarter period, `inner` the integral from
+/// 0 and `outer` the one from the odd multiple of pi/2; `m` is `(k, k'^2)`.
+fn assemble(
+    x: (f64, f64, f64),
+    quarter: impl FnOnce() -> f64,
+    inner: Piece,
+    outer: Piece,
+    m: (f64, f64),
+) -> f64 {
+    let (k, kc2) = m;
+    let q = quadrant(x.0, x.1, x.2);
+    if !q.odd {
+        periods(q.j, quarter) + inner(q.s, q.c, k, kc2)
+    } else if q.s >= 0.0 {
+        periods(q.j, quarter) + outer(q.s, q.c, k, kc2)
+    } else {
+        periods(q.j - 1.0, quarter) + inner(q.c, -q.s, k, kc2)
+    }
+}
+
 /// Incomplete elliptic integral of the first kind,
 /// `F(phi, k) = int_0^phi dt / sqrt(1 - k^2 sin^2 t)`, for every real `phi`.
 ///
@@ -128,15 +153,8 @@ pub fn ellip_f(phi: f64, k: f64) -> Result<f64, EllipticError> {
         return Ok(if phi < 0.0 { -v } else { v });
     }
     let (sx, cx) = libm::sincos(x);
-    let q = quadrant(x, sx, cx);
     let kk = || k_from_kc(libm::sqrt(kc2));
-    let v = if !q.odd {
-        periods(q.j, kk) + f_core(q.s, q.c, k, kc2)
-    } else if q.s >= 0.0 {
-        periods(q.j, kk) + g_core(q.s, q.c, k, kc2)
-    } else {
-        periods(q.j - 1.0, kk) + f_core(q.c, -q.s, k, kc2)
-    };
+    let v = assemble((x, sx, cx), kk, f_core, g_core, (k, kc2));
     Ok(if phi < 0.0 { -v } else { v })
 }
 
@@ -160,15 +178,8 @@ pub fn ellip_e_inc(phi: f64, k: f64) -> Result<f64, EllipticError> {
     let (k, kc2) = check_modulus(k)?;
     let x = phi.abs();
     let (sx, cx) = libm::sincos(x);
-    let q = quadrant(x, sx, cx);
     let ee = || if kc2 == 0.0 { 1.0 } else { e_from(k, kc2) };
-    let v = if !q.odd {
-        periods(q.j, ee) + e_core(q.s, q.c, k, kc2)
-    } else if q.s >= 0.0 {
-        periods(q.j, ee) + ge_core(q.s, q.c, k, kc2)
-    } else {
-        periods(q.j - 1.0, ee) + e_core(q.c, -q.s, k, kc2)
-    };
+    let v = assemble((x, sx, cx), ee, e_core, ge_core, (k, kc2));
     Ok(if phi < 0.0 { -v } else { v })
 }
 
@@ -206,14 +217,8 @@ pub fn k_minus_f(m: f64, k: f64) -> Result<f64, EllipticError> {
     // sin tau = cos m, cos tau = sin m; reduce |tau| (G is odd).
     let (ct, st) = libm::sincos(m);
     let (x, sx) = if tau < 0.0 { (-tau, -st) } else { (tau, st) };
-    let q = quadrant(x, sx, ct);
     let kk = || k_from_kc(libm::sqrt(kc2));
-    let v = if !q.odd {
-        periods(q.j, kk) + g_core(q.s, q.c, k, kc2)
-    } else if q.s >= 0.0 {
-        periods(q.j, kk) + f_core(q.s, q.c, k, kc2)
-    } else {
-        periods(q.j - 1.0, kk) + g_core(q.c, -q.s, k, kc2)
-    };
+    // G has the roles of F's pieces swapped: G(pi/2 + t) = K + F(t).
+    let v = assemble((x, sx, ct), kk, g_core, f_core, (k, kc2));
     Ok(if tau < 0.0 { -v } else { v })
 }
