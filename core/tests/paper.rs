@@ -153,3 +153,43 @@ fn at_90_deg_sensitivity_peaks_near_p1() {
     assert!(at(5.0) > at(3.0) && at(5.0) > at(4.0) && at(5.0) > at(6.0) && at(5.0) > at(25.0));
     assert!(at(3.0) < at(1.0));
 }
+
+/// The analytic slopes (implicit differentiation with the one-R_D arm
+/// derivative) against central finite differences of the forward model.
+#[test]
+fn derivatives_match_finite_differences() {
+    use elastica_core::derivatives;
+    for alpha in [0.0, 10.0, 30.0, 60.0, 89.0, 90.0] {
+        for (b, factor) in [(0.1, 1.05), (0.1, 2.0), (0.02, 1.5), (1.0, 3.0)] {
+            let s = scale(alpha, 5.0, b, 0.5);
+            let p2 = p2_min(&s).unwrap().unwrap_or(0.5) * factor;
+            let e = equilibrium(&s, p2).unwrap();
+            let d = derivatives(&s, &e);
+            let h = 1e-5 * p2;
+            let (up, dn) = (
+                equilibrium(&s, p2 + h).unwrap(),
+                equilibrium(&s, p2 - h).unwrap(),
+            );
+            let fd = |f: fn(&elastica_core::Equilibrium) -> f64| (f(&up) - f(&dn)) / (2.0 * h);
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * a.abs().max(b.abs()) + 1e-12;
+            assert!(
+                close(d.da_dp2, fd(|e| e.a_eq_m)),
+                "alpha {alpha} B {b}: S {} vs {}",
+                d.da_dp2,
+                fd(|e| e.a_eq_m)
+            );
+            assert!(
+                close(d.dpsi0_dp2, fd(|e| e.psi0_rad)),
+                "alpha {alpha} B {b}: dpsi0 {} vs {}",
+                d.dpsi0_dp2,
+                fd(|e| e.psi0_rad)
+            );
+            assert!(
+                close(d.dpsie_dp2, fd(|e| e.psie_rad)),
+                "alpha {alpha} B {b}: dpsie {} vs {}",
+                d.dpsie_dp2,
+                fd(|e| e.psie_rad)
+            );
+        }
+    }
+}
