@@ -183,6 +183,30 @@ pub(crate) struct Right {
     pub ce: f64,
 }
 
+/// Right arm from q, the half-angle trig of eps and `psie - alpha` itself
+/// (when the caller carries it exactly).
+pub(crate) fn right_from_parts(
+    s: &Scale,
+    q: f64,
+    se: f64,
+    ce: f64,
+    psie_minus_alpha: f64,
+) -> Right {
+    let wd = libm::sin(0.5 * psie_minus_alpha) / s.ca;
+    Right {
+        arm: Arm {
+            rho: se / s.ca,
+            cx: ce,
+            sa: s.ca,
+            ca: s.sa,
+            wd,
+        },
+        q,
+        se,
+        ce,
+    }
+}
+
 fn right_from_half_eps(s: &Scale, q: f64, se: f64, ce: f64) -> Right {
     // Left-arm form of (pi - psie, pi - alpha): sin a' = cos(alpha/2),
     // cos a' = sin(alpha/2), d' = (psie - alpha)/2 = (q + (pi/2 - alpha))/2.

@@ -18,6 +18,8 @@
 //! * [`invert`]: every way to read P2 (and B) from the sensors.
 //! * [`range`]: minimum measurable weight and the sensitivity limit.
 //! * [`shape`]: the deformed rod as points, into a caller's buffer.
+//! * [`axial_state`]: the sliding force away from equilibrium and its slope
+//!   (the frictionless equilibrium is unstable in sliding; see there).
 //!
 //! Nothing here panics on any input: failures are typed [`Error`]s, and no
 //! weight is ever NaN or infinite.
@@ -25,6 +27,7 @@
 #![deny(missing_docs)]
 
 mod arm;
+mod axial;
 pub mod elliptic;
 mod error;
 mod forward;
@@ -34,6 +37,7 @@ pub mod range;
 mod roots;
 pub mod shape;
 
+pub use axial::{AxialState, axial_state, sliding_stiffness};
 pub use error::{Error, Problem, Quantity, Result};
 pub use forward::{
     Derivatives, Equilibrium, derivatives, equilibrium, sensitivity, steelyard_a_eq,

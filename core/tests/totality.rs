@@ -61,6 +61,9 @@ proptest! {
                     prop_assert!(pts[..n].iter().all(|p| !p.x_m.is_nan() && !p.y_m.is_nan()));
                 }
             }
+            if let Ok(x) = elastica_core::axial_state(&s, p2, r2) {
+                prop_assert!(x.force_n.is_finite() && x.stiffness_n_per_m.is_finite() && x.psie_rad.is_finite());
+            }
             prop_assert!(ok_weight(&sensitivity(&s, p2)));
             prop_assert!(ok_weight(&steelyard_sensitivity(&s, p2)));
             prop_assert!(ok_weight(&steelyard_a_eq(&s, p2)));

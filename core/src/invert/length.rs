@@ -123,6 +123,11 @@ fn on_branch(
     }
 }
 
+/// The left arm (alpha > 0) whose normalised length is `target`.
+pub(crate) fn solve_left_arm(s: &Scale, target: f64) -> Result<Left> {
+    solve_left(s, target, None)
+}
+
 /// Solves `Lambda_L = target` for the left arm (alpha > 0), in the
 /// variable that keeps psi0 and delta exact (see [`left_at`]), by
 /// safeguarded Newton with the analytic slope.

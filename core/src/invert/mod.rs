@@ -35,8 +35,8 @@ mod table;
 
 pub use angles::angles;
 pub use fused::{Fused, Observation, Readings, fused};
-pub(crate) use length::solve_right_q;
 pub use length::{LengthInverter, length, length_p2};
+pub(crate) use length::{solve_left_arm, solve_right_q};
 pub use right_arm::right_arm;
 pub use stiffness::stiffness;
 
