@@ -3,7 +3,9 @@
 use crate::cli::ForwardArgs;
 use crate::error::CliError;
 use crate::output::Report;
-use elastica_core::{derivatives, equilibrium, steelyard_a_eq, steelyard_sensitivity};
+use elastica_core::{
+    derivatives, equilibrium, sliding_stiffness, steelyard_a_eq, steelyard_sensitivity,
+};
 
 /// Runs the forward model.
 pub fn run(a: &ForwardArgs) -> Result<Report, CliError> {
@@ -25,6 +27,12 @@ pub fn run(a: &ForwardArgs) -> Result<Report, CliError> {
             steelyard_sensitivity(&s, a.p2)?,
             "m/N",
         )
-        .num("steelyard_a_eq_m", steelyard_a_eq(&s, a.p2)?, "m");
+        .num("steelyard_a_eq_m", steelyard_a_eq(&s, a.p2)?, "m")
+        // dF/da > 0: the frictionless equilibrium is unstable in sliding.
+        .num(
+            "sliding_stiffness_n_per_m",
+            sliding_stiffness(&s, &e)?,
+            "N/m",
+        );
     Ok(r)
 }
