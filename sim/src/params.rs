@@ -1,0 +1,232 @@
+//! Every parameter of a simulated instrument, with its unit.
+
+/// Standard gravity (m/s^2), to turn the weights into moving masses.
+pub const G: f64 = 9.806_65;
+
+/// The rod, the sleeve and the loads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RodParams {
+    /// Sleeve inclination from the vertical (rad).
+    pub alpha_rad: f64,
+    /// Counterweight P1 at the start (N).
+    pub p1_n: f64,
+    /// Bending stiffness B at the reference temperature (N m^2).
+    pub b_nm2: f64,
+    /// Free length outside the sleeve (m).
+    pub lbar_m: f64,
+    /// Sleeve length (m).
+    pub l_star_m: f64,
+    /// Mass per unit length of the lamina (kg/m).
+    pub mass_per_length_kg_per_m: f64,
+    /// Viscous damping of the sliding motion (N s/m).
+    pub damping_n_s_per_m: f64,
+    /// Static (breakaway) sleeve friction force (N).
+    pub friction_static_n: f64,
+    /// Kinetic (sliding) sleeve friction force (N), at most the static one.
+    pub friction_kinetic_n: f64,
+    /// Relative change of B per kelvin (1/K); steel springs are about -2.5e-4.
+    pub b_temp_coeff_per_k: f64,
+    /// Temperature at which B holds (deg C).
+    pub t_ref_c: f64,
+}
+
+/// An absolute magnetic angle encoder at a tip hinge (reads psi directly).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngleParams {
+    /// Resolution (bits): 12 for an AS5600, 14 for an AS5048A.
+    pub bits: u8,
+    /// Gaussian noise of the angle before quantisation (rad).
+    pub noise_rad: f64,
+    /// Zero offset added to the true angle (rad).
+    pub offset_rad: f64,
+    /// Sample rate (Hz).
+    pub rate_hz: f64,
+}
+
+/// The incremental (quadrature) encoder on the sliding length a.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuadParams {
+    /// Counts per metre of a (x4 decoding: one count per A/B edge).
+    pub counts_per_m: f64,
+    /// The count at a = 0 (the encoder's arbitrary zero).
+    pub offset_counts: i64,
+}
+
+/// A whole simulated instrument.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimParams {
+    /// Mechanics.
+    pub rod: RodParams,
+    /// Encoder at the left (counterweight) tip.
+    pub psi0: AngleParams,
+    /// Encoder at the right (weight) tip.
+    pub psie: AngleParams,
+    /// Encoder on a.
+    pub quad: QuadParams,
+    /// Integrator time step (s).
+    pub dt_s: f64,
+    /// Rows of the trace per second; the quadrature lines are sampled at
+    /// this rate (Hz), an integer multiple of 1/dt is not required.
+    pub sample_rate_hz: f64,
+    /// Weight on the pan at t = 0 (N): the empty pan, part of P2.
+    pub p2_start_n: f64,
+    /// Temperature at t = 0 (deg C).
+    pub temp_start_c: f64,
+}
+
+impl Default for SimParams {
+    /// The reference instrument: alpha = 30 deg, P1 = 5 N, B = 0.1 N m^2,
+    /// lbar = 0.5 m, a sticky sleeve (the frictionless equilibrium is
+    /// unstable, see `elastica_core::axial_state`), 14-bit angle encoders at
+    /// 100 Hz, 10,000 counts/m on a, 1 ms step, 1 kHz trace.
+    fn default() -> Self {
+        let angle = AngleParams {
+            bits: 14,
+            noise_rad: 2e-4,
+            offset_rad: 0.0,
+            rate_hz: 100.0,
+        };
+        SimParams {
+            rod: RodParams {
+                alpha_rad: 30f64.to_radians(),
+                p1_n: 5.0,
+                b_nm2: 0.1,
+                lbar_m: 0.5,
+                l_star_m: 0.1,
+                mass_per_length_kg_per_m: 0.05,
+                damping_n_s_per_m: 2.0,
+                friction_static_n: 2.0,
+                friction_kinetic_n: 1.5,
+                b_temp_coeff_per_k: -2.5e-4,
+                t_ref_c: 20.0,
+            },
+            psi0: angle,
+            psie: angle,
+            quad: QuadParams {
+                counts_per_m: 1e4,
+                offset_counts: 1000,
+            },
+            dt_s: 1e-3,
+            sample_rate_hz: 1000.0,
+            p2_start_n: 6.0,
+            temp_start_c: 20.0,
+        }
+    }
+}
+
+/// Number of named parameters (see [`SimParams::entries`]).
+pub const PARAM_COUNT: usize = 25;
+
+impl SimParams {
+    /// Every parameter as (name, value): the names of the trace header and
+    /// of a parameter file, with units in the names.
+    pub fn entries(&self) -> [(&'static str, f64); PARAM_COUNT] {
+        let (r, a, b, q) = (&self.rod, &self.psi0, &self.psie, &self.quad);
+        [
+            ("alpha_rad", r.alpha_rad),
+            ("p1_n", r.p1_n),
+            ("b_nm2", r.b_nm2),
+            ("lbar_m", r.lbar_m),
+            ("l_star_m", r.l_star_m),
+            ("mass_per_length_kg_per_m", r.mass_per_length_kg_per_m),
+            ("damping_n_s_per_m", r.damping_n_s_per_m),
+            ("friction_static_n", r.friction_static_n),
+            ("friction_kinetic_n", r.friction_kinetic_n),
+            ("b_temp_coeff_per_k", r.b_temp_coeff_per_k),
+            ("t_ref_c", r.t_ref_c),
+            ("psi0_bits", a.bits as f64),
+            ("psi0_noise_rad", a.noise_rad),
+            ("psi0_offset_rad", a.offset_rad),
+            ("psi0_rate_hz", a.rate_hz),
+            ("psie_bits", b.bits as f64),
+            ("psie_noise_rad", b.noise_rad),
+            ("psie_offset_rad", b.offset_rad),
+            ("psie_rate_hz", b.rate_hz),
+            ("quad_counts_per_m", q.counts_per_m),
+            ("quad_offset_counts", q.offset_counts as f64),
+            ("dt_s", self.dt_s),
+            ("sample_rate_hz", self.sample_rate_hz),
+            ("p2_start_n", self.p2_start_n),
+            ("temp_start_c", self.temp_start_c),
+        ]
+    }
+
+    /// Sets the parameter `name` (as in [`SimParams::entries`]). Errors:
+    /// an unknown name, or a value outside the parameter's domain (not
+    /// finite; bits not 8-16; a rate, step, length, mass or load not
+    /// positive; friction negative or kinetic above static).
+    pub fn set(&mut self, name: &str, v: f64) -> Result<(), ParamError> {
+        if !v.is_finite() {
+            return Err(ParamError::Invalid);
+        }
+        let positive = |x: f64| {
+            if x > 0.0 {
+                Ok(x)
+            } else {
+                Err(ParamError::Invalid)
+            }
+        };
+        let non_negative = |x: f64| {
+            if x >= 0.0 {
+                Ok(x)
+            } else {
+                Err(ParamError::Invalid)
+            }
+        };
+        let bits = |x: f64| {
+            if (8.0..=16.0).contains(&x) && x.fract() == 0.0 {
+                Ok(x as u8)
+            } else {
+                Err(ParamError::Invalid)
+            }
+        };
+        let r = &mut self.rod;
+        match name {
+            "alpha_rad" => {
+                r.alpha_rad = if (0.0..=core::f64::consts::FRAC_PI_2).contains(&v) {
+                    v
+                } else {
+                    return Err(ParamError::Invalid);
+                }
+            }
+            "p1_n" => r.p1_n = positive(v)?,
+            "b_nm2" => r.b_nm2 = positive(v)?,
+            "lbar_m" => r.lbar_m = positive(v)?,
+            "l_star_m" => r.l_star_m = positive(v)?,
+            "mass_per_length_kg_per_m" => r.mass_per_length_kg_per_m = non_negative(v)?,
+            "damping_n_s_per_m" => r.damping_n_s_per_m = non_negative(v)?,
+            "friction_static_n" => r.friction_static_n = non_negative(v)?,
+            "friction_kinetic_n" => r.friction_kinetic_n = non_negative(v)?,
+            "b_temp_coeff_per_k" => r.b_temp_coeff_per_k = v,
+            "t_ref_c" => r.t_ref_c = v,
+            "psi0_bits" => self.psi0.bits = bits(v)?,
+            "psi0_noise_rad" => self.psi0.noise_rad = non_negative(v)?,
+            "psi0_offset_rad" => self.psi0.offset_rad = v,
+            "psi0_rate_hz" => self.psi0.rate_hz = positive(v)?,
+            "psie_bits" => self.psie.bits = bits(v)?,
+            "psie_noise_rad" => self.psie.noise_rad = non_negative(v)?,
+            "psie_offset_rad" => self.psie.offset_rad = v,
+            "psie_rate_hz" => self.psie.rate_hz = positive(v)?,
+            "quad_counts_per_m" => self.quad.counts_per_m = positive(v)?,
+            "quad_offset_counts" => self.quad.offset_counts = v as i64,
+            "dt_s" => self.dt_s = positive(v)?,
+            "sample_rate_hz" => self.sample_rate_hz = positive(v)?,
+            "p2_start_n" => self.p2_start_n = positive(v)?,
+            "temp_start_c" => self.temp_start_c = v,
+            _ => return Err(ParamError::Unknown),
+        }
+        if self.rod.friction_kinetic_n > self.rod.friction_static_n {
+            return Err(ParamError::Invalid);
+        }
+        Ok(())
+    }
+}
+
+/// Why a parameter was not set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamError {
+    /// No parameter has this name.
+    Unknown,
+    /// The value is outside the parameter's domain.
+    Invalid,
+}

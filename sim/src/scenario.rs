@@ -1,0 +1,141 @@
+//! Named scenarios, reproducible from (name, seed).
+//!
+//! Physics to keep in mind (see `elastica_core::axial_state`): the
+//! frictionless equilibrium is unstable in sliding, so a rod stays where it
+//! is only while static friction holds the axial force; a weight change
+//! the sleeve cannot hold makes it run to an end stop. The reference
+//! instrument therefore has a sticky sleeve (2 N static, 1.5 N kinetic),
+//! and weights are changed in steps it holds, except where a scenario is
+//! about the opposite.
+
+use crate::events::{EventKind, Fault, SensorId, Timeline};
+use crate::params::SimParams;
+
+/// A scenario: parameters, events and duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scenario {
+    /// Its name.
+    pub name: &'static str,
+    /// One line on what it shows.
+    pub about: &'static str,
+    /// Default duration (s).
+    pub duration_s: f64,
+    /// The instrument.
+    pub params: SimParams,
+    /// What happens.
+    pub timeline: Timeline,
+}
+
+/// Every scenario name, for listings.
+pub const NAMES: [&str; 9] = [
+    "step-load",
+    "weight-sequence",
+    "friction",
+    "temperature-drift",
+    "glitchy-encoder",
+    "stuck-sensor",
+    "below-range",
+    "overload",
+    "bump",
+];
+
+/// The scenario of this name, or `None`.
+pub fn scenario(name: &str) -> Option<Scenario> {
+    let p = SimParams::default();
+    let mut t = Timeline::default();
+    let (about, duration, params) = match name {
+        "step-load" => {
+            t.push(2.0, EventKind::SetWeight(6.5));
+            (
+                "empty pan (6 N), 0.5 N placed at 2 s; the sleeve holds the rod, the arms re-bend",
+                6.0,
+                p,
+            )
+        }
+        "weight-sequence" => {
+            for (i, w) in [6.2, 6.4, 6.2, 6.0, 5.8].iter().enumerate() {
+                t.push(2.0 + 2.0 * i as f64, EventKind::SetWeight(*w));
+            }
+            (
+                "weights 6.2, 6.4, 6.2, 6.0, 5.8 N every 2 s, each held by the sleeve",
+                12.0,
+                p,
+            )
+        }
+        "friction" => {
+            let mut q = p;
+            q.rod.friction_static_n = 0.6;
+            q.rod.friction_kinetic_n = 0.4;
+            t.push(1.0, EventKind::SetWeight(6.15));
+            t.push(3.0, EventKind::SetWeight(6.5));
+            (
+                "a slippery sleeve: 0.15 N is held, 0.5 N breaks the rod free and it runs to the end stop",
+                6.0,
+                q,
+            )
+        }
+        "temperature-drift" => {
+            t.push(1.0, EventKind::TempRate(0.05));
+            (
+                "the room warms 0.05 K/s for a minute: B falls 0.075 %, the arms sag",
+                60.0,
+                p,
+            )
+        }
+        "glitchy-encoder" => {
+            t.push(1.0, EventKind::SetWeight(6.3));
+            t.push(2.0, EventKind::Fault(SensorId::Quad, Fault::Glitches(0.02)));
+            t.push(2.0, EventKind::Fault(SensorId::Psie, Fault::Glitches(0.05)));
+            t.push(4.0, EventKind::Fault(SensorId::Quad, Fault::Clear));
+            t.push(4.0, EventKind::Fault(SensorId::Psie, Fault::Clear));
+            (
+                "bursts of invalid quadrature transitions and garbage angle codes from 2 to 4 s",
+                6.0,
+                p,
+            )
+        }
+        "stuck-sensor" => {
+            t.push(2.0, EventKind::Fault(SensorId::Psie, Fault::Stuck));
+            t.push(3.0, EventKind::SetWeight(6.4));
+            t.push(4.5, EventKind::Fault(SensorId::Psi0, Fault::Dropout));
+            (
+                "the right-tip encoder freezes at 2 s, a weight arrives at 3 s, the left one drops out at 4.5 s",
+                6.0,
+                p,
+            )
+        }
+        "below-range" => {
+            t.push(1.0, EventKind::SetWeight(1.0));
+            (
+                "the pan is emptied to 1 N, below the minimum weight: the counterweight pulls the rod out",
+                4.0,
+                p,
+            )
+        }
+        "overload" => {
+            t.push(1.0, EventKind::SetWeight(40.0));
+            (
+                "40 N on the pan: the weight pulls the rod out to the end stop",
+                4.0,
+                p,
+            )
+        }
+        "bump" => {
+            t.push(2.0, EventKind::Bump(0.05));
+            (
+                "a 0.05 N s knock along the sleeve at 2 s: the rod jumps and friction catches it",
+                5.0,
+                p,
+            )
+        }
+        _ => return None,
+    };
+    let name = NAMES.iter().find(|n| **n == name).copied()?;
+    Some(Scenario {
+        name,
+        about,
+        duration_s: duration,
+        params,
+        timeline: t,
+    })
+}

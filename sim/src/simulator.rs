@@ -1,0 +1,219 @@
+//! The simulated instrument: mechanics, loads, temperature and sensors
+//! advanced together, one trace row at a time (sans-IO: the caller pulls
+//! samples and decides where they go).
+
+use crate::events::{EventKind, Fault, SensorId, Timeline};
+use crate::mechanics::{Loads, Motion, Rod, moving_mass, scale_for, step};
+use crate::params::SimParams;
+use crate::rng::Rng;
+use crate::sensors::{AngleEncoder, AngleReading, QuadEncoder};
+use elastica_core::{AxialState, Error, Result, equilibrium};
+
+/// What really happened at a row, recorded beside the readings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Truth {
+    /// Weight on the pan (N).
+    pub p2_n: f64,
+    /// Counterweight (N).
+    pub p1_n: f64,
+    /// Sliding length a (m).
+    pub a_m: f64,
+    /// da/dt (m/s).
+    pub v_m_per_s: f64,
+    /// Left-tip angle (rad).
+    pub psi0_rad: f64,
+    /// Right-tip angle (rad).
+    pub psie_rad: f64,
+    /// Net axial force of the arms, positive toward a longer left arm (N):
+    /// what friction holds while stuck.
+    pub axial_force_n: f64,
+    /// Bending stiffness (N m^2).
+    pub b_nm2: f64,
+    /// Temperature (deg C).
+    pub temp_c: f64,
+    /// Friction state.
+    pub motion: Motion,
+    /// The quadrature count of the true a.
+    pub quad_count: i64,
+}
+
+/// One row: the readings and the truth at time `t_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time (s).
+    pub t_s: f64,
+    /// Left-tip encoder.
+    pub psi0: AngleReading,
+    /// Right-tip encoder.
+    pub psie: AngleReading,
+    /// Quadrature A line.
+    pub quad_a: bool,
+    /// Quadrature B line.
+    pub quad_b: bool,
+    /// What really happened.
+    pub truth: Truth,
+}
+
+/// A running simulation.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    params: SimParams,
+    timeline: Timeline,
+    next_event: usize,
+    rng: Rng,
+    rod: Rod,
+    loads: Loads,
+    temp_c: f64,
+    temp_rate: f64,
+    state: AxialState,
+    psi0: AngleEncoder,
+    psie: AngleEncoder,
+    quad: QuadEncoder,
+    step_index: u64,
+    steps_per_row: u64,
+}
+
+impl Simulator {
+    /// Starts at rest, at the frictionless equilibrium of the starting
+    /// weight (or mid-rod if it has none), held by static friction.
+    pub fn new(params: SimParams, timeline: Timeline, seed: u64) -> Result<Self> {
+        let r = params.rod;
+        if !(params.dt_s > 0.0 && params.sample_rate_hz > 0.0) {
+            return Err(Error::invalid(
+                elastica_core::Quantity::Sigma,
+                elastica_core::Problem::NotPositive,
+            ));
+        }
+        let loads = Loads {
+            p1_n: r.p1_n,
+            p2_n: params.p2_start_n,
+            b_nm2: b_at(&params, params.temp_start_c),
+        };
+        let s = scale_for(&r, &loads)?;
+        let a0 = equilibrium(&s, loads.p2_n).map_or(0.5 * r.lbar_m, |e| e.a_eq_m);
+        let state = crate::mechanics::force_at(&s, loads.p2_n, a0)?;
+        let steps = libm::round(1.0 / (params.sample_rate_hz * params.dt_s)).max(1.0) as u64;
+        Ok(Simulator {
+            params,
+            timeline,
+            next_event: 0,
+            rng: Rng::new(seed),
+            rod: Rod {
+                a_m: a0,
+                v_m_per_s: 0.0,
+                motion: Motion::Stuck,
+            },
+            loads,
+            temp_c: params.temp_start_c,
+            temp_rate: 0.0,
+            state,
+            psi0: AngleEncoder::new(params.psi0),
+            psie: AngleEncoder::new(params.psie),
+            quad: QuadEncoder::new(params.quad),
+            step_index: 0,
+            steps_per_row: steps,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SimParams {
+        &self.params
+    }
+
+    /// Current time (s).
+    pub fn time_s(&self) -> f64 {
+        self.step_index as f64 * self.params.dt_s
+    }
+
+    /// Direct access to the rod, for tests that start it elsewhere.
+    pub fn rod_mut(&mut self) -> &mut Rod {
+        &mut self.rod
+    }
+
+    /// The row at the current time, then advance to the next row.
+    pub fn next_sample(&mut self) -> Result<Sample> {
+        let t = self.time_s();
+        self.apply_events(t)?;
+        let s = scale_for(&self.params.rod, &self.loads)?;
+        self.state = crate::mechanics::force_at(&s, self.loads.p2_n, self.rod.a_m)?;
+        let psi0 = self.psi0.read(t, self.state.psi0_rad, &mut self.rng);
+        let psie = self.psie.read(t, self.state.psie_rad, &mut self.rng);
+        let (quad_a, quad_b) = self.quad.read(self.rod.a_m, &mut self.rng);
+        let truth = Truth {
+            p2_n: self.loads.p2_n,
+            p1_n: self.loads.p1_n,
+            a_m: self.rod.a_m,
+            v_m_per_s: self.rod.v_m_per_s,
+            psi0_rad: self.state.psi0_rad,
+            psie_rad: self.state.psie_rad,
+            axial_force_n: self.state.force_n,
+            b_nm2: self.loads.b_nm2,
+            temp_c: self.temp_c,
+            motion: self.rod.motion,
+            quad_count: self.quad.count(self.rod.a_m),
+        };
+        let sample = Sample {
+            t_s: t,
+            psi0,
+            psie,
+            quad_a,
+            quad_b,
+            truth,
+        };
+        for _ in 0..self.steps_per_row {
+            step(
+                &mut self.rod,
+                &self.params.rod,
+                &self.loads,
+                self.params.dt_s,
+            )?;
+            self.step_index += 1;
+            self.temp_c += self.temp_rate * self.params.dt_s;
+            self.loads.b_nm2 = b_at(&self.params, self.temp_c);
+        }
+        Ok(sample)
+    }
+
+    fn apply_events(&mut self, t: f64) -> Result<()> {
+        loop {
+            let Some(e) = self.timeline.iter().nth(self.next_event).copied() else {
+                break;
+            };
+            if e.t_s > t + 1e-12 {
+                break;
+            }
+            self.next_event += 1;
+            match e.kind {
+                EventKind::SetWeight(w) => self.loads.p2_n = w,
+                EventKind::SetCounterweight(w) => self.loads.p1_n = w,
+                EventKind::Bump(j) => {
+                    self.rod.v_m_per_s += j / moving_mass(&self.params.rod, &self.loads);
+                    if self.rod.v_m_per_s != 0.0 {
+                        self.rod.motion = Motion::Sliding;
+                    }
+                }
+                EventKind::TempRate(r) => self.temp_rate = r,
+                EventKind::Fault(id, f) => self.set_fault(id, f),
+            }
+        }
+        Ok(())
+    }
+
+    fn set_fault(&mut self, id: SensorId, f: Fault) {
+        match id {
+            SensorId::Psi0 => self.psi0.set_fault(f),
+            SensorId::Psie => self.psie.set_fault(f),
+            SensorId::Quad => self.quad.set_fault(f),
+        }
+    }
+
+    /// Sets the quadrature encoder's missed-transition probability.
+    pub fn set_quad_missed(&mut self, p: f64) {
+        self.quad.set_missed(p);
+    }
+}
+
+/// B at temperature `t` (deg C).
+fn b_at(p: &SimParams, t: f64) -> f64 {
+    p.rod.b_nm2 * (1.0 + p.rod.b_temp_coeff_per_k * (t - p.rod.t_ref_c))
+}
