@@ -174,7 +174,7 @@ impl SimParams {
             }
         };
         let bits = |x: f64| {
-            if (8.0..=16.0).contains(&x) && x.fract() == 0.0 {
+            if (8.0..=16.0).contains(&x) && libm::trunc(x) == x {
                 Ok(x as u8)
             } else {
                 Err(ParamError::Invalid)
