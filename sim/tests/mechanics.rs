@@ -1,0 +1,220 @@
+//! The sliding dynamics against what the force law predicts independently
+//! of the integrator (core's axial_state, root finding, linear theory).
+
+use elastica_core::{Scale, axial_state, equilibrium, sliding_stiffness};
+use elastica_sim::mechanics::{Loads, Motion, Rod, moving_mass, step};
+use elastica_sim::{SimParams, Simulator, Timeline};
+
+fn frictionless() -> SimParams {
+    let mut p = SimParams::default();
+    p.rod.friction_static_n = 0.0;
+    p.rod.friction_kinetic_n = 0.0;
+    p
+}
+
+fn scale(p: &SimParams) -> Scale {
+    let r = p.rod;
+    Scale::new(r.alpha_rad, r.p1_n, r.b_nm2, r.lbar_m, r.l_star_m).unwrap()
+}
+
+fn loads(p: &SimParams) -> Loads {
+    Loads {
+        p1_n: p.rod.p1_n,
+        p2_n: p.p2_start_n,
+        b_nm2: p.rod.b_nm2,
+    }
+}
+
+/// Without friction the forward model's equilibrium is a fixed point of the
+/// dynamics: started there, the rod stays within 1e-9 relative for 2 s
+/// (it is unstable, so rounding grows like cosh(omega t), from ~1e-17 m).
+#[test]
+fn frictionless_equilibrium_is_a_fixed_point() {
+    let p = frictionless();
+    let e = equilibrium(&scale(&p), p.p2_start_n).unwrap();
+    let mut sim = Simulator::new(p, Timeline::default(), 1).unwrap();
+    let mut worst: f64 = 0.0;
+    for _ in 0..2000 {
+        let s = sim.next_sample().unwrap();
+        worst = worst.max((s.truth.a_m - e.a_eq_m).abs() / e.a_eq_m);
+    }
+    assert!(worst < 1e-9, "drifted by {worst:e}");
+}
+
+/// ... and it is unstable: a small displacement grows like cosh(omega t),
+/// omega = sqrt(k/m) with k = dF/da from core and m the moving mass.
+#[test]
+fn perturbation_grows_at_the_predicted_rate() {
+    let mut p = frictionless();
+    p.rod.damping_n_s_per_m = 0.0;
+    let s = scale(&p);
+    let e = equilibrium(&s, p.p2_start_n).unwrap();
+    let k = sliding_stiffness(&s, &e).unwrap();
+    let m = moving_mass(&p.rod, &loads(&p));
+    let omega = (k / m).sqrt();
+    let x0 = 1e-7;
+    let mut rod = Rod {
+        a_m: e.a_eq_m + x0,
+        v_m_per_s: 0.0,
+        motion: Motion::Sliding,
+    };
+    let t_end = 0.5;
+    for _ in 0..(t_end / p.dt_s) as usize {
+        step(&mut rod, &p.rod, &loads(&p), p.dt_s).unwrap();
+    }
+    let predicted = x0 * (omega * t_end).cosh();
+    let got = rod.a_m - e.a_eq_m;
+    assert!(
+        (got / predicted - 1.0).abs() < 1e-3,
+        "grew to {got:e}, linear theory {predicted:e} (omega {omega})"
+    );
+}
+
+/// Energy: with neither friction nor damping, H = m v^2 / 2 - int F da is
+/// conserved by the integrator; with damping it only decreases.
+#[test]
+fn energy_is_conserved_without_dissipation_and_decreases_with_it() {
+    for damping in [0.0, 2.0] {
+        let mut p = frictionless();
+        p.rod.damping_n_s_per_m = damping;
+        let s = scale(&p);
+        let l = loads(&p);
+        let m = moving_mass(&p.rod, &l);
+        let e = equilibrium(&s, p.p2_start_n).unwrap();
+        // Start left of the equilibrium moving right fast enough to cross it.
+        let a0 = e.a_eq_m - 0.01;
+        let mut rod = Rod {
+            a_m: a0,
+            v_m_per_s: 0.2,
+            motion: Motion::Sliding,
+        };
+        let f = |a: f64| axial_state(&s, p.p2_start_n, a).unwrap().force_n;
+        // Work of F from a0 to a by Simpson's rule (independent of the stepper).
+        let work = |a: f64| {
+            let n = 200;
+            let h = (a - a0) / n as f64;
+            (0..=n)
+                .map(|i| {
+                    let w = if i == 0 || i == n {
+                        1.0
+                    } else if i % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    };
+                    w * f(a0 + i as f64 * h)
+                })
+                .sum::<f64>()
+                * h
+                / 3.0
+        };
+        let h0 = 0.5 * m * 0.04;
+        let mut prev = h0;
+        for i in 0..300 {
+            step(&mut rod, &p.rod, &l, p.dt_s).unwrap();
+            if i % 30 == 29 {
+                let h = 0.5 * m * rod.v_m_per_s * rod.v_m_per_s - work(rod.a_m);
+                if damping == 0.0 {
+                    assert!((h - h0).abs() < 1e-9 * h0, "energy drift {:e}", h - h0);
+                } else {
+                    assert!(h <= prev + 1e-12, "energy grew with damping: {prev} -> {h}");
+                }
+                prev = h;
+            }
+        }
+    }
+}
+
+/// The edges of the friction band, |F(a)| = F_static, by bisection on the
+/// force law alone.
+fn band(s: &Scale, p2: f64, fs: f64, a_eq: f64) -> (f64, f64) {
+    let f = |a: f64| axial_state(s, p2, a).unwrap().force_n;
+    let root = |target: f64, mut lo: f64, mut hi: f64| {
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) < target { lo = mid } else { hi = mid }
+        }
+        0.5 * (lo + hi)
+    };
+    (root(-fs, 0.0, a_eq), root(fs, a_eq, s.lbar_m()))
+}
+
+/// With friction the rod comes to rest inside the band the axial balance
+/// predicts; coming from opposite sides it rests on opposite sides of the
+/// frictionless equilibrium. (It can only approach the unstable
+/// equilibrium with momentum; friction and the outward force stop it.)
+#[test]
+fn friction_band_and_rest_points_on_either_side() {
+    let p = SimParams::default();
+    let s = scale(&p);
+    let l = loads(&p);
+    let e = equilibrium(&s, p.p2_start_n).unwrap();
+    let (lo, hi) = band(&s, p.p2_start_n, p.rod.friction_static_n, e.a_eq_m);
+    assert!(lo < e.a_eq_m && e.a_eq_m < hi);
+    for (start, v0) in [
+        (lo + 0.2 * (e.a_eq_m - lo), 0.03),
+        (hi - 0.2 * (hi - e.a_eq_m), -0.03),
+    ] {
+        let mut rod = Rod {
+            a_m: start,
+            v_m_per_s: v0,
+            motion: Motion::Sliding,
+        };
+        for _ in 0..5000 {
+            step(&mut rod, &p.rod, &l, p.dt_s).unwrap();
+            if rod.motion == Motion::Stuck {
+                break;
+            }
+        }
+        assert_eq!(rod.motion, Motion::Stuck, "from {start}: {rod:?}");
+        assert!(
+            rod.a_m >= lo && rod.a_m <= hi,
+            "rest {} outside band [{lo}, {hi}]",
+            rod.a_m
+        );
+        assert_eq!(
+            (rod.a_m - e.a_eq_m).signum(),
+            (start - e.a_eq_m).signum(),
+            "from {start}: rest {}",
+            rod.a_m
+        );
+        assert!(
+            axial_state(&s, p.p2_start_n, rod.a_m)
+                .unwrap()
+                .force_n
+                .abs()
+                <= p.rod.friction_static_n
+        );
+    }
+    // Started at rest outside the band, it runs away to an end stop.
+    let mut rod = Rod {
+        a_m: hi + 0.005,
+        v_m_per_s: 0.0,
+        motion: Motion::Stuck,
+    };
+    for _ in 0..20_000 {
+        step(&mut rod, &p.rod, &l, p.dt_s).unwrap();
+    }
+    assert_eq!((rod.motion, rod.a_m), (Motion::EndStop, p.rod.lbar_m));
+}
+
+/// Below the minimum measurable weight the rod runs to an end stop (the
+/// counterweight side), and says so.
+#[test]
+fn below_range_runs_to_the_end_stop() {
+    let p = SimParams {
+        p2_start_n: 6.0,
+        ..SimParams::default()
+    };
+    let mut t = Timeline::default();
+    t.push(0.5, elastica_sim::EventKind::SetWeight(2.0));
+    let mut sim = Simulator::new(p, t, 3).unwrap();
+    let mut last = None;
+    for _ in 0..3000 {
+        last = Some(sim.next_sample().unwrap());
+    }
+    let s = last.unwrap();
+    assert_eq!(s.truth.motion, Motion::EndStop);
+    assert_eq!(s.truth.a_m, p.rod.lbar_m);
+    assert!(s.truth.axial_force_n > 0.0);
+}
