@@ -30,6 +30,11 @@ pub enum Command {
         after_help = "Examples:\n  elastica invert --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --a-eq 0.27824\n  elastica invert --alpha-deg 30 --p1 5 --psi0-deg 8.2921 --psie-deg 128.2042 --mode angles\n  elastica invert --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --psi0-deg 8.29 --psie-deg 128.2 \\\n      --a-eq 0.2782 --sigma-psi-deg 0.05 --sigma-a-eq 1e-4 --json"
     )]
     Invert(InvertArgs),
+    /// Simulated instrument: run a named scenario and write its sensor trace (CSV).
+    #[command(
+        after_help = "Examples:\n  elastica simulate --list\n  elastica simulate --scenario step-load --seed 1 --out step.csv\n  elastica simulate --scenario friction --seed 3 --duration-s 10 --params config/sim-params.example.toml --out f.csv"
+    )]
+    Simulate(SimulateArgs),
     /// Measuring range: minimum measurable weight, sensitivity limit, steelyard crossover.
     #[command(
         after_help = "Example:\n  elastica range --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --s-min 0.01"
@@ -123,4 +128,28 @@ pub struct RangeArgs {
     /// Report the largest weight whose sensitivity is still at least this (m/N).
     #[arg(long, value_name = "M_PER_N", allow_negative_numbers = true)]
     pub s_min: Option<f64>,
+}
+
+/// `elastica simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// List the scenarios and exit.
+    #[arg(long)]
+    pub list: bool,
+    /// Scenario name (see --list).
+    #[arg(long, value_name = "NAME", required_unless_present = "list")]
+    pub scenario: Option<String>,
+    /// Seed of the sensor noise and faults.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+    /// Simulated duration (s); default: the scenario's own.
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    pub duration_s: Option<f64>,
+    /// Parameter overrides: a TOML file of `name = value` lines with the
+    /// names of the trace header (e.g. `friction_static_n = 1.0`).
+    #[arg(long, value_name = "FILE.toml")]
+    pub params: Option<std::path::PathBuf>,
+    /// Output trace (CSV).
+    #[arg(long, value_name = "FILE.csv", required_unless_present = "list")]
+    pub out: Option<std::path::PathBuf>,
 }

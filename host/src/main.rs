@@ -56,6 +56,7 @@ fn main() {
         Command::Forward(a) => (commands::forward::run(a), a.scale.json),
         Command::Invert(a) => (commands::invert::run(a), a.scale.json),
         Command::Range(a) => (commands::range::run(a), a.scale.json),
+        Command::Simulate(a) => (commands::simulate::run(a), false),
     };
     match result {
         Ok(r) if json => println!("{}", r.to_json()),

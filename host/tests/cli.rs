@@ -212,7 +212,7 @@ fn errors_have_codes_and_json() {
 
 #[test]
 fn help_has_examples() {
-    for cmd in ["forward", "invert", "range"] {
+    for cmd in ["forward", "invert", "range", "simulate"] {
         let o = run(&[cmd, "--help"]);
         assert!(o.status.success());
         assert!(
@@ -264,4 +264,100 @@ proptest! {
             prop_assert!(!out.contains("null") || which == 2, "{args:?}: {out}");
         }
     }
+}
+
+#[test]
+fn simulate_lists_writes_traces_and_is_reproducible() {
+    let o = run(&["simulate", "--list"]);
+    assert!(o.status.success());
+    let list = String::from_utf8(o.stdout).unwrap();
+    for name in [
+        "step-load",
+        "weight-sequence",
+        "friction",
+        "temperature-drift",
+        "glitchy-encoder",
+        "stuck-sensor",
+        "below-range",
+        "overload",
+        "bump",
+    ] {
+        assert!(list.contains(name), "{name} missing from --list");
+    }
+    let dir = std::env::temp_dir().join(format!("elastica-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (a, b, c) = (dir.join("a.csv"), dir.join("b.csv"), dir.join("c.csv"));
+    for (path, seed) in [(&a, "5"), (&b, "5"), (&c, "6")] {
+        let o = run(&[
+            "simulate",
+            "--scenario",
+            "glitchy-encoder",
+            "--seed",
+            seed,
+            "--duration-s",
+            "3",
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (ta, tb, tc) = (
+        std::fs::read(&a).unwrap(),
+        std::fs::read(&b).unwrap(),
+        std::fs::read(&c).unwrap(),
+    );
+    assert_eq!(ta, tb);
+    assert_ne!(ta, tc);
+    let text = String::from_utf8(ta).unwrap();
+    assert!(text.starts_with("# elastica-trace v1\n# scenario = glitchy-encoder\n# seed = 5\n"));
+    assert_eq!(
+        text.lines().filter(|l| !l.starts_with('#')).count(),
+        1 + 3000
+    );
+    // Parameter files: a known override applies, an unknown name is refused.
+    let good = dir.join("good.toml");
+    std::fs::write(&good, "friction_static_n = 3.0\nfriction_kinetic_n = 2.5\n").unwrap();
+    let o = run(&[
+        "simulate",
+        "--scenario",
+        "step-load",
+        "--duration-s",
+        "0.01",
+        "--params",
+        good.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(
+        std::fs::read_to_string(&a)
+            .unwrap()
+            .contains("# friction_static_n = 3.0")
+    );
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "frictoin = 1\n").unwrap();
+    let o = run(&[
+        "simulate",
+        "--scenario",
+        "step-load",
+        "--params",
+        bad.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8(o.stderr)
+            .unwrap()
+            .contains("unknown parameter frictoin")
+    );
+    let o = run(&[
+        "simulate",
+        "--scenario",
+        "nope",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -153,8 +153,8 @@ impl SimParams {
 
     /// Sets the parameter `name` (as in [`SimParams::entries`]). Errors:
     /// an unknown name, or a value outside the parameter's domain (not
-    /// finite; bits not 8-16; a rate, step, length, mass or load not
-    /// positive; friction negative or kinetic above static).
+    /// finite; bits not 8-16; a rate, step, length or load not positive;
+    /// a mass, damping or friction negative). See also [`SimParams::check`].
     pub fn set(&mut self, name: &str, v: f64) -> Result<(), ParamError> {
         if !v.is_finite() {
             return Err(ParamError::Invalid);
@@ -215,6 +215,12 @@ impl SimParams {
             "temp_start_c" => self.temp_start_c = v,
             _ => return Err(ParamError::Unknown),
         }
+        Ok(())
+    }
+
+    /// Checks the constraints between parameters (after a batch of
+    /// [`SimParams::set`]): kinetic friction at most static friction.
+    pub fn check(&self) -> Result<(), ParamError> {
         if self.rod.friction_kinetic_n > self.rod.friction_static_n {
             return Err(ParamError::Invalid);
         }

@@ -3,6 +3,7 @@
 pub mod forward;
 pub mod invert;
 pub mod range;
+pub mod simulate;
 
 use crate::cli::ScaleArgs;
 use crate::error::CliError;
