@@ -22,6 +22,10 @@ pub enum Fault {
     /// Each sample is garbage (angles: a random code; quadrature: an
     /// invalid A/B transition) with this probability.
     Glitches(f64),
+    /// Each due change is missed with this probability (quadrature: the
+    /// lines hold, so the next change jumps two states and the decoder loses
+    /// a count; angles: the sample is not taken and the old one is held).
+    Missed(f64),
     /// Back to normal.
     Clear,
 }

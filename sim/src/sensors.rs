@@ -120,7 +120,6 @@ pub struct QuadEncoder {
     /// Its parameters.
     pub params: QuadParams,
     fault: Fault,
-    missed: f64,
     out: (bool, bool),
 }
 
@@ -130,7 +129,6 @@ impl QuadEncoder {
         QuadEncoder {
             params,
             fault: Fault::Clear,
-            missed: 0.0,
             out: (false, false),
         }
     }
@@ -138,12 +136,6 @@ impl QuadEncoder {
     /// Starts or clears a fault.
     pub fn set_fault(&mut self, f: Fault) {
         self.fault = f;
-    }
-
-    /// Sets the probability per sample that a due transition is missed
-    /// (the lines hold; the next change then jumps two states).
-    pub fn set_missed(&mut self, p: f64) {
-        self.missed = p;
     }
 
     /// The true count at sliding length `a` (m).
@@ -161,7 +153,7 @@ impl QuadEncoder {
             Fault::Dropout => (false, false),
             // An invalid transition: both lines flip at once.
             Fault::Glitches(q) if draw < q => (!self.out.0, !self.out.1),
-            _ if truth != self.out && miss < self.missed => self.out,
+            Fault::Missed(q) if truth != self.out && miss < q => self.out,
             _ => truth,
         };
         self.out

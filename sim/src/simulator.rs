@@ -206,11 +206,6 @@ impl Simulator {
             SensorId::Quad => self.quad.set_fault(f),
         }
     }
-
-    /// Sets the quadrature encoder's missed-transition probability.
-    pub fn set_quad_missed(&mut self, p: f64) {
-        self.quad.set_missed(p);
-    }
 }
 
 /// B at temperature `t` (deg C).

@@ -146,3 +146,31 @@ fn quadrature_glitch_rate_matches_configuration() {
         "{invalid} invalid transitions, expected {expected}"
     );
 }
+
+#[test]
+fn missed_quadrature_transitions_lose_counts() {
+    // A rod sliding out fast under overload, sampled finely, with 10 % of
+    // due transitions missed: the decoder sees double steps (invalid) and
+    // ends short of the true travel.
+    let sc = scenario("overload").unwrap();
+    let mut p = sc.params;
+    p.dt_s = 1e-4;
+    p.sample_rate_hz = 1e4;
+    let mut t = sc.timeline;
+    t.push(1.0, EventKind::Fault(SensorId::Quad, Fault::Missed(0.1)));
+    let rows = run(p, t, 4, 2.0);
+    let clean: Vec<_> = rows.iter().take_while(|s| s.t_s < 1.0).cloned().collect();
+    let (c, bad) = decode(&clean, clean[0].truth.quad_count);
+    assert_eq!(
+        (c.last().copied(), bad),
+        (Some(clean.last().unwrap().truth.quad_count), 0)
+    );
+    let (counts, invalid) = decode(&rows, rows[0].truth.quad_count);
+    let travel = rows.last().unwrap().truth.quad_count - rows[0].truth.quad_count;
+    assert!(travel.abs() > 100, "the rod should slide: {travel}");
+    assert!(invalid > 0, "missed transitions must show as invalid steps");
+    assert_ne!(
+        *counts.last().unwrap(),
+        rows.last().unwrap().truth.quad_count
+    );
+}
