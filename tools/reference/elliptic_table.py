@@ -105,6 +105,28 @@ def main():
                 continue
             rows.append(("KmF", m, k, mp.ellipk(mm) - mp.ellipf(mpf(m), mm)))
 
+    # Random regimes: uniform k, k within 1e-16..1e-1 of 1, tiny k; phi
+    # uniform, next to multiples of pi/2 (up to 3 pi), and over [-12, 12].
+    for _ in range(2500):
+        r = random.random()
+        if r < 0.3:
+            k = random.random()
+        elif r < 0.6:
+            k = 1 - 10 ** random.uniform(-16, -1)
+        else:
+            k = 10 ** random.uniform(-10, 0) * random.random()
+        r = random.random()
+        if r < 0.4:
+            phi = random.uniform(0, math.pi / 2)
+        elif r < 0.7:
+            phi = math.pi / 2 * random.randint(1, 6) + random.choice([-1, 1]) * 10 ** random.uniform(-16, -1)
+        else:
+            phi = random.uniform(-12, 12)
+        m = mpf(k) ** 2
+        rows.append(("F", phi, k, mp.ellipf(mpf(phi), m)))
+        rows.append(("Einc", phi, k, mp.ellipe(mpf(phi), m)))
+        rows.append(("KmF", phi, k, mp.ellipk(m) - mp.ellipf(mpf(phi), m)))
+
     # Jacobi functions for |u| up to 4K.
     for k in [0.0, 1e-10, 0.2, 0.5, 0.8, 0.95, 0.999, 1.0 - 1e-9] + near_one(2) + [random.random() for _ in range(4)]:
         kk = float(K(k))

@@ -1,6 +1,6 @@
 //! Complete elliptic integrals K(k) and E(k) (modulus convention).
 
-use super::{EllipticError, check_modulus, rd, rf};
+use super::{EllipticError, check_modulus, rd};
 use core::f64::consts::FRAC_PI_2;
 
 /// Complete elliptic integral of the first kind,
@@ -54,13 +54,24 @@ pub fn ellip_e(k: f64) -> Result<f64, EllipticError> {
     Ok(e_from(k, kc2))
 }
 
-/// E(k) for a checked modulus with `k'^2 > 0`.
+/// E(k) for a checked modulus with `k'^2 > 0`. `R_F(0, k'^2, 1)` is K,
+/// taken from the AGM (about 1 ulp, better than the duplication).
 pub(crate) fn e_from(k: f64, kc2: f64) -> f64 {
+    let kc = libm::sqrt(kc2);
+    let kk = k_from_kc(kc);
     if k < 0.5 {
         // Small k: the classical form has no cancellation here and one
         // fewer division.
-        rf(0.0, kc2, 1.0) - k * k / 3.0 * rd(0.0, kc2, 1.0)
+        kk - k * k / 3.0 * rd(0.0, kc2, 1.0)
+    } else if k < 0.9 {
+        kc2 * (kk + k * k / 3.0 * rd(0.0, 1.0, kc2))
     } else {
-        kc2 * (rf(0.0, kc2, 1.0) + k * k / 3.0 * rd(0.0, 1.0, kc2))
+        // Near k = 1 the R_D above needs many duplication steps. Legendre's
+        // relation E K' + E' K - K K' = pi/2 gives E = (pi/2 + K (K' - E')) / K'
+        // with K' = K(k'), and K' - E' = k'^2 R_D(0, k^2, 1) / 3 (arguments
+        // near (0, 1, 1): few steps): positive terms only.
+        let kp = k_from_kc(k);
+        let kp_minus_ep = kc2 / 3.0 * rd(0.0, k * k, 1.0);
+        (FRAC_PI_2 + kk * kp_minus_ep) / kp
     }
 }

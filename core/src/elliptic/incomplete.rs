@@ -5,12 +5,13 @@
 //! `x = j pi/2 + t` with `|t| <= pi/4` (up to rounding), where sin t and
 //! cos t are obtained by rotating libm's accurately reduced `sin x`, `cos x`
 //! (no subtraction of a rounded multiple of pi). Then, for F:
-//! * j even:         `F = j K + F(t)`;
+//! * j even, t >= 0: `F = j K + F(t)`;
 //! * j odd, t >= 0:  `F = j K + G(t)`, `G(t) = int_0^t du / sqrt(k'^2 + k^2 sin^2 u)`;
-//! * j odd, t < 0:   `F = (j-1) K + F(pi/2 - |t|)`.
+//! * j odd, t < 0:   `F = (j-1) K + F(pi/2 - |t|)`;
+//! * j even, t < 0:  `F = (j-1) K + G(pi/2 - |t|)`.
 //!
-//! Each branch adds terms of one sign or loses at most a factor 4/3, so the
-//! error stays at a few ulp of the result. E is reduced the same way, with
+//! Every branch adds positive terms only, so the error stays at a few ulp
+//! of the result. E is reduced the same way, with
 //! `G_E(t) = int_0^t sqrt(k'^2 + k^2 sin^2 u) du`.
 
 use super::complete::{e_from, k_from_kc};
@@ -62,7 +63,10 @@ fn g_core(s: f64, c: f64, k: f64, kc2: f64) -> f64 {
     s * rf(kc2 * c * c, kc2 + k * k * s * s, kc2)
 }
 
-/// `E(t)` for |t| < pi/2 (DLMF 19.25.10 scaled by sin^2 t; odd in s).
+/// `E(t)` for |t| < pi/2 (odd in s). For k < 1/2 the classical
+/// `s R_F(c^2, D^2, 1) - k^2 s^3 R_D(c^2, D^2, 1) / 3` (its subtraction loses
+/// at most a factor 4/3 there, and it skips the rounding of k'^2); above,
+/// DLMF 19.25.10 scaled by sin^2 t, three positive terms.
 fn e_core(s: f64, c: f64, k: f64, kc2: f64) -> f64 {
     if kc2 == 0.0 || s == 0.0 {
         return s;
@@ -70,9 +74,13 @@ fn e_core(s: f64, c: f64, k: f64, kc2: f64) -> f64 {
     let a = s.abs();
     let d2 = kc2 + k * k * c * c;
     let k2 = k * k;
-    let v = kc2 * a * rf(c * c, d2, 1.0)
-        + k2 * kc2 * a * a * a * rd(c * c, 1.0, d2) / 3.0
-        + k2 * a * c / libm::sqrt(d2);
+    let v = if k < 0.5 {
+        a * rf(c * c, d2, 1.0) - k2 * a * a * a * rd(c * c, d2, 1.0) / 3.0
+    } else {
+        kc2 * a * rf(c * c, d2, 1.0)
+            + k2 * kc2 * a * a * a * rd(c * c, 1.0, d2) / 3.0
+            + k2 * a * c / libm::sqrt(d2)
+    };
     if s < 0.0 { -v } else { v }
 }
 
@@ -115,12 +123,14 @@ fn assemble(
 ) -> f64 {
     let (k, kc2) = m;
     let q = quadrant(x.0, x.1, x.2);
-    if !q.odd {
-        periods(q.j, quarter) + inner(q.s, q.c, k, kc2)
-    } else if q.s >= 0.0 {
-        periods(q.j, quarter) + outer(q.s, q.c, k, kc2)
-    } else {
-        periods(q.j - 1.0, quarter) + inner(q.c, -q.s, k, kc2)
+    match (q.odd, q.s >= 0.0) {
+        (false, true) => periods(q.j, quarter) + inner(q.s, q.c, k, kc2),
+        (true, true) => periods(q.j, quarter) + outer(q.s, q.c, k, kc2),
+        // Just below a multiple of pi/2 step back one quarter period and
+        // add the complementary piece, so that only positive terms meet
+        // (j K - G(|t|) would cancel where G has its singularity).
+        (true, false) => periods(q.j - 1.0, quarter) + inner(q.c, -q.s, k, kc2),
+        (false, false) => periods(q.j - 1.0, quarter) + outer(q.c, -q.s, k, kc2),
     }
 }
 
