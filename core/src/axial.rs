@@ -37,6 +37,14 @@ pub struct AxialState {
     pub psi0_rad: f64,
     /// Right-tip angle of the quasi-static right arm (rad).
     pub psie_rad: f64,
+    /// d psi0 / d a (rad/m).
+    pub dpsi0_da: f64,
+    /// d psie / d a at fixed P2 (rad/m).
+    pub dpsie_da: f64,
+    /// d psie / d P2 at fixed a (rad/N).
+    pub dpsie_dp2: f64,
+    /// d F / d P2 at fixed a (N/N).
+    pub dforce_dp2: f64,
 }
 
 /// Solves the right arm for its tip from its normalised length
@@ -93,30 +101,32 @@ pub fn axial_state(s: &Scale, p2_n: f64, a_m: f64) -> Result<AxialState> {
     let (p1, b) = (s.p1_n(), s.b_nm2());
     let (c1, c2) = (libm::sqrt(b / p1), libm::sqrt(b / p2));
     // Left arm: psi0 and its slope dpsi0/da = 1 / (c1 dLambda_L/dpsi0).
-    let (psi0, cos0, left_term) = if s.alpha_rad() == 0.0 {
+    let (psi0, cos0, dpsi0_da) = if s.alpha_rad() == 0.0 {
         (0.0, 1.0, 0.0)
     } else {
         let l = solve_left_arm(s, a / c1)?;
         let d = l.arm.dlength_dtip();
-        let slope = if d.is_finite() {
-            -p1 * libm::sin(l.psi0) / (c1 * d)
-        } else {
-            0.0
-        };
+        let slope = if d.is_finite() { 1.0 / (c1 * d) } else { 0.0 };
         (l.psi0, l.cos_psi0, slope)
     };
+    let left_term = -p1 * libm::sin(psi0) * dpsi0_da;
     let r = right_from_length(s, (s.lbar_m() - a) / c2)?;
     let psie = FRAC_PI_2 + r.q;
     let dlr = -r.arm.dlength_dtip(); // dLambda_R/dpsie > 0
     let sin_psie = 2.0 * r.se * r.ce;
-    let right_term = if dlr.is_finite() {
-        p2 * sin_psie / (c2 * dlr)
+    // The right arm (lbar - a) = c2 Lambda_R(psie): dpsie/da = -1/(c2 L'),
+    // and at fixed length dpsie/dP2 = Lambda_R / (2 P2 L').
+    let (dpsie_da, dpsie_dp2) = if dlr.is_finite() && dlr > 0.0 {
+        (-1.0 / (c2 * dlr), r.arm.length() / (2.0 * p2 * dlr))
     } else {
-        0.0
+        (0.0, 0.0)
     };
-    let force = p1 * cos0 - p2 * libm::sin(r.q);
+    let right_term = -p2 * sin_psie * dpsie_da;
+    let cos_psie = -libm::sin(r.q);
+    let force = p1 * cos0 + p2 * cos_psie;
     let k = left_term + right_term;
-    if !(force.is_finite() && k.is_finite()) {
+    let dforce_dp2 = cos_psie - p2 * sin_psie * dpsie_dp2;
+    if !(force.is_finite() && k.is_finite() && dforce_dp2.is_finite()) {
         return Err(Error::NoConvergence);
     }
     Ok(AxialState {
@@ -124,6 +134,10 @@ pub fn axial_state(s: &Scale, p2_n: f64, a_m: f64) -> Result<AxialState> {
         stiffness_n_per_m: k,
         psi0_rad: psi0,
         psie_rad: psie,
+        dpsi0_da,
+        dpsie_da,
+        dpsie_dp2,
+        dforce_dp2,
     })
 }
 

@@ -77,6 +77,9 @@ proptest! {
             prop_assert!(ok_weight(&invert::length_p2(&s, r2)));
             let o = |v: f64| Some(Observation { value: v, sigma: sg });
             let r = Readings { psi0_rad: o(r0), psie_rad: o(r1), a_eq_m: o(r2) };
+            if let Ok(f) = invert::fused_with_friction(&s, &r) {
+                prop_assert!(f.p2_n.is_finite() && f.friction_n.is_finite() && f.sigma_n.is_finite(), "{f:?}");
+            }
             if let Ok(f) = invert::fused(&s, &r) {
                 prop_assert!(f.p2_n.is_finite() && f.sigma_n.is_finite() && !f.chi2.is_nan(), "{f:?}");
             }

@@ -218,3 +218,44 @@ fn below_range_runs_to_the_end_stop() {
     assert_eq!(s.truth.a_m, p.rod.lbar_m);
     assert!(s.truth.axial_force_n > 0.0);
 }
+
+/// The instrument's case: the sleeve holds the rod off its equilibrium
+/// after a weight is placed; the friction-aware fit of core reads the true
+/// weight and the held force from the true tip angles and sliding length.
+#[test]
+fn friction_aware_fit_reads_a_friction_held_rod() {
+    use elastica_core::invert::{Observation, Readings, fused_with_friction};
+    let sc = elastica_sim::scenario("step-load").unwrap();
+    let mut sim = Simulator::new(sc.params, sc.timeline, 9).unwrap();
+    let mut last = None;
+    for _ in 0..4000 {
+        last = Some(sim.next_sample().unwrap());
+    }
+    let t = last.unwrap().truth;
+    assert_eq!(t.motion, Motion::Stuck);
+    assert!(
+        t.axial_force_n.abs() > 0.3,
+        "the sleeve should be holding a force: {}",
+        t.axial_force_n
+    );
+    let o = |v: f64, sd: f64| {
+        Some(Observation {
+            value: v,
+            sigma: sd,
+        })
+    };
+    let r = Readings {
+        psi0_rad: o(t.psi0_rad, 1e-3),
+        psie_rad: o(t.psie_rad, 1e-3),
+        a_eq_m: o(t.a_m, 1e-4),
+    };
+    let fit = fused_with_friction(&scale(&sc.params), &r).unwrap();
+    assert!(
+        (fit.p2_n - t.p2_n).abs() < 1e-9 * t.p2_n,
+        "{fit:?} vs {t:?}"
+    );
+    assert!(
+        (fit.friction_n - t.axial_force_n).abs() < 1e-9,
+        "{fit:?} vs {t:?}"
+    );
+}

@@ -9,6 +9,7 @@
 //! | 3 right arm | a_eq, psie | B, alpha, lbar | [`right_arm`] |
 //! | 4 stiffness | a_eq, psi0 | P1, alpha | [`stiffness`] (returns B) |
 //! | fused | any subset | all | [`fused`] |
+//! | fused with friction | psie, a_eq (+ psi0) | all | [`fused_with_friction`]: P2 and the force the sleeve holds |
 //!
 //! # Condition numbers
 //! Each estimate reports the componentwise relative condition number
@@ -27,6 +28,7 @@
 //! kappa is moderate and `64 eps (1 + kappa)` everywhere.
 
 mod angles;
+mod friction;
 mod fused;
 mod length;
 mod right_arm;
@@ -34,6 +36,7 @@ mod stiffness;
 mod table;
 
 pub use angles::angles;
+pub use friction::{FrictionFit, fused_with_friction};
 pub use fused::{Fused, Observation, Readings, fused};
 pub use length::{LengthInverter, length, length_p2};
 pub(crate) use length::{solve_left_arm, solve_right_q};

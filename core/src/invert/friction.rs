@@ -1,0 +1,175 @@
+//! The friction-aware fit: P2 and the force the sleeve holds, from the
+//! right-tip angle and the sliding length (and the left-tip angle when
+//! read).
+//!
+//! Why: the frictionless equilibrium is unstable (see
+//! [`crate::axial_state`]), so a real rod rests where static friction holds
+//! the axial force `F(a) = P1 cos psi0 + P2 cos psie`, not at the root of
+//! the balance. Friction leaves each arm's own equation intact, so the
+//! model here is the two arms at a free sliding length `a`:
+//! `psi0 = psi0(a)` (left arm, P1 known) and `psie = psie(a, P2)` (right
+//! arm), with unknowns `(P2, a)`. Weighted least squares over
+//! (psi0, psie, a_eq) by Gauss-Newton; the friction force is then
+//! `F(a, P2)` with its standard deviation from the fit's covariance.
+//! With two readings (psie, a_eq) the fit is exact (mode 3 plus the left
+//! arm's prediction); the third reading gives one degree of freedom of
+//! chi-square.
+
+use super::fused::{Observation, Readings};
+use super::right_arm;
+use crate::axial::axial_state;
+use crate::error::{Error, Problem, Quantity, Result};
+use crate::params::Scale;
+
+/// Result of [`fused_with_friction`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrictionFit {
+    /// Weight P2 (N).
+    pub p2_n: f64,
+    /// Its standard deviation (N).
+    pub sigma_n: f64,
+    /// Axial force the sleeve holds, positive toward a longer left arm (N):
+    /// the friction needed to keep the rod where it is.
+    pub friction_n: f64,
+    /// Its standard deviation (N).
+    pub friction_sigma_n: f64,
+    /// Fitted sliding length (m).
+    pub a_eq_m: f64,
+    /// Chi-square of the residuals.
+    pub chi2: f64,
+    /// Degrees of freedom (readings - 2).
+    pub dof: u8,
+    /// Gauss-Newton iterations used.
+    pub iterations: u8,
+}
+
+fn need(o: Option<Observation>, q: Quantity) -> Result<Observation> {
+    let o = o.ok_or(Error::NoReadings)?;
+    if !(o.value.is_finite() && o.sigma.is_finite()) {
+        return Err(Error::invalid(q, Problem::NotFinite));
+    }
+    if o.sigma <= 0.0 {
+        return Err(Error::invalid(Quantity::Sigma, Problem::NotPositive));
+    }
+    Ok(o)
+}
+
+/// Friction-aware fit of P2 and the held axial force. Needs the right-tip
+/// angle and the sliding length; uses the left-tip angle when given.
+/// Errors: [`Error::NoReadings`] without psie or a_eq, invalid values, and
+/// the errors of mode 3 for the starting point.
+///
+/// ```
+/// use elastica_core::{Scale, axial_state};
+/// use elastica_core::invert::{fused_with_friction, Observation, Readings};
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+/// // The rod held by friction 1 cm off its equilibrium under 8 N:
+/// let x = axial_state(&s, 8.0, 0.268).unwrap();
+/// let o = |v, sd| Some(Observation { value: v, sigma: sd });
+/// let r = Readings { psi0_rad: o(x.psi0_rad, 1e-3), psie_rad: o(x.psie_rad, 1e-3), a_eq_m: o(0.268, 1e-4) };
+/// let f = fused_with_friction(&s, &r).unwrap();
+/// assert!((f.p2_n - 8.0).abs() < 1e-9 && (f.friction_n - x.force_n).abs() < 1e-9);
+/// ```
+pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
+    let e = need(r.psie_rad, Quantity::Psie)?;
+    let a = need(r.a_eq_m, Quantity::AEq)?;
+    let l = match r.psi0_rad {
+        Some(_) => Some(need(r.psi0_rad, Quantity::Psi0)?),
+        None => None,
+    };
+    let n = 2 + l.is_some() as u8;
+    let lbar = s.lbar_m();
+    // Start: mode 3 at the measured readings, a as measured.
+    let mut a_fit = a.value.clamp(0.0, lbar * (1.0 - 1e-12));
+    let mut p2 = right_arm(
+        s,
+        a_fit,
+        e.value.clamp(
+            core::f64::consts::FRAC_PI_2.max(s.alpha_rad()),
+            core::f64::consts::PI * (1.0 - 1e-15),
+        ),
+    )?
+    .value;
+    let mut iterations = 0u8;
+    let mut last_chi2 = f64::INFINITY;
+    let (mut h, mut st) = (([0.0; 3]), axial_state(s, p2, a_fit)?);
+    for _ in 0..50 {
+        iterations += 1;
+        st = axial_state(s, p2, a_fit)?;
+        // Residuals r_i/sigma_i and Jacobian rows d(pred_i)/d(P2, a)/sigma_i.
+        let mut rows: [(f64, f64, f64); 3] = [(0.0, 0.0, 0.0); 3];
+        rows[0] = (
+            (e.value - st.psie_rad) / e.sigma,
+            st.dpsie_dp2 / e.sigma,
+            st.dpsie_da / e.sigma,
+        );
+        rows[1] = ((a.value - a_fit) / a.sigma, 0.0, 1.0 / a.sigma);
+        if let Some(l) = l {
+            rows[2] = (
+                (l.value - st.psi0_rad) / l.sigma,
+                0.0,
+                st.dpsi0_da / l.sigma,
+            );
+        }
+        let (mut h11, mut h12, mut h22, mut g1, mut g2, mut chi2) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for (res, j1, j2) in rows {
+            h11 += j1 * j1;
+            h12 += j1 * j2;
+            h22 += j2 * j2;
+            g1 += j1 * res;
+            g2 += j2 * res;
+            chi2 += res * res;
+        }
+        h = [h11, h12, h22];
+        let det = h11 * h22 - h12 * h12;
+        if !(det.is_finite() && det > 0.0) {
+            return Err(Error::Indeterminate);
+        }
+        let d_p2 = (h22 * g1 - h12 * g2) / det;
+        let d_a = (h11 * g2 - h12 * g1) / det;
+        let next_p2 = (p2 + d_p2).max(0.5 * p2);
+        let next_a = (a_fit + d_a).clamp(0.0, lbar * (1.0 - 1e-12));
+        let small = (next_p2 - p2).abs() <= 4.0 * f64::EPSILON * p2
+            && (next_a - a_fit).abs() <= 4.0 * f64::EPSILON * lbar;
+        p2 = next_p2;
+        a_fit = next_a;
+        if small || chi2 == 0.0 || (chi2 >= last_chi2 && (d_p2.abs() < 1e-12 * p2)) {
+            break;
+        }
+        last_chi2 = chi2;
+    }
+    st = axial_state(s, p2, a_fit).unwrap_or(st);
+    let sq = |x: f64| x * x;
+    let mut chi2 = sq((e.value - st.psie_rad) / e.sigma) + sq((a.value - a_fit) / a.sigma);
+    if let Some(l) = l {
+        chi2 += sq((l.value - st.psi0_rad) / l.sigma);
+    }
+    // Covariance = H^{-1}; sigma_F from the gradient of F(P2, a).
+    let det = h[0] * h[2] - h[1] * h[1];
+    let (c11, c12, c22) = (h[2] / det, -h[1] / det, h[0] / det);
+    let (gp, ga) = (st.dforce_dp2, st.stiffness_n_per_m);
+    let var_f = gp * gp * c11 + 2.0 * gp * ga * c12 + ga * ga * c22;
+    let fit = FrictionFit {
+        p2_n: p2,
+        sigma_n: libm::sqrt(c11),
+        friction_n: st.force_n,
+        friction_sigma_n: libm::sqrt(var_f.max(0.0)),
+        a_eq_m: a_fit,
+        chi2,
+        dof: n - 2,
+        iterations,
+    };
+    let all = [
+        fit.p2_n,
+        fit.sigma_n,
+        fit.friction_n,
+        fit.friction_sigma_n,
+        fit.a_eq_m,
+        fit.chi2,
+    ];
+    if all.iter().all(|v| v.is_finite()) {
+        Ok(fit)
+    } else {
+        Err(Error::NoConvergence)
+    }
+}
