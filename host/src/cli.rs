@@ -93,6 +93,8 @@ pub enum Mode {
     Stiffness,
     /// Weighted least squares over every reading given.
     Fused,
+    /// Friction-aware fit: P2 and the axial force the sleeve holds (needs psie and a_eq).
+    Friction,
 }
 
 /// `elastica invert`.

@@ -77,7 +77,7 @@ fn invert_every_mode() {
         "--a-eq",
         "0.27824070900915499",
     ];
-    for mode in ["angles", "length", "right-arm", "fused"] {
+    for mode in ["angles", "length", "right-arm", "fused", "friction"] {
         let mut args = vec!["invert"];
         args.extend(SCALE30);
         args.extend(e);

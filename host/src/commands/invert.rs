@@ -109,6 +109,7 @@ pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
             report_estimate(&mut r, "stiffness", ("b_nm2", "N m^2"), &e, sd);
         }
         Mode::Fused => fused(a, psi0, psie, &mut r)?,
+        Mode::Friction => friction(a, psi0, psie, &mut r)?,
     }
     Ok(r)
 }
@@ -150,5 +151,41 @@ fn fused(
     r.num("chi2", f.chi2, "")
         .int("dof", f.dof as i64)
         .num("condition", f.condition, "");
+    Ok(())
+}
+
+fn friction(
+    a: &InvertArgs,
+    psi0: Option<f64>,
+    psie: Option<f64>,
+    r: &mut Report,
+) -> Result<(), CliError> {
+    let s = super::scale(&a.scale, "mode friction")?;
+    let sp = a
+        .sigma_psi_deg
+        .unwrap_or(DEFAULT_SIGMA_PSI_DEG)
+        .to_radians();
+    let sa = a.sigma_a_eq.unwrap_or(DEFAULT_SIGMA_A_EQ_M);
+    let obs = |v: Option<f64>, sd: f64| v.map(|value| Observation { value, sigma: sd });
+    need(psie, "--psie-deg", "friction")?;
+    need(a.a_eq, "--a-eq", "friction")?;
+    let readings = Readings {
+        psi0_rad: obs(psi0, sp),
+        psie_rad: obs(psie, sp),
+        a_eq_m: obs(a.a_eq, sa),
+    };
+    let f = invert::fused_with_friction(&s, &readings)?;
+    let with_sigma = sigma_given(a, true, true);
+    r.text("mode", "friction").num("p2_n", f.p2_n, "N");
+    if with_sigma {
+        r.num("p2_sigma_n", f.sigma_n, "N");
+    }
+    r.num("friction_n", f.friction_n, "N");
+    if with_sigma {
+        r.num("friction_sigma_n", f.friction_sigma_n, "N");
+    }
+    r.num("a_fit_m", f.a_eq_m, "m")
+        .num("chi2", f.chi2, "")
+        .int("dof", f.dof as i64);
     Ok(())
 }
