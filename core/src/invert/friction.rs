@@ -39,6 +39,8 @@ pub struct FrictionFit {
     pub chi2: f64,
     /// Degrees of freedom (readings - 2).
     pub dof: u8,
+    /// Relative condition number of P2 with respect to the readings.
+    pub condition: f64,
     /// Gauss-Newton iterations used.
     pub iterations: u8,
 }
@@ -147,6 +149,23 @@ pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
     // Covariance = H^{-1}; sigma_F from the gradient of F(P2, a).
     let det = h[0] * h[2] - h[1] * h[1];
     let (c11, c12, c22) = (h[2] / det, -h[1] / det, h[0] / det);
+    // dP2/dr_i = (c11 J1_i + c12 J2_i) / sigma_i for the linearised estimator.
+    let jac = [
+        (
+            e.value,
+            st.dpsie_dp2 / e.sigma,
+            st.dpsie_da / e.sigma,
+            e.sigma,
+        ),
+        (a.value, 0.0, 1.0 / a.sigma, a.sigma),
+        l.map_or((0.0, 0.0, 0.0, 1.0), |l| {
+            (l.value, 0.0, st.dpsi0_da / l.sigma, l.sigma)
+        }),
+    ];
+    let k: f64 = jac
+        .iter()
+        .map(|(v, j1, j2, sd)| (v * (c11 * j1 + c12 * j2) / sd).abs())
+        .sum();
     let (gp, ga) = (st.dforce_dp2, st.stiffness_n_per_m);
     let var_f = gp * gp * c11 + 2.0 * gp * ga * c12 + ga * ga * c22;
     let fit = FrictionFit {
@@ -157,6 +176,7 @@ pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
         a_eq_m: a_fit,
         chi2,
         dof: n - 2,
+        condition: k / p2,
         iterations,
     };
     let all = [
