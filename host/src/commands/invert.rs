@@ -186,6 +186,7 @@ fn friction(
     }
     r.num("a_fit_m", f.a_eq_m, "m")
         .num("chi2", f.chi2, "")
-        .int("dof", f.dof as i64);
+        .int("dof", f.dof as i64)
+        .num("condition", f.condition, "");
     Ok(())
 }
