@@ -1,0 +1,22 @@
+//! The wire protocol between the elastica scale and its host, one crate
+//! shared by firmware and host so that the format is written once.
+//!
+//! Contract (after smoltcp's wire module): no function here panics on any
+//! input; parsing never allocates; unknown message kinds are kept as
+//! [`Message::Unknown`]; only encoding into a too-small buffer fails, and
+//! it fails with an error. The format is specified in `PROTOCOL.md`.
+#![no_std]
+#![deny(missing_docs)]
+
+pub mod cobs;
+mod crc;
+mod decoder;
+mod frame;
+mod message;
+
+pub use crc::crc32;
+pub use decoder::{Decoder, Stats};
+pub use frame::{
+    BufferTooSmall, Frame, FrameError, MAX_ENCODED, MAX_FRAME, VERSION, decode, encode,
+};
+pub use message::{Calibration, Measurement, Message, Raw, kind};

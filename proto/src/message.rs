@@ -1,0 +1,445 @@
+//! The messages: a kind byte and a fixed little-endian payload each.
+//! Unknown kinds are kept as [`Message::Unknown`] rather than failing the
+//! frame (a newer peer's message stays a well-formed frame).
+
+/// Calibration and configuration of the scale, as on the wire.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Calibration {
+    /// Sleeve inclination (rad).
+    pub alpha_rad: f64,
+    /// Counterweight (N).
+    pub p1_n: f64,
+    /// Bending stiffness (N m^2).
+    pub b_nm2: f64,
+    /// Free length (m).
+    pub lbar_m: f64,
+    /// Zero offset of the left-tip encoder (rad).
+    pub psi0_offset_rad: f32,
+    /// Zero offset of the right-tip encoder (rad).
+    pub psie_offset_rad: f32,
+    /// Scale of the sliding-length encoder (counts/m).
+    pub quad_counts_per_m: f32,
+}
+
+/// A weight reading of the measurement stream.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Device time (ms).
+    pub t_ms: u32,
+    /// Weight (N), net of tare.
+    pub p2_n: f32,
+    /// Its standard deviation (N).
+    pub sigma_n: f32,
+    /// Status bits (see PROTOCOL.md).
+    pub status: u16,
+}
+
+/// Raw sensor values, sent with a measurement on request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Raw {
+    /// Left-tip encoder code.
+    pub psi0_code: u16,
+    /// Right-tip encoder code.
+    pub psie_code: u16,
+    /// Quadrature count.
+    pub quad_count: i32,
+}
+
+/// Every message. Requests go host -> device, the rest device -> host.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Message {
+    /// Request: who are you?
+    Identify,
+    /// Request: one configuration value.
+    GetConfig {
+        /// Configuration key (see PROTOCOL.md).
+        key: u8,
+    },
+    /// Request: set one configuration value.
+    SetConfig {
+        /// Configuration key.
+        key: u8,
+        /// New value (unit of the key).
+        value: f64,
+    },
+    /// Request: set zero (the empty scale reads 0).
+    Zero,
+    /// Request: tare (the present load reads 0).
+    Tare,
+    /// Request: start the measurement stream.
+    StreamStart {
+        /// Readings per second.
+        rate_hz: u16,
+        /// Whether to send raw sensor values too.
+        raw: bool,
+    },
+    /// Request: stop the stream.
+    StreamStop,
+    /// Request: device status.
+    Status,
+    /// Request: the stored calibration.
+    ReadCalibration,
+    /// Request: store a calibration.
+    WriteCalibration(Calibration),
+    /// Request: run the self-test.
+    SelfTest,
+    /// Request: restart the device.
+    Reset,
+    /// Reply to Identify.
+    IdentifyReply {
+        /// Firmware version (major, minor, patch).
+        firmware: [u8; 3],
+        /// Protocol version the device speaks.
+        protocol: u8,
+        /// Device serial number.
+        device_id: u64,
+    },
+    /// Reply to GetConfig/SetConfig.
+    ConfigValue {
+        /// Key.
+        key: u8,
+        /// Value (unit of the key).
+        value: f64,
+    },
+    /// Positive reply to a request of this kind.
+    Ack {
+        /// The request's kind byte.
+        of: u8,
+    },
+    /// Negative reply to a request of this kind.
+    Error {
+        /// The request's kind byte.
+        of: u8,
+        /// Error code (see PROTOCOL.md).
+        code: u8,
+    },
+    /// Reply to Status.
+    StatusReply {
+        /// Status bits (as in measurements).
+        flags: u16,
+        /// Time since start (ms).
+        uptime_ms: u32,
+        /// Stream rate (0: stopped).
+        rate_hz: u16,
+    },
+    /// Reply to ReadCalibration.
+    CalibrationReply(Calibration),
+    /// Reply to SelfTest: bit i set = check i passed / failed.
+    SelfTestReply {
+        /// Passed checks.
+        passed: u8,
+        /// Failed checks.
+        failed: u8,
+    },
+    /// A stream reading.
+    Measurement(Measurement),
+    /// A stream reading with raw sensor values.
+    MeasurementRaw(Measurement, Raw),
+    /// A kind this build does not know (its payload is skipped).
+    Unknown(u8),
+}
+
+/// Kind bytes.
+pub mod kind {
+    #![allow(missing_docs)]
+    pub const IDENTIFY: u8 = 0x01;
+    pub const GET_CONFIG: u8 = 0x02;
+    pub const SET_CONFIG: u8 = 0x03;
+    pub const ZERO: u8 = 0x04;
+    pub const TARE: u8 = 0x05;
+    pub const STREAM_START: u8 = 0x06;
+    pub const STREAM_STOP: u8 = 0x07;
+    pub const STATUS: u8 = 0x08;
+    pub const READ_CALIBRATION: u8 = 0x09;
+    pub const WRITE_CALIBRATION: u8 = 0x0A;
+    pub const SELF_TEST: u8 = 0x0B;
+    pub const RESET: u8 = 0x0C;
+    pub const IDENTIFY_REPLY: u8 = 0x81;
+    pub const CONFIG_VALUE: u8 = 0x82;
+    pub const ACK: u8 = 0x83;
+    pub const ERROR: u8 = 0x84;
+    pub const STATUS_REPLY: u8 = 0x85;
+    pub const CALIBRATION_REPLY: u8 = 0x86;
+    pub const SELF_TEST_REPLY: u8 = 0x87;
+    pub const MEASUREMENT: u8 = 0x90;
+    pub const MEASUREMENT_RAW: u8 = 0x91;
+}
+
+/// A bounds-checked little-endian writer.
+pub(crate) struct Writer<'a> {
+    buf: &'a mut [u8],
+    pub(crate) pos: usize,
+    pub(crate) overflow: bool,
+}
+
+impl<'a> Writer<'a> {
+    pub(crate) fn new(buf: &'a mut [u8]) -> Self {
+        Writer {
+            buf,
+            pos: 0,
+            overflow: false,
+        }
+    }
+    pub(crate) fn bytes(&mut self, b: &[u8]) {
+        match self.buf.get_mut(self.pos..self.pos + b.len()) {
+            Some(d) => {
+                d.copy_from_slice(b);
+                self.pos += b.len();
+            }
+            None => self.overflow = true,
+        }
+    }
+    fn u8(&mut self, v: u8) {
+        self.bytes(&[v]);
+    }
+    fn u16(&mut self, v: u16) {
+        self.bytes(&v.to_le_bytes());
+    }
+    fn u32(&mut self, v: u32) {
+        self.bytes(&v.to_le_bytes());
+    }
+    fn f32(&mut self, v: f32) {
+        self.bytes(&v.to_le_bytes());
+    }
+    fn f64(&mut self, v: f64) {
+        self.bytes(&v.to_le_bytes());
+    }
+}
+
+/// A bounds-checked little-endian reader.
+pub(crate) struct Reader<'a> {
+    buf: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Reader<'a> {
+    pub(crate) fn new(buf: &'a [u8]) -> Self {
+        Reader { buf, pos: 0 }
+    }
+    fn take<const N: usize>(&mut self) -> Option<[u8; N]> {
+        let s = self.buf.get(self.pos..self.pos + N)?;
+        self.pos += N;
+        let mut a = [0u8; N];
+        a.copy_from_slice(s);
+        Some(a)
+    }
+    fn u8(&mut self) -> Option<u8> {
+        self.take::<1>().map(|a| a[0])
+    }
+    fn u16(&mut self) -> Option<u16> {
+        self.take().map(u16::from_le_bytes)
+    }
+    fn u32(&mut self) -> Option<u32> {
+        self.take().map(u32::from_le_bytes)
+    }
+    fn i32(&mut self) -> Option<i32> {
+        self.take().map(i32::from_le_bytes)
+    }
+    fn u64(&mut self) -> Option<u64> {
+        self.take().map(u64::from_le_bytes)
+    }
+    fn f32(&mut self) -> Option<f32> {
+        self.take().map(f32::from_le_bytes)
+    }
+    fn f64(&mut self) -> Option<f64> {
+        self.take().map(f64::from_le_bytes)
+    }
+    fn done(&self) -> bool {
+        self.pos == self.buf.len()
+    }
+}
+
+fn write_cal(w: &mut Writer, c: &Calibration) {
+    w.f64(c.alpha_rad);
+    w.f64(c.p1_n);
+    w.f64(c.b_nm2);
+    w.f64(c.lbar_m);
+    w.f32(c.psi0_offset_rad);
+    w.f32(c.psie_offset_rad);
+    w.f32(c.quad_counts_per_m);
+}
+
+fn read_cal(r: &mut Reader) -> Option<Calibration> {
+    Some(Calibration {
+        alpha_rad: r.f64()?,
+        p1_n: r.f64()?,
+        b_nm2: r.f64()?,
+        lbar_m: r.f64()?,
+        psi0_offset_rad: r.f32()?,
+        psie_offset_rad: r.f32()?,
+        quad_counts_per_m: r.f32()?,
+    })
+}
+
+fn write_meas(w: &mut Writer, m: &Measurement) {
+    w.u32(m.t_ms);
+    w.f32(m.p2_n);
+    w.f32(m.sigma_n);
+    w.u16(m.status);
+}
+
+fn read_meas(r: &mut Reader) -> Option<Measurement> {
+    Some(Measurement {
+        t_ms: r.u32()?,
+        p2_n: r.f32()?,
+        sigma_n: r.f32()?,
+        status: r.u16()?,
+    })
+}
+
+impl Message {
+    /// The kind byte.
+    pub fn kind(&self) -> u8 {
+        use kind::*;
+        match self {
+            Message::Identify => IDENTIFY,
+            Message::GetConfig { .. } => GET_CONFIG,
+            Message::SetConfig { .. } => SET_CONFIG,
+            Message::Zero => ZERO,
+            Message::Tare => TARE,
+            Message::StreamStart { .. } => STREAM_START,
+            Message::StreamStop => STREAM_STOP,
+            Message::Status => STATUS,
+            Message::ReadCalibration => READ_CALIBRATION,
+            Message::WriteCalibration(_) => WRITE_CALIBRATION,
+            Message::SelfTest => SELF_TEST,
+            Message::Reset => RESET,
+            Message::IdentifyReply { .. } => IDENTIFY_REPLY,
+            Message::ConfigValue { .. } => CONFIG_VALUE,
+            Message::Ack { .. } => ACK,
+            Message::Error { .. } => ERROR,
+            Message::StatusReply { .. } => STATUS_REPLY,
+            Message::CalibrationReply(_) => CALIBRATION_REPLY,
+            Message::SelfTestReply { .. } => SELF_TEST_REPLY,
+            Message::Measurement(_) => MEASUREMENT,
+            Message::MeasurementRaw(..) => MEASUREMENT_RAW,
+            Message::Unknown(k) => *k,
+        }
+    }
+
+    pub(crate) fn write_payload(&self, w: &mut Writer) {
+        match self {
+            Message::GetConfig { key } => w.u8(*key),
+            Message::SetConfig { key, value } | Message::ConfigValue { key, value } => {
+                w.u8(*key);
+                w.f64(*value);
+            }
+            Message::StreamStart { rate_hz, raw } => {
+                w.u16(*rate_hz);
+                w.u8(*raw as u8);
+            }
+            Message::WriteCalibration(c) | Message::CalibrationReply(c) => write_cal(w, c),
+            Message::IdentifyReply {
+                firmware,
+                protocol,
+                device_id,
+            } => {
+                w.bytes(firmware);
+                w.u8(*protocol);
+                w.bytes(&device_id.to_le_bytes());
+            }
+            Message::Ack { of } => w.u8(*of),
+            Message::Error { of, code } => {
+                w.u8(*of);
+                w.u8(*code);
+            }
+            Message::StatusReply {
+                flags,
+                uptime_ms,
+                rate_hz,
+            } => {
+                w.u16(*flags);
+                w.u32(*uptime_ms);
+                w.u16(*rate_hz);
+            }
+            Message::SelfTestReply { passed, failed } => {
+                w.u8(*passed);
+                w.u8(*failed);
+            }
+            Message::Measurement(m) => write_meas(w, m),
+            Message::MeasurementRaw(m, raw) => {
+                write_meas(w, m);
+                w.u16(raw.psi0_code);
+                w.u16(raw.psie_code);
+                w.bytes(&raw.quad_count.to_le_bytes());
+            }
+            Message::Identify
+            | Message::Zero
+            | Message::Tare
+            | Message::StreamStop
+            | Message::Status
+            | Message::ReadCalibration
+            | Message::SelfTest
+            | Message::Reset
+            | Message::Unknown(_) => {}
+        }
+    }
+
+    /// Parses a payload of kind `k`; `None` when its length or content is
+    /// wrong for the kind (an unknown kind parses to `Unknown` whatever its
+    /// payload).
+    pub(crate) fn parse(k: u8, payload: &[u8]) -> Option<Message> {
+        use kind::*;
+        let mut r = Reader::new(payload);
+        let m = match k {
+            IDENTIFY => Message::Identify,
+            GET_CONFIG => Message::GetConfig { key: r.u8()? },
+            SET_CONFIG => Message::SetConfig {
+                key: r.u8()?,
+                value: r.f64()?,
+            },
+            ZERO => Message::Zero,
+            TARE => Message::Tare,
+            STREAM_START => {
+                let rate_hz = r.u16()?;
+                let raw = match r.u8()? {
+                    0 => false,
+                    1 => true,
+                    _ => return None,
+                };
+                Message::StreamStart { rate_hz, raw }
+            }
+            STREAM_STOP => Message::StreamStop,
+            STATUS => Message::Status,
+            READ_CALIBRATION => Message::ReadCalibration,
+            WRITE_CALIBRATION => Message::WriteCalibration(read_cal(&mut r)?),
+            SELF_TEST => Message::SelfTest,
+            RESET => Message::Reset,
+            IDENTIFY_REPLY => Message::IdentifyReply {
+                firmware: [r.u8()?, r.u8()?, r.u8()?],
+                protocol: r.u8()?,
+                device_id: r.u64()?,
+            },
+            CONFIG_VALUE => Message::ConfigValue {
+                key: r.u8()?,
+                value: r.f64()?,
+            },
+            ACK => Message::Ack { of: r.u8()? },
+            ERROR => Message::Error {
+                of: r.u8()?,
+                code: r.u8()?,
+            },
+            STATUS_REPLY => Message::StatusReply {
+                flags: r.u16()?,
+                uptime_ms: r.u32()?,
+                rate_hz: r.u16()?,
+            },
+            CALIBRATION_REPLY => Message::CalibrationReply(read_cal(&mut r)?),
+            SELF_TEST_REPLY => Message::SelfTestReply {
+                passed: r.u8()?,
+                failed: r.u8()?,
+            },
+            MEASUREMENT => Message::Measurement(read_meas(&mut r)?),
+            MEASUREMENT_RAW => Message::MeasurementRaw(
+                read_meas(&mut r)?,
+                Raw {
+                    psi0_code: r.u16()?,
+                    psie_code: r.u16()?,
+                    quad_count: r.i32()?,
+                },
+            ),
+            other => return Some(Message::Unknown(other)),
+        };
+        r.done().then_some(m)
+    }
+}

@@ -1,0 +1,280 @@
+//! Round trips of every message, and a million random and mutated frames
+//! thrown at the decoder: it never panics, resynchronises, and still
+//! decodes every valid frame that follows the garbage.
+
+use elastica_proto::{
+    Calibration, Decoder, Frame, FrameError, MAX_ENCODED, Measurement, Message, Raw, decode, encode,
+};
+use proptest::prelude::*;
+
+fn cal() -> impl Strategy<Value = Calibration> {
+    (
+        any::<f64>(),
+        any::<f64>(),
+        any::<f64>(),
+        any::<f64>(),
+        any::<f32>(),
+        any::<f32>(),
+        any::<f32>(),
+    )
+        .prop_map(|(a, b, c, d, e, f, g)| Calibration {
+            alpha_rad: a,
+            p1_n: b,
+            b_nm2: c,
+            lbar_m: d,
+            psi0_offset_rad: e,
+            psie_offset_rad: f,
+            quad_counts_per_m: g,
+        })
+}
+
+fn meas() -> impl Strategy<Value = Measurement> {
+    (any::<u32>(), any::<f32>(), any::<f32>(), any::<u16>()).prop_map(|(t, p, s, st)| Measurement {
+        t_ms: t,
+        p2_n: p,
+        sigma_n: s,
+        status: st,
+    })
+}
+
+fn message() -> impl Strategy<Value = Message> {
+    prop_oneof![
+        Just(Message::Identify),
+        any::<u8>().prop_map(|key| Message::GetConfig { key }),
+        (any::<u8>(), any::<f64>()).prop_map(|(key, value)| Message::SetConfig { key, value }),
+        Just(Message::Zero),
+        Just(Message::Tare),
+        (any::<u16>(), any::<bool>())
+            .prop_map(|(rate_hz, raw)| Message::StreamStart { rate_hz, raw }),
+        Just(Message::StreamStop),
+        Just(Message::Status),
+        Just(Message::ReadCalibration),
+        cal().prop_map(Message::WriteCalibration),
+        Just(Message::SelfTest),
+        Just(Message::Reset),
+        (any::<[u8; 3]>(), any::<u8>(), any::<u64>()).prop_map(
+            |(firmware, protocol, device_id)| Message::IdentifyReply {
+                firmware,
+                protocol,
+                device_id
+            }
+        ),
+        (any::<u8>(), any::<f64>()).prop_map(|(key, value)| Message::ConfigValue { key, value }),
+        any::<u8>().prop_map(|of| Message::Ack { of }),
+        (any::<u8>(), any::<u8>()).prop_map(|(of, code)| Message::Error { of, code }),
+        (any::<u16>(), any::<u32>(), any::<u16>()).prop_map(|(flags, uptime_ms, rate_hz)| {
+            Message::StatusReply {
+                flags,
+                uptime_ms,
+                rate_hz,
+            }
+        }),
+        cal().prop_map(Message::CalibrationReply),
+        (any::<u8>(), any::<u8>())
+            .prop_map(|(passed, failed)| Message::SelfTestReply { passed, failed }),
+        meas().prop_map(Message::Measurement),
+        (meas(), any::<u16>(), any::<u16>(), any::<i32>()).prop_map(|(m, a, b, c)| {
+            Message::MeasurementRaw(
+                m,
+                Raw {
+                    psi0_code: a,
+                    psie_code: b,
+                    quad_count: c,
+                },
+            )
+        }),
+    ]
+}
+
+/// Bitwise equality (NaN payloads must survive the trip too).
+fn same(a: &Frame, b: &Frame) -> bool {
+    format!("{a:?}") == format!("{b:?}")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+    #[test]
+    fn every_message_round_trips(seq in any::<u16>(), msg in message()) {
+        let f = Frame { seq, msg };
+        let mut buf = [0u8; MAX_ENCODED];
+        let n = encode(&f, &mut buf).unwrap();
+        prop_assert_eq!(buf[n - 1], 0);
+        prop_assert!(buf[..n - 1].iter().all(|&b| b != 0));
+        let back = decode(&buf[..n - 1]).unwrap();
+        prop_assert!(same(&back, &f), "{:?} vs {:?}", back, f);
+        // And through the streaming decoder, byte by byte.
+        let mut d = Decoder::new();
+        let mut got = None;
+        for &b in &buf[..n] {
+            if let Some(r) = d.push(b) { got = Some(r); }
+        }
+        prop_assert!(same(&got.unwrap().unwrap(), &f));
+    }
+}
+
+#[test]
+fn too_small_buffers_are_errors_not_panics() {
+    let f = Frame {
+        seq: 1,
+        msg: Message::WriteCalibration(Calibration {
+            alpha_rad: 0.5,
+            p1_n: 5.0,
+            b_nm2: 0.1,
+            lbar_m: 0.5,
+            psi0_offset_rad: 0.0,
+            psie_offset_rad: 0.0,
+            quad_counts_per_m: 1e4,
+        }),
+    };
+    for len in 0..20 {
+        let mut small = vec![0u8; len];
+        assert!(encode(&f, &mut small).is_err());
+    }
+}
+
+#[test]
+fn unknown_kinds_are_kept_and_bad_payloads_rejected() {
+    // Hand-made frame of kind 0x7E with a payload: decodes to Unknown.
+    let mut raw = vec![1u8, 0x7E, 5, 0, 1, 2, 3];
+    let crc = elastica_proto::crc32(&raw);
+    raw.extend_from_slice(&crc.to_le_bytes());
+    let mut enc = [0u8; 80];
+    let n = elastica_proto::cobs::encode(&raw, &mut enc).unwrap();
+    assert_eq!(
+        decode(&enc[..n]),
+        Ok(Frame {
+            seq: 5,
+            msg: Message::Unknown(0x7E)
+        })
+    );
+    // An Ack with two payload bytes instead of one: rejected.
+    let mut raw = vec![1u8, 0x83, 0, 0, 1, 2];
+    let crc = elastica_proto::crc32(&raw);
+    raw.extend_from_slice(&crc.to_le_bytes());
+    let n = elastica_proto::cobs::encode(&raw, &mut enc).unwrap();
+    assert_eq!(decode(&enc[..n]), Err(FrameError::Payload(0x83)));
+    // Another version: rejected with the version.
+    let mut raw = vec![2u8, 0x01, 0, 0];
+    let crc = elastica_proto::crc32(&raw);
+    raw.extend_from_slice(&crc.to_le_bytes());
+    let n = elastica_proto::cobs::encode(&raw, &mut enc).unwrap();
+    assert_eq!(decode(&enc[..n]), Err(FrameError::Version(2)));
+}
+
+/// A tiny deterministic generator so that the million cases are
+/// reproducible and fast.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 11
+    }
+    fn byte(&mut self) -> u8 {
+        (self.next() >> 20) as u8
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+}
+
+fn sample_frame(r: &mut Lcg) -> Frame {
+    let msgs = [
+        Message::Identify,
+        Message::Tare,
+        Message::SetConfig {
+            key: 3,
+            value: 0.125,
+        },
+        Message::Measurement(Measurement {
+            t_ms: r.next() as u32,
+            p2_n: 6.5,
+            sigma_n: 0.01,
+            status: 3,
+        }),
+        Message::MeasurementRaw(
+            Measurement {
+                t_ms: 7,
+                p2_n: -1.0,
+                sigma_n: 0.5,
+                status: 0,
+            },
+            Raw {
+                psi0_code: 0,
+                psie_code: 16383,
+                quad_count: -5,
+            },
+        ),
+        Message::Ack { of: 0x05 },
+        Message::StatusReply {
+            flags: 0xFFFF,
+            uptime_ms: 0,
+            rate_hz: 50,
+        },
+    ];
+    Frame {
+        seq: r.next() as u16,
+        msg: msgs[r.below(msgs.len() as u64) as usize],
+    }
+}
+
+#[test]
+fn a_million_random_and_mutated_frames() {
+    let mut r = Lcg(0xE1A5_71CA);
+    let mut d = Decoder::new();
+    let mut buf = [0u8; MAX_ENCODED];
+    let (mut valid_sent, mut valid_got, mut false_accepts) = (0u32, 0u32, 0u32);
+    for case in 0..1_000_000u32 {
+        // Garbage: random bytes, or a valid frame with bytes flipped,
+        // dropped or inserted.
+        let f = sample_frame(&mut r);
+        let n = encode(&f, &mut buf).unwrap();
+        let mut junk: Vec<u8> = if case % 2 == 0 {
+            (0..r.below(90)).map(|_| r.byte()).collect()
+        } else {
+            let mut v = buf[..n].to_vec();
+            for _ in 0..1 + r.below(3) {
+                let i = r.below(v.len() as u64) as usize;
+                match r.below(3) {
+                    0 => v[i] ^= 1 << r.below(8),
+                    1 => {
+                        v.remove(i);
+                    }
+                    _ => v.insert(i, r.byte()),
+                }
+            }
+            v
+        };
+        junk.push(0);
+        for &b in &junk {
+            if let Some(Ok(got)) = d.push(b) {
+                // A corrupted frame that still passes is a false accept;
+                // CRC-32 makes that about 2^-32 per frame.
+                if !same(&got, &f) {
+                    false_accepts += 1;
+                }
+            }
+        }
+        // Then a clean frame: it must come through.
+        let g = sample_frame(&mut r);
+        let n = encode(&g, &mut buf).unwrap();
+        valid_sent += 1;
+        for &b in &buf[..n] {
+            if let Some(res) = d.push(b) {
+                assert!(same(
+                    &res.expect("a valid frame after garbage must decode"),
+                    &g
+                ));
+                valid_got += 1;
+            }
+        }
+    }
+    assert_eq!(valid_got, valid_sent);
+    assert!(
+        false_accepts <= 2,
+        "{false_accepts} corrupted frames accepted"
+    );
+    assert!(d.stats().rejected > 400_000, "{:?}", d.stats());
+}
