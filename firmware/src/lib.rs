@@ -1,0 +1,7 @@
+//! The firmware of the elastica arm scale, `no_std` and without allocation,
+//! host-testable: drivers on embedded-hal 1.0 traits and (next) the sans-IO
+//! measurement application.
+#![no_std]
+#![deny(missing_docs)]
+
+pub mod drivers;
