@@ -88,12 +88,15 @@ fn right_from_length(s: &Scale, target: f64) -> Result<Right> {
 /// zero length (an end stop of the rod).
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, equilibrium, axial_state};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
-/// let e = equilibrium(&s, 8.0).unwrap();
-/// let at = axial_state(&s, 8.0, e.a_eq_m).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
+/// let e = equilibrium(&s, 8.0)?;
+/// let at = axial_state(&s, 8.0, e.a_eq_m)?;
 /// assert!(at.force_n.abs() < 1e-12);           // balanced ...
 /// assert!(at.stiffness_n_per_m > 0.0);          // ... but unstable
+/// # Ok(())
+/// # }
 /// ```
 pub fn axial_state(s: &Scale, p2_n: f64, a_m: f64) -> Result<AxialState> {
     let p2 = positive(p2_n, Quantity::P2)?;

@@ -336,11 +336,14 @@ fn trial(s: &Scale, p2: f64, left: Option<Left>) -> Option<Trial> {
 /// (P2 below the minimum measurable weight, see [`crate::range`]).
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, equilibrium};
 /// // Fig. 39 of the notes (loads as corrected in PHYSICS.md).
-/// let s = Scale::new(0.0, 2.0, 0.1, 0.5, 0.1).unwrap();
-/// let e = equilibrium(&s, 3.0).unwrap();
+/// let s = Scale::new(0.0, 2.0, 0.1, 0.5, 0.1)?;
+/// let e = equilibrium(&s, 3.0)?;
 /// assert!((e.theta_end_rad.to_degrees() - 131.810_314_895_779).abs() < 1e-9);
+/// # Ok(())
+/// # }
 /// ```
 pub fn equilibrium(s: &Scale, p2_n: f64) -> Result<Equilibrium> {
     let p2 = positive(p2_n, Quantity::P2)?;
@@ -540,10 +543,13 @@ impl Derivatives {
 /// The sensitivity `S = d a_eq / d P2` (m/N) at fixed P1, eq. (220).
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, sensitivity};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
-/// let v = sensitivity(&s, 8.0).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
+/// let v = sensitivity(&s, 8.0)?;
 /// assert!((v / 0.024_678_826_828_496_4 - 1.0).abs() < 1e-10);
+/// # Ok(())
+/// # }
 /// ```
 pub fn sensitivity(s: &Scale, p2_n: f64) -> Result<f64> {
     let e = equilibrium(s, p2_n)?;

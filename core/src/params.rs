@@ -36,10 +36,13 @@ impl Scale {
     /// negative P1, B, lbar, l*, and alpha outside `[0, pi/2]`.
     ///
     /// ```
+    /// # fn main() -> Result<(), elastica_core::Error> {
     /// use elastica_core::Scale;
-    /// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+    /// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
     /// assert_eq!(s.p1_n(), 5.0);
     /// assert!(Scale::new(2.0, 5.0, 0.1, 0.5, 0.1).is_err()); // alpha > pi/2
+    /// # Ok(())
+    /// # }
     /// ```
     pub fn new(alpha_rad: f64, p1_n: f64, b_nm2: f64, lbar_m: f64, l_star_m: f64) -> Result<Self> {
         if !alpha_rad.is_finite() {

@@ -14,9 +14,12 @@ use crate::roots::brent;
 /// an equilibrium. Always above `P1 cos alpha`.
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, range::p2_min};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
-/// assert!((p2_min(&s).unwrap().unwrap() - 4.438_386_565_52).abs() < 1e-9);
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
+/// assert!((p2_min(&s)?.unwrap_or(f64::NAN) - 4.438_386_565_52).abs() < 1e-9);
+/// # Ok(())
+/// # }
 /// ```
 pub fn p2_min(s: &Scale) -> Result<Option<f64>> {
     if s.is_horizontal() {

@@ -50,12 +50,15 @@ fn complete(k: f64) -> Result<(f64, f64)> {
 /// them. `out` must hold at least 4 points.
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, equilibrium, shape::{rod_shape, Point}};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
-/// let e = equilibrium(&s, 8.0).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
+/// let e = equilibrium(&s, 8.0)?;
 /// let mut pts = [Point::default(); 64];
-/// let n = rod_shape(&s, &e, &mut pts).unwrap();
+/// let n = rod_shape(&s, &e, &mut pts)?;
 /// assert_eq!(n, 64);
+/// # Ok(())
+/// # }
 /// ```
 pub fn rod_shape(s: &Scale, e: &Equilibrium, out: &mut [Point]) -> Result<usize> {
     let n = out.len();

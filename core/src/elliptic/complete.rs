@@ -10,8 +10,11 @@ use core::f64::consts::FRAC_PI_2;
 /// `k' = sqrt((1-k)(1+k))`, which stays accurate as `k -> 1`.
 ///
 /// ```
-/// let k = elastica_core::elliptic::ellip_k(0.5).unwrap();
+/// # fn main() -> Result<(), elastica_core::elliptic::EllipticError> {
+/// let k = elastica_core::elliptic::ellip_k(0.5)?;
 /// assert!((k - 1.685_750_354_812_596).abs() < 1e-15);
+/// # Ok(())
+/// # }
 /// ```
 pub fn ellip_k(k: f64) -> Result<f64, EllipticError> {
     let (_, kc2) = check_modulus(k)?;
@@ -43,8 +46,11 @@ pub(crate) fn k_from_kc(kc: f64) -> f64 {
 /// (DLMF 19.25.10 at phi = pi/2), a sum of positive terms.
 ///
 /// ```
-/// let e = elastica_core::elliptic::ellip_e(0.5).unwrap();
+/// # fn main() -> Result<(), elastica_core::elliptic::EllipticError> {
+/// let e = elastica_core::elliptic::ellip_e(0.5)?;
 /// assert!((e - 1.467_462_209_339_427).abs() < 1e-15);
+/// # Ok(())
+/// # }
 /// ```
 pub fn ellip_e(k: f64) -> Result<f64, EllipticError> {
     let (k, kc2) = check_modulus(k)?;

@@ -142,9 +142,12 @@ fn assemble(
 /// returned as `+-inf`.
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::elliptic::EllipticError> {
 /// use elastica_core::elliptic::ellip_f;
-/// let f = ellip_f(1.0, 0.8).unwrap();
+/// let f = ellip_f(1.0, 0.8)?;
 /// assert!((f - 1.114_267_714_667_189_8).abs() < 1e-15);
+/// # Ok(())
+/// # }
 /// ```
 pub fn ellip_f(phi: f64, k: f64) -> Result<f64, EllipticError> {
     if !phi.is_finite() {
@@ -177,9 +180,12 @@ pub fn ellip_f(phi: f64, k: f64) -> Result<f64, EllipticError> {
 /// multiples the complementary form in the module docs.
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::elliptic::EllipticError> {
 /// use elastica_core::elliptic::ellip_e_inc;
-/// let e = ellip_e_inc(1.0, 0.8).unwrap();
+/// let e = ellip_e_inc(1.0, 0.8)?;
 /// assert!((e - 0.904_988_327_674_137_0).abs() < 1e-15);
+/// # Ok(())
+/// # }
 /// ```
 pub fn ellip_e_inc(phi: f64, k: f64) -> Result<f64, EllipticError> {
     if !phi.is_finite() {
@@ -205,10 +211,13 @@ pub fn ellip_e_inc(phi: f64, k: f64) -> Result<f64, EllipticError> {
 /// is reduced like [`ellip_f`] (G(pi/2 + t) = K + F(t)).
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::elliptic::EllipticError> {
 /// use elastica_core::elliptic::k_minus_f;
 /// // k = 1 - 1e-12, m = pi/2 - 1e-9: the naive difference is noise here.
-/// let v = k_minus_f(core::f64::consts::FRAC_PI_2 - 1e-9, 1.0 - 1e-12).unwrap();
+/// let v = k_minus_f(core::f64::consts::FRAC_PI_2 - 1e-9, 1.0 - 1e-12)?;
 /// assert!((v / 7.071_146_454_033_19e-4 - 1.0).abs() < 1e-12);
+/// # Ok(())
+/// # }
 /// ```
 pub fn k_minus_f(m: f64, k: f64) -> Result<f64, EllipticError> {
     if !m.is_finite() {

@@ -30,10 +30,13 @@ const MAX_AGM: usize = 24;
 /// [`ellip_f`]. At `k = 1`: `am = gd(u)`, `sn = tanh u`, `cn = dn = sech u`.
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::elliptic::EllipticError> {
 /// use elastica_core::elliptic::jacobi;
-/// let j = jacobi(0.7, 0.6).unwrap();
+/// let j = jacobi(0.7, 0.6)?;
 /// assert!((j.sn * j.sn + j.cn * j.cn - 1.0).abs() < 1e-15);
 /// assert!((j.sn - 0.629_917_115_323_486_8).abs() < 1e-14);
+/// # Ok(())
+/// # }
 /// ```
 pub fn jacobi(u: f64, k: f64) -> Result<Jacobi, EllipticError> {
     if !u.is_finite() {

@@ -11,9 +11,12 @@ use core::f64::consts::{FRAC_PI_2, PI};
 /// Valid only without sleeve friction (which breaks the balance).
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::invert::angles;
-/// let e = angles(2.0, 0.0, (-2.0f64 / 3.0).acos()).unwrap();
+/// let e = angles(2.0, 0.0, (-2.0f64 / 3.0).acos())?;
 /// assert!((e.value - 3.0).abs() < 1e-14);
+/// # Ok(())
+/// # }
 /// ```
 pub fn angles(p1_n: f64, psi0_rad: f64, psie_rad: f64) -> Result<Estimate> {
     let p1 = positive(p1_n, Quantity::P1)?;

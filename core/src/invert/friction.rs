@@ -62,15 +62,18 @@ fn need(o: Option<Observation>, q: Quantity) -> Result<Observation> {
 /// the errors of mode 3 for the starting point.
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, axial_state};
 /// use elastica_core::invert::{fused_with_friction, Observation, Readings};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
 /// // The rod held by friction 1 cm off its equilibrium under 8 N:
-/// let x = axial_state(&s, 8.0, 0.268).unwrap();
+/// let x = axial_state(&s, 8.0, 0.268)?;
 /// let o = |v, sd| Some(Observation { value: v, sigma: sd });
 /// let r = Readings { psi0_rad: o(x.psi0_rad, 1e-3), psie_rad: o(x.psie_rad, 1e-3), a_eq_m: o(0.268, 1e-4) };
-/// let f = fused_with_friction(&s, &r).unwrap();
+/// let f = fused_with_friction(&s, &r)?;
 /// assert!((f.p2_n - 8.0).abs() < 1e-9 && (f.friction_n - x.force_n).abs() < 1e-9);
+/// # Ok(())
+/// # }
 /// ```
 pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
     let e = need(r.psie_rad, Quantity::Psie)?;

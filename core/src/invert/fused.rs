@@ -128,18 +128,21 @@ fn linearise(s: &Scale, obs: &[Option<Observation>; 3], p2: f64) -> Result<Lin> 
 /// turns near the bottom of the range).
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, equilibrium};
 /// use elastica_core::invert::{fused, Observation, Readings};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
-/// let e = equilibrium(&s, 8.0).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
+/// let e = equilibrium(&s, 8.0)?;
 /// let r = Readings {
 ///     psi0_rad: Some(Observation { value: e.psi0_rad, sigma: 1e-3 }),
 ///     psie_rad: Some(Observation { value: e.psie_rad, sigma: 1e-3 }),
 ///     a_eq_m: Some(Observation { value: e.a_eq_m, sigma: 1e-4 }),
 /// };
-/// let f = fused(&s, &r).unwrap();
+/// let f = fused(&s, &r)?;
 /// assert!((f.p2_n - 8.0).abs() < 1e-11 && f.chi2 < 1e-20);
-/// assert!(f.friction_n.unwrap().abs() < 1e-12);
+/// assert!(f.friction_n.is_some_and(|x| x.abs() < 1e-12));
+/// # Ok(())
+/// # }
 /// ```
 pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
     let obs = [

@@ -253,10 +253,13 @@ fn solve(s: &Scale, a: f64, t: Option<&Tables>) -> Result<(f64, Option<Left>, Ri
 /// without gradient. See [`length`].
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, invert::length_p2};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
-/// let p2 = length_p2(&s, 0.278_240_709_009_155).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
+/// let p2 = length_p2(&s, 0.278_240_709_009_155)?;
 /// assert!((p2 - 8.0).abs() < 1e-10);
+/// # Ok(())
+/// # }
 /// ```
 pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
     let a = check_a_eq(s, a_eq_m)?;
@@ -296,10 +299,13 @@ pub fn length(s: &Scale, a_eq_m: f64) -> Result<Estimate> {
 /// instrument's per-sample path.
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, invert::LengthInverter};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
 /// let inv = LengthInverter::new(&s);
-/// assert!((inv.p2(0.278_240_709_009_155).unwrap() - 8.0).abs() < 1e-10);
+/// assert!((inv.p2(0.278_240_709_009_155)? - 8.0).abs() < 1e-10);
+/// # Ok(())
+/// # }
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LengthInverter {

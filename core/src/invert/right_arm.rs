@@ -13,10 +13,13 @@ use core::f64::consts::{FRAC_PI_2, PI};
 /// `psie_rad` in `[max(pi/2, alpha), pi)` (rad).
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, invert::right_arm};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
-/// let e = right_arm(&s, 0.278_240_709_009_155, 128.204_200_731_32f64.to_radians()).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
+/// let e = right_arm(&s, 0.278_240_709_009_155, 128.204_200_731_32f64.to_radians())?;
 /// assert!((e.value - 8.0).abs() < 1e-9);
+/// # Ok(())
+/// # }
 /// ```
 pub fn right_arm(s: &Scale, a_eq_m: f64, psie_rad: f64) -> Result<Estimate> {
     let a = check_a_eq(s, a_eq_m)?;

@@ -14,10 +14,13 @@ use crate::params::Scale;
 /// straight whatever B is), at a_eq = 0 and at psi0 = alpha.
 ///
 /// ```
+/// # fn main() -> Result<(), elastica_core::Error> {
 /// use elastica_core::{Scale, invert::stiffness};
-/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
-/// let e = stiffness(&s, 0.278_240_709_009_155, 8.292_126_844_127_48f64.to_radians()).unwrap();
+/// let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1)?;
+/// let e = stiffness(&s, 0.278_240_709_009_155, 8.292_126_844_127_48f64.to_radians())?;
 /// assert!((e.value - 0.1).abs() < 1e-12);
+/// # Ok(())
+/// # }
 /// ```
 pub fn stiffness(s: &Scale, a_eq_m: f64, psi0_rad: f64) -> Result<Estimate> {
     let a = check_a_eq(s, a_eq_m)?;
