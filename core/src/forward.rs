@@ -210,19 +210,7 @@ pub(crate) fn right_from_parts(
 fn right_from_half_eps(s: &Scale, q: f64, se: f64, ce: f64) -> Right {
     // Left-arm form of (pi - psie, pi - alpha): sin a' = cos(alpha/2),
     // cos a' = sin(alpha/2), d' = (psie - alpha)/2 = (q + (pi/2 - alpha))/2.
-    let wd = libm::sin(0.5 * (q + s.comp_alpha)) / s.ca;
-    Right {
-        arm: Arm {
-            rho: se / s.ca,
-            cx: ce,
-            sa: s.ca,
-            ca: s.sa,
-            wd,
-        },
-        q,
-        se,
-        ce,
-    }
+    right_from_parts(s, q, se, ce, q + s.comp_alpha)
 }
 
 /// Right arm from the axial balance: `t1 = P1 cos psi0` and
