@@ -6,3 +6,4 @@
 
 pub mod drivers;
 pub mod pipeline;
+pub mod storage;

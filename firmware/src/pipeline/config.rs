@@ -111,3 +111,120 @@ impl Default for Config {
         }
     }
 }
+
+/// Format version of [`Config::encode`]; bump when the layout changes.
+pub const CONFIG_FORMAT: u16 = 1;
+
+/// Encoded size of a [`Config`] (bytes).
+pub const CONFIG_BYTES: usize = 8 * 20 + 6 * 2 + 4;
+
+impl Config {
+    /// The numbers of the configuration in a fixed order (f64 each).
+    fn floats(&self) -> [f64; 20] {
+        [
+            self.alpha_rad,
+            self.p1_n,
+            self.b_nm2,
+            self.lbar_m,
+            self.l_star_m,
+            self.psi0.offset_rad,
+            self.psi0.sigma_rad,
+            self.psie.offset_rad,
+            self.psie.sigma_rad,
+            self.quad.counts_per_m,
+            self.quad.a_at_zero_m,
+            self.quad.sigma_m,
+            self.scale_interval_n,
+            self.stable_band_e,
+            self.max_chi2,
+            self.max_friction_n,
+            self.end_margin_m,
+            self.max_invalid_per_s,
+            self.zero_tracking_band_e,
+            self.zero_tracking_gain,
+        ]
+    }
+
+    /// Writes the configuration (little-endian) into `out`; returns the
+    /// length, or `None` if `out` is shorter than [`CONFIG_BYTES`].
+    pub fn encode(&self, out: &mut [u8]) -> Option<usize> {
+        let out = out.get_mut(..CONFIG_BYTES)?;
+        let mut at = 0;
+        let mut put = |b: &[u8]| {
+            out[at..at + b.len()].copy_from_slice(b);
+            at += b.len();
+        };
+        for v in self.floats() {
+            put(&v.to_le_bytes());
+        }
+        for v in [self.stable_window, self.filter_samples, self.stuck_samples] {
+            put(&v.to_le_bytes());
+        }
+        put(&[
+            self.psi0.bits,
+            self.psie.bits,
+            self.psi0.direction as u8,
+            self.psie.direction as u8,
+        ]);
+        put(&(self.quad.direction as i16).to_le_bytes());
+        put(&self.quad.zero_count.to_le_bytes());
+        Some(CONFIG_BYTES)
+    }
+
+    /// Reads a configuration written by [`Config::encode`]; `None` for a
+    /// wrong length or values out of their domains (the caller then keeps
+    /// its defaults).
+    pub fn decode(b: &[u8]) -> Option<Config> {
+        if b.len() != CONFIG_BYTES {
+            return None;
+        }
+        let f = |i: usize| {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(&b[8 * i..8 * i + 8]);
+            f64::from_le_bytes(w)
+        };
+        let o = 160;
+        let u16_at = |j: usize| u16::from_le_bytes([b[o + j], b[o + j + 1]]);
+        let dir = |x: i8| if x == 1 || x == -1 { Some(x) } else { None };
+        let c = Config {
+            alpha_rad: f(0),
+            p1_n: f(1),
+            b_nm2: f(2),
+            lbar_m: f(3),
+            l_star_m: f(4),
+            psi0: AngleCal {
+                bits: b[o + 6],
+                offset_rad: f(5),
+                direction: dir(b[o + 8] as i8)?,
+                sigma_rad: f(6),
+            },
+            psie: AngleCal {
+                bits: b[o + 7],
+                offset_rad: f(7),
+                direction: dir(b[o + 9] as i8)?,
+                sigma_rad: f(8),
+            },
+            quad: LengthCal {
+                counts_per_m: f(9),
+                zero_count: i32::from_le_bytes([b[o + 12], b[o + 13], b[o + 14], b[o + 15]]),
+                a_at_zero_m: f(10),
+                direction: dir(i16::from_le_bytes([b[o + 10], b[o + 11]]) as i8)?,
+                sigma_m: f(11),
+            },
+            scale_interval_n: f(12),
+            stable_band_e: f(13),
+            stable_window: u16_at(0),
+            filter_samples: u16_at(2),
+            max_chi2: f(14),
+            max_friction_n: f(15),
+            end_margin_m: f(16),
+            stuck_samples: u16_at(4),
+            max_invalid_per_s: f(17),
+            zero_tracking_band_e: f(18),
+            zero_tracking_gain: f(19),
+        };
+        let finite = c.floats().iter().all(|v| v.is_finite());
+        let bits_ok = (8..=16).contains(&c.psi0.bits) && (8..=16).contains(&c.psie.bits);
+        (finite && bits_ok && c.quad.counts_per_m > 0.0 && c.scale_interval_n > 0.0).then_some(c)
+    }
+}
