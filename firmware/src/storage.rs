@@ -45,9 +45,10 @@ impl<F: NorFlash> Store<F> {
     /// A store; `format` is the payload's format version (a record of
     /// another format is ignored).
     pub fn new(flash: F, base: u32, slot_size: u32, format: u16) -> Result<Self, Error<F::Error>> {
-        let ok = slot_size as usize % F::ERASE_SIZE == 0
-            && UNIT % F::WRITE_SIZE.max(1) == 0
-            && base as usize % F::ERASE_SIZE == 0
+        let erase = F::ERASE_SIZE.max(1);
+        let ok = (slot_size as usize).is_multiple_of(erase)
+            && UNIT.is_multiple_of(F::WRITE_SIZE.max(1))
+            && (base as usize).is_multiple_of(erase)
             && (base as usize + 2 * slot_size as usize) <= flash.capacity()
             && slot_size as usize >= 2 * UNIT + padded(MAX_PAYLOAD);
         if !ok {
