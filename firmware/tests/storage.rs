@@ -152,8 +152,10 @@ fn fresh_flash_has_no_record_and_saves_alternate() {
 fn configuration_round_trips_through_the_store() {
     use elastica_firmware::pipeline::Config;
     use elastica_firmware::pipeline::config::{CONFIG_BYTES, CONFIG_FORMAT};
-    let mut c = Config::default();
-    c.b_nm2 = 0.0987;
+    let mut c = Config {
+        b_nm2: 0.0987,
+        ..Config::default()
+    };
     c.psie.offset_rad = -0.0123;
     c.quad.zero_count = -42;
     c.quad.direction = -1;
