@@ -4,6 +4,7 @@
 #![no_std]
 #![deny(missing_docs)]
 
+pub mod app;
 pub mod drivers;
 pub mod pipeline;
 pub mod storage;

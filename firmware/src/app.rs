@@ -1,0 +1,351 @@
+//! The instrument application, sans-IO: bytes from the host and sensor
+//! samples in, reply and measurement frames out. A board only moves bytes
+//! and calls the drivers; the same code runs on the desktop in tests.
+
+use crate::pipeline::config::CONFIG_BYTES;
+use crate::pipeline::{Config, Measurement, Pipeline, RawSample, Status};
+use crate::storage::{MAX_PAYLOAD, Store};
+use elastica_proto::{Calibration, Decoder, Frame, MAX_ENCODED, Message, encode};
+use embedded_storage::nor_flash::NorFlash;
+
+/// Firmware version reported by Identify.
+pub const FIRMWARE: [u8; 3] = [0, 1, 0];
+
+/// Error codes of `Message::Error` (PROTOCOL.md).
+pub mod code {
+    #![allow(missing_docs)]
+    pub const UNKNOWN_KIND: u8 = 1;
+    pub const MALFORMED: u8 = 2;
+    pub const OUT_OF_RANGE: u8 = 3;
+    pub const BUSY: u8 = 4;
+    pub const STORAGE: u8 = 5;
+}
+
+/// Configuration keys of Get/SetConfig (PROTOCOL.md).
+pub mod key {
+    #![allow(missing_docs)]
+    pub const ALPHA_RAD: u8 = 1;
+    pub const P1_N: u8 = 2;
+    pub const B_NM2: u8 = 3;
+    pub const LBAR_M: u8 = 4;
+    pub const SCALE_INTERVAL_N: u8 = 5;
+    pub const STABLE_BAND_E: u8 = 6;
+    pub const MAX_FRICTION_N: u8 = 7;
+}
+
+/// Writes frames into a caller's buffer.
+struct Out<'a> {
+    buf: &'a mut [u8],
+    len: usize,
+}
+
+impl Out<'_> {
+    fn send(&mut self, f: &Frame) {
+        let mut tmp = [0u8; MAX_ENCODED];
+        if let Ok(n) = encode(f, &mut tmp) {
+            if let Some(dst) = self.buf.get_mut(self.len..self.len + n) {
+                dst.copy_from_slice(&tmp[..n]);
+                self.len += n;
+            }
+        }
+    }
+}
+
+/// The application.
+pub struct App<F> {
+    pipeline: Pipeline,
+    store: Store<F>,
+    decoder: Decoder,
+    device_id: u64,
+    stream: Option<(u16, bool)>,
+    stream_seq: u16,
+    next_stream_ms: u32,
+    last: Option<Measurement>,
+    last_raw: Option<RawSample>,
+    storage_ok: bool,
+}
+
+fn get(c: &Config, k: u8) -> Option<f64> {
+    Some(match k {
+        key::ALPHA_RAD => c.alpha_rad,
+        key::P1_N => c.p1_n,
+        key::B_NM2 => c.b_nm2,
+        key::LBAR_M => c.lbar_m,
+        key::SCALE_INTERVAL_N => c.scale_interval_n,
+        key::STABLE_BAND_E => c.stable_band_e,
+        key::MAX_FRICTION_N => c.max_friction_n,
+        _ => return None,
+    })
+}
+
+fn set(c: &mut Config, k: u8, v: f64) -> bool {
+    let slot = match k {
+        key::ALPHA_RAD => &mut c.alpha_rad,
+        key::P1_N => &mut c.p1_n,
+        key::B_NM2 => &mut c.b_nm2,
+        key::LBAR_M => &mut c.lbar_m,
+        key::SCALE_INTERVAL_N => &mut c.scale_interval_n,
+        key::STABLE_BAND_E => &mut c.stable_band_e,
+        key::MAX_FRICTION_N => &mut c.max_friction_n,
+        _ => return false,
+    };
+    *slot = v;
+    true
+}
+
+impl<F: NorFlash> App<F> {
+    /// Starts: the stored configuration if there is a valid one, else the
+    /// defaults. The store is made with format
+    /// [`crate::pipeline::config::CONFIG_FORMAT`].
+    pub fn new(mut store: Store<F>, device_id: u64) -> Self {
+        let mut buf = [0u8; MAX_PAYLOAD];
+        let loaded = store.load(&mut buf);
+        let storage_ok = loaded.is_ok();
+        let cfg = match loaded {
+            Ok(Some(n)) => Config::decode(&buf[..n]).unwrap_or_default(),
+            _ => Config::default(),
+        };
+        // A stored configuration that core rejects falls back to the
+        // defaults, which are a valid scale (tested).
+        let pipeline = match Pipeline::new(cfg).or_else(|_| Pipeline::new(Config::default())) {
+            Ok(p) => p,
+            Err(_) => unreachable_defaults(),
+        };
+        App {
+            pipeline,
+            store,
+            decoder: Decoder::new(),
+            device_id,
+            stream: None,
+            stream_seq: 0,
+            next_stream_ms: 0,
+            last: None,
+            last_raw: None,
+            storage_ok,
+        }
+    }
+
+    /// The store, back (e.g. to simulate a reboot).
+    pub fn into_store(self) -> Store<F> {
+        self.store
+    }
+
+    /// The pipeline.
+    pub fn pipeline(&self) -> &Pipeline {
+        &self.pipeline
+    }
+
+    /// The latest measurement.
+    pub fn last(&self) -> Option<Measurement> {
+        self.last
+    }
+
+    /// One sensor tick; writes a measurement frame into `tx` when the
+    /// stream is due. Returns the bytes written.
+    pub fn on_sample(&mut self, now_ms: u32, raw: RawSample, tx: &mut [u8]) -> usize {
+        let m = self.pipeline.on_sample(now_ms, raw);
+        self.last = Some(m);
+        self.last_raw = Some(raw);
+        let mut out = Out { buf: tx, len: 0 };
+        if let Some((rate, with_raw)) = self.stream {
+            if now_ms.wrapping_sub(self.next_stream_ms) as i32 >= 0 {
+                self.next_stream_ms = now_ms.wrapping_add(1000 / rate.max(1) as u32);
+                let meas = elastica_proto::Measurement {
+                    t_ms: now_ms,
+                    // No weight is sent as 0 with the status saying why.
+                    p2_n: m.p2_n.unwrap_or(0.0) as f32,
+                    sigma_n: m.sigma_n.unwrap_or(0.0) as f32,
+                    status: m.status.0,
+                };
+                let msg = if with_raw {
+                    Message::MeasurementRaw(
+                        meas,
+                        elastica_proto::Raw {
+                            psi0_code: raw.psi0.map_or(0, |s| s.code),
+                            psie_code: raw.psie.map_or(0, |s| s.code),
+                            quad_count: raw.quad_count,
+                        },
+                    )
+                } else {
+                    Message::Measurement(meas)
+                };
+                out.send(&Frame {
+                    seq: self.stream_seq,
+                    msg,
+                });
+                self.stream_seq = self.stream_seq.wrapping_add(1);
+            }
+        }
+        out.len
+    }
+
+    /// Bytes from the host; replies go into `tx`. Returns the bytes written.
+    pub fn on_bytes(&mut self, now_ms: u32, rx: &[u8], tx: &mut [u8]) -> usize {
+        let mut out = Out { buf: tx, len: 0 };
+        for &b in rx {
+            match self.decoder.push(b) {
+                Some(Ok(f)) => {
+                    let reply = self.handle(now_ms, f.msg);
+                    out.send(&Frame {
+                        seq: f.seq,
+                        msg: reply,
+                    });
+                }
+                Some(Err(_)) | None => {}
+            }
+        }
+        out.len
+    }
+
+    /// The decoder's counters (frames, rejected runs).
+    pub fn link_stats(&self) -> elastica_proto::Stats {
+        self.decoder.stats()
+    }
+
+    fn persist(&mut self) -> bool {
+        let mut buf = [0u8; CONFIG_BYTES];
+        match self.pipeline.config().encode(&mut buf) {
+            Some(n) => self.store.save(&buf[..n]).is_ok(),
+            None => false,
+        }
+    }
+
+    fn reconfigure(&mut self, c: Config, of: u8) -> Result<(), Message> {
+        match Pipeline::new(c) {
+            Ok(p) => {
+                self.pipeline = p;
+                if self.persist() {
+                    Ok(())
+                } else {
+                    Err(Message::Error {
+                        of,
+                        code: code::STORAGE,
+                    })
+                }
+            }
+            Err(_) => Err(Message::Error {
+                of,
+                code: code::OUT_OF_RANGE,
+            }),
+        }
+    }
+
+    fn handle(&mut self, now_ms: u32, msg: Message) -> Message {
+        let of = msg.kind();
+        let ack = Message::Ack { of };
+        let err = |code| Message::Error { of, code };
+        match msg {
+            Message::Identify => Message::IdentifyReply {
+                firmware: FIRMWARE,
+                protocol: elastica_proto::VERSION,
+                device_id: self.device_id,
+            },
+            Message::GetConfig { key } => match get(self.pipeline.config(), key) {
+                Some(value) => Message::ConfigValue { key, value },
+                None => err(code::OUT_OF_RANGE),
+            },
+            Message::SetConfig { key, value } => {
+                let mut c = *self.pipeline.config();
+                if !set(&mut c, key, value) {
+                    return err(code::OUT_OF_RANGE);
+                }
+                match self.reconfigure(c, of) {
+                    Ok(()) => Message::ConfigValue { key, value },
+                    Err(e) => e,
+                }
+            }
+            Message::Zero => self.pipeline.zero().map_or(err(code::BUSY), |_| ack),
+            Message::Tare => self.pipeline.tare().map_or(err(code::BUSY), |_| ack),
+            Message::StreamStart { rate_hz, raw } => {
+                if rate_hz == 0 || rate_hz > 1000 {
+                    return err(code::OUT_OF_RANGE);
+                }
+                self.stream = Some((rate_hz, raw));
+                self.next_stream_ms = now_ms;
+                ack
+            }
+            Message::StreamStop => {
+                self.stream = None;
+                ack
+            }
+            Message::Status => Message::StatusReply {
+                flags: self.last.map_or(0, |m| m.status.0),
+                uptime_ms: now_ms,
+                rate_hz: self.stream.map_or(0, |s| s.0),
+            },
+            Message::ReadCalibration => {
+                let c = self.pipeline.config();
+                Message::CalibrationReply(Calibration {
+                    alpha_rad: c.alpha_rad,
+                    p1_n: c.p1_n,
+                    b_nm2: c.b_nm2,
+                    lbar_m: c.lbar_m,
+                    psi0_offset_rad: c.psi0.offset_rad as f32,
+                    psie_offset_rad: c.psie.offset_rad as f32,
+                    quad_counts_per_m: c.quad.counts_per_m as f32,
+                })
+            }
+            Message::WriteCalibration(k) => {
+                let mut c = *self.pipeline.config();
+                c.alpha_rad = k.alpha_rad;
+                c.p1_n = k.p1_n;
+                c.b_nm2 = k.b_nm2;
+                c.lbar_m = k.lbar_m;
+                c.psi0.offset_rad = k.psi0_offset_rad as f64;
+                c.psie.offset_rad = k.psie_offset_rad as f64;
+                c.quad.counts_per_m = k.quad_counts_per_m as f64;
+                if !(c.quad.counts_per_m > 0.0) {
+                    return err(code::OUT_OF_RANGE);
+                }
+                match self.reconfigure(c, of) {
+                    Ok(()) => ack,
+                    Err(e) => e,
+                }
+            }
+            Message::SelfTest => {
+                // Bit 0: storage readable; 1: configuration valid;
+                // 2-4: no fault on psi0, psie, a_eq in the latest sample.
+                let s = self.last.map_or(Status::default(), |m| m.status);
+                let checks = [
+                    self.storage_ok,
+                    true,
+                    !s.has(Status::FAULT_PSI0),
+                    !s.has(Status::FAULT_PSIE),
+                    !s.has(Status::FAULT_A_EQ),
+                ];
+                let (mut passed, mut failed) = (0u8, 0u8);
+                for (i, ok) in checks.iter().enumerate() {
+                    if *ok {
+                        passed |= 1 << i
+                    } else {
+                        failed |= 1 << i
+                    }
+                }
+                Message::SelfTestReply { passed, failed }
+            }
+            Message::Reset => ack,
+            Message::Unknown(k) => Message::Error {
+                of: k,
+                code: code::UNKNOWN_KIND,
+            },
+            // A reply sent to the device: not a request.
+            _ => err(code::MALFORMED),
+        }
+    }
+}
+
+/// Unreachable in practice: `Config::default()` is a valid scale (tested
+/// in `default_configuration_is_valid`); halts rather than panics.
+fn unreachable_defaults() -> Pipeline {
+    loop {
+        core::hint::spin_loop();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn default_configuration_is_valid() {
+        assert!(crate::pipeline::Pipeline::new(crate::pipeline::Config::default()).is_ok());
+    }
+}

@@ -1,0 +1,245 @@
+//! A full command session through the protocol encoder and decoder (no
+//! serial port): identify, configure, zero, tare, stream, calibration write
+//! and read back after a simulated reboot, and garbage on the link.
+
+mod common;
+use common::{SECTOR, SimFlash};
+use elastica_firmware::app::App;
+use elastica_firmware::pipeline::config::CONFIG_FORMAT;
+use elastica_firmware::pipeline::{AngleSample, RawSample};
+use elastica_firmware::storage::Store;
+use elastica_proto::{Calibration, Decoder, Frame, MAX_ENCODED, Message, encode};
+use elastica_sim::{Simulator, scenario};
+
+struct Host {
+    seq: u16,
+    dec: Decoder,
+}
+
+impl Host {
+    fn request(&mut self, app: &mut App<SimFlash>, now: u32, msg: Message) -> Vec<Frame> {
+        self.seq = self.seq.wrapping_add(1);
+        let mut buf = [0u8; MAX_ENCODED];
+        let n = encode(&Frame { seq: self.seq, msg }, &mut buf).unwrap();
+        let mut tx = [0u8; 512];
+        let m = app.on_bytes(now, &buf[..n], &mut tx);
+        self.frames(&tx[..m])
+    }
+    fn frames(&mut self, bytes: &[u8]) -> Vec<Frame> {
+        bytes
+            .iter()
+            .filter_map(|&b| self.dec.push(b))
+            .map(|r| r.unwrap())
+            .collect()
+    }
+    fn reply(&mut self, app: &mut App<SimFlash>, now: u32, msg: Message) -> Message {
+        let f = self.request(app, now, msg);
+        assert_eq!(f.len(), 1, "one reply per request: {f:?}");
+        assert_eq!(
+            f[0].seq, self.seq,
+            "the reply echoes the request's sequence number"
+        );
+        f[0].msg
+    }
+}
+
+fn store(flash: SimFlash) -> Store<SimFlash> {
+    Store::new(flash, 0, 2 * SECTOR as u32, CONFIG_FORMAT).unwrap()
+}
+
+/// Feeds the app simulator samples for `ms` milliseconds, returning the
+/// stream frames it sent.
+fn run(app: &mut App<SimFlash>, sim: &mut Simulator, host: &mut Host, ms: u32) -> Vec<Frame> {
+    let mut frames = Vec::new();
+    for _ in 0..ms {
+        let s = sim.next_sample().unwrap();
+        let angle = |r: elastica_sim::sensors::AngleReading| {
+            r.fresh.then_some(AngleSample {
+                code: r.code,
+                valid: r.valid,
+            })
+        };
+        let raw = RawSample {
+            psi0: angle(s.psi0),
+            psie: angle(s.psie),
+            quad_count: s.truth.quad_count as i32,
+            quad_invalid: 0,
+        };
+        let mut tx = [0u8; 256];
+        let n = app.on_sample((s.t_s * 1000.0).round() as u32, raw, &mut tx);
+        frames.extend(host.frames(&tx[..n]));
+    }
+    frames
+}
+
+#[test]
+fn full_session_with_reboot() {
+    let sc = scenario("step-load").unwrap();
+    let mut sim = Simulator::new(sc.params, sc.timeline, 5).unwrap();
+    let mut app = App::new(store(SimFlash::new()), 0xE1A5);
+    let mut host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+
+    match host.reply(&mut app, 0, Message::Identify) {
+        Message::IdentifyReply {
+            protocol,
+            device_id,
+            ..
+        } => assert_eq!((protocol, device_id), (1, 0xE1A5)),
+        m => panic!("{m:?}"),
+    }
+    // Configure: the scale interval.
+    assert_eq!(
+        host.reply(
+            &mut app,
+            1,
+            Message::SetConfig {
+                key: 5,
+                value: 0.02
+            }
+        ),
+        Message::ConfigValue {
+            key: 5,
+            value: 0.02
+        }
+    );
+    assert_eq!(
+        host.reply(&mut app, 2, Message::GetConfig { key: 5 }),
+        Message::ConfigValue {
+            key: 5,
+            value: 0.02
+        }
+    );
+    assert!(matches!(
+        host.reply(
+            &mut app,
+            2,
+            Message::SetConfig {
+                key: 99,
+                value: 1.0
+            }
+        ),
+        Message::Error { code: 3, .. }
+    ));
+    // Zero needs a stable reading: refused at once, accepted after settling.
+    assert!(matches!(
+        host.reply(&mut app, 3, Message::Zero),
+        Message::Error { code: 4, .. }
+    ));
+    run(&mut app, &mut sim, &mut host, 1500);
+    assert_eq!(
+        host.reply(&mut app, 1500, Message::Zero),
+        Message::Ack { of: 0x04 }
+    );
+    // Stream at 50 Hz across the weight step; count readings and gaps.
+    assert_eq!(
+        host.reply(
+            &mut app,
+            1500,
+            Message::StreamStart {
+                rate_hz: 50,
+                raw: false
+            }
+        ),
+        Message::Ack { of: 0x06 }
+    );
+    let frames = run(&mut app, &mut sim, &mut host, 4000);
+    assert!(
+        (195..=205).contains(&frames.len()),
+        "{} readings in 4 s at 50 Hz",
+        frames.len()
+    );
+    let seqs: Vec<u16> = frames.iter().map(|f| f.seq).collect();
+    assert!(
+        seqs.windows(2).all(|w| w[1] == w[0].wrapping_add(1)),
+        "no gaps"
+    );
+    let Message::Measurement(last) = frames.last().unwrap().msg else {
+        panic!()
+    };
+    assert!(
+        (last.p2_n - 0.5).abs() < 0.05 && last.status & 1 == 1,
+        "{last:?}"
+    );
+    assert_eq!(
+        host.reply(&mut app, 5500, Message::Tare),
+        Message::Ack { of: 0x05 }
+    );
+    assert_eq!(
+        host.reply(&mut app, 5500, Message::StreamStop),
+        Message::Ack { of: 0x07 }
+    );
+    assert!(run(&mut app, &mut sim, &mut host, 100).is_empty());
+    // Calibration: write, read back, survive a reboot.
+    let cal = Calibration {
+        alpha_rad: 0.5,
+        p1_n: 5.0,
+        b_nm2: 0.0987,
+        lbar_m: 0.5,
+        psi0_offset_rad: 0.001,
+        psie_offset_rad: -0.002,
+        quad_counts_per_m: 1e4,
+    };
+    assert_eq!(
+        host.reply(&mut app, 5600, Message::WriteCalibration(cal)),
+        Message::Ack { of: 0x0A }
+    );
+    assert_eq!(
+        host.reply(&mut app, 5600, Message::ReadCalibration),
+        Message::CalibrationReply(cal)
+    );
+    let flash = app.into_store().release();
+    let mut app = App::new(store(flash), 0xE1A5);
+    assert_eq!(
+        host.reply(&mut app, 0, Message::ReadCalibration),
+        Message::CalibrationReply(cal)
+    );
+    assert_eq!(
+        host.reply(&mut app, 0, Message::GetConfig { key: 5 }),
+        Message::ConfigValue {
+            key: 5,
+            value: 0.02
+        }
+    );
+    match host.reply(&mut app, 0, Message::SelfTest) {
+        Message::SelfTestReply { passed, failed } => {
+            assert_eq!((passed & 0b11, failed & 0b11), (0b11, 0))
+        }
+        m => panic!("{m:?}"),
+    }
+}
+
+#[test]
+fn garbage_on_the_link_is_rejected_and_the_session_goes_on() {
+    let mut app = App::new(store(SimFlash::new()), 7);
+    let mut host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+    let mut tx = [0u8; 256];
+    let garbage: Vec<u8> = (0..500u32)
+        .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+        .chain([0])
+        .collect();
+    assert_eq!(
+        app.on_bytes(0, &garbage, &mut tx),
+        0,
+        "garbage gets no reply"
+    );
+    assert!(app.link_stats().rejected > 0);
+    assert!(matches!(
+        host.reply(&mut app, 1, Message::Identify),
+        Message::IdentifyReply { .. }
+    ));
+    // A reply kind sent to the device is refused, an unknown kind named.
+    assert!(matches!(
+        host.reply(&mut app, 1, Message::Ack { of: 1 }),
+        Message::Error { code: 2, .. }
+    ));
+    assert_eq!(
+        host.reply(&mut app, 1, Message::Unknown(0x55)),
+        Message::Error { of: 0x55, code: 1 }
+    );
+}
