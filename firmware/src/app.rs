@@ -183,15 +183,13 @@ impl<F: NorFlash> App<F> {
     pub fn on_bytes(&mut self, now_ms: u32, rx: &[u8], tx: &mut [u8]) -> usize {
         let mut out = Out { buf: tx, len: 0 };
         for &b in rx {
-            match self.decoder.push(b) {
-                Some(Ok(f)) => {
-                    let reply = self.handle(now_ms, f.msg);
-                    out.send(&Frame {
-                        seq: f.seq,
-                        msg: reply,
-                    });
-                }
-                Some(Err(_)) | None => {}
+            // Rejected runs are counted by the decoder and get no reply.
+            if let Some(Ok(f)) = self.decoder.push(b) {
+                let reply = self.handle(now_ms, f.msg);
+                out.send(&Frame {
+                    seq: f.seq,
+                    msg: reply,
+                });
             }
         }
         out.len
@@ -294,7 +292,7 @@ impl<F: NorFlash> App<F> {
                 c.psi0.offset_rad = k.psi0_offset_rad as f64;
                 c.psie.offset_rad = k.psie_offset_rad as f64;
                 c.quad.counts_per_m = k.quad_counts_per_m as f64;
-                if !(c.quad.counts_per_m > 0.0) {
+                if c.quad.counts_per_m.is_nan() || c.quad.counts_per_m <= 0.0 {
                     return err(code::OUT_OF_RANGE);
                 }
                 match self.reconfigure(c, of) {
