@@ -3,9 +3,6 @@
 //! read back, never garbage.
 
 use elastica_firmware::storage::{MAX_PAYLOAD, Store};
-use embedded_storage::nor_flash::{
-    ErrorType, NorFlash, NorFlashError, NorFlashErrorKind, ReadNorFlash,
-};
 
 mod common;
 use common::{SECTOR, SimFlash};
