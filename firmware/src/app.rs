@@ -105,6 +105,7 @@ impl<F: NorFlash> App<F> {
             Ok(Some(n)) => Config::decode(&buf[..n]).unwrap_or_default(),
             _ => Config::default(),
         };
+        crate::log!("start: stored configuration {=bool}", matches!(loaded, Ok(Some(_))));
         // A stored configuration that core rejects falls back to the
         // defaults, which are a valid scale (tested).
         let pipeline = match Pipeline::new(cfg).or_else(|_| Pipeline::new(Config::default())) {
@@ -230,6 +231,7 @@ impl<F: NorFlash> App<F> {
 
     fn handle(&mut self, now_ms: u32, msg: Message) -> Message {
         let of = msg.kind();
+        crate::log!("request kind {=u8:x} at {=u32} ms", of, now_ms);
         let ack = Message::Ack { of };
         let err = |code| Message::Error { of, code };
         match msg {

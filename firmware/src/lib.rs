@@ -4,6 +4,16 @@
 #![no_std]
 #![deny(missing_docs)]
 
+/// Logs through defmt with the `defmt` feature, and compiles to nothing
+/// without it.
+macro_rules! log {
+    ($($t:tt)*) => {
+        #[cfg(feature = "defmt")]
+        defmt::info!($($t)*);
+    };
+}
+pub(crate) use log;
+
 pub mod app;
 pub mod drivers;
 pub mod pipeline;
