@@ -105,7 +105,10 @@ impl<F: NorFlash> App<F> {
             Ok(Some(n)) => Config::decode(&buf[..n]).unwrap_or_default(),
             _ => Config::default(),
         };
-        crate::log!("start: stored configuration {=bool}", matches!(loaded, Ok(Some(_))));
+        crate::log!(
+            "start: stored configuration {=bool}",
+            matches!(loaded, Ok(Some(_)))
+        );
         // A stored configuration that core rejects falls back to the
         // defaults, which are a valid scale (tested).
         let pipeline = match Pipeline::new(cfg).or_else(|_| Pipeline::new(Config::default())) {

@@ -1,11 +1,14 @@
-//! The pipeline driven by simulator traces: the quadrature decoder reads
-//! the simulated A/B lines through its InputPin interface; the angle codes
-//! go in as the encoder drivers deliver them (the SPI driver itself is
-//! tested against bus transactions in drivers.rs).
+//! The pipeline driven by simulator traces through the real drivers: the
+//! quadrature decoder reads the simulated A/B lines through its InputPin
+//! interface, and the right-tip codes come out of the AS5048A driver over
+//! an SPI mock that answers each read with the simulated code (the left-tip
+//! codes go in as delivered, the same driver's work).
 
+use elastica_firmware::drivers::as5048a::{As5048a, with_parity};
 use elastica_firmware::drivers::quadrature::Quadrature;
 use elastica_firmware::pipeline::{AngleSample, Config, Measurement, Pipeline, RawSample, Status};
 use elastica_sim::{Sample, Simulator, scenario};
+use embedded_hal_mock::eh1::spi::{Mock as Spi, Transaction as SpiT};
 use std::cell::Cell;
 use std::convert::Infallible;
 use std::rc::Rc;
@@ -33,7 +36,32 @@ struct Rig {
     a: Rc<Cell<bool>>,
     b: Rc<Cell<bool>>,
     quad: Quadrature<Line, Line>,
+    psie_dev: As5048a<Spi<u8>>,
+    spi: Spi<u8>,
     pipe: Pipeline,
+}
+
+impl Drop for Rig {
+    fn drop(&mut self) {
+        // Every transaction set for a read was used by it.
+        self.spi.done();
+    }
+}
+
+/// The bus traffic of one angle read answering `code`: the read command,
+/// then a NOP that brings the answer.
+fn angle_read(code: u16) -> Vec<SpiT<u8>> {
+    let frame = |out: u16, back: u16| {
+        [
+            SpiT::transaction_start(),
+            SpiT::transfer_in_place(out.to_be_bytes().to_vec(), back.to_be_bytes().to_vec()),
+            SpiT::transaction_end(),
+        ]
+    };
+    frame(0xFFFF, 0)
+        .into_iter()
+        .chain(frame(0x0000, with_parity(code)))
+        .collect()
 }
 
 impl Rig {
@@ -50,6 +78,8 @@ impl Rig {
         params.dt_s /= polls as f64;
         params.sample_rate_hz *= polls as f64;
         let mut sim = Simulator::new(params, sc.timeline, seed).unwrap();
+        let spi = Spi::new(&[]);
+        let psie_dev = As5048a::new(spi.clone());
         let first = sim.next_sample().unwrap();
         let (a, b) = (
             Rc::new(Cell::new(first.quad_a)),
@@ -66,6 +96,8 @@ impl Rig {
                 a,
                 b,
                 quad,
+                psie_dev,
+                spi,
                 pipe,
             },
             sc.duration_s,
@@ -96,9 +128,20 @@ impl Rig {
                 valid: r.valid,
             })
         };
+        // The right tip through the driver, over the bus.
+        let psie = angle(s.psie).map(|a| {
+            if a.valid {
+                self.spi.update_expectations(&angle_read(a.code));
+                let code = self.psie_dev.angle().unwrap();
+                assert_eq!(code, a.code, "the driver must deliver the code on the bus");
+                AngleSample { code, valid: true }
+            } else {
+                a
+            }
+        });
         let raw = RawSample {
             psi0: angle(s.psi0),
-            psie: angle(s.psie),
+            psie,
             quad_count: self.quad.position(),
             quad_invalid: self.quad.invalid_transitions(),
         };
@@ -198,4 +241,41 @@ fn no_weight_is_ever_nan() {
             (s, m) = rig.tick();
         }
     }
+}
+
+#[test]
+fn stable_weights_match_the_truth_within_three_sigma() {
+    for (name, t, polls) in [
+        ("step-load", 5.5, 1),
+        ("weight-sequence", 11.5, 1),
+        ("bump", 4.5, 1),
+        ("friction", 2.5, 1),
+        ("glitchy-encoder", 9.0, 1),
+        ("temperature-drift", 20.0, 1),
+    ] {
+        let (mut rig, _) = Rig::with_polls(name, 6, polls);
+        let (s, m) = rig.run_until(t);
+        assert!(m.status.has(Status::STABLE), "{name} at {t} s: {m:?}");
+        let (g, sd) = (m.gross_n.unwrap(), m.sigma_n.unwrap());
+        println!(
+            "{name:18} t {t:5} truth {:.5} N  read {g:.5} +- {sd:.5}  held {:?} (truth {:.4})",
+            s.truth.p2_n, m.friction_n, s.truth.axial_force_n
+        );
+        assert!(
+            (g - s.truth.p2_n).abs() <= 3.0 * sd,
+            "{name}: read {g} +- {sd}, truth {}",
+            s.truth.p2_n
+        );
+    }
+}
+
+#[test]
+fn friction_breakaway_ends_over_range() {
+    let (mut rig, _) = Rig::with_polls("friction", 7, 20);
+    let (s, m) = rig.run_until(5.5);
+    assert_eq!(s.truth.motion, elastica_sim::mechanics::Motion::EndStop);
+    assert!(
+        m.status.has(Status::OVER_RANGE) && m.p2_n.is_none(),
+        "{m:?}"
+    );
 }
