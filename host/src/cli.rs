@@ -35,6 +35,29 @@ pub enum Command {
         after_help = "Examples:\n  elastica simulate --list\n  elastica simulate --scenario step-load --seed 1 --out step.csv\n  elastica simulate --scenario friction --seed 3 --duration-s 10 --params config/sim-params.example.toml --out f.csv"
     )]
     Simulate(SimulateArgs),
+    /// The virtual instrument: the firmware on simulated sensors behind a pseudo-terminal.
+    #[command(
+        name = "sim-device",
+        after_help = "Prints `port: /dev/pts/N` first, then serves until killed.\nExample:\n  elastica sim-device --scenario weight-sequence --seed 2 --flash /tmp/scale.flash &\n  elastica monitor --port /dev/pts/N --count 20"
+    )]
+    SimDevice(SimDeviceArgs),
+    /// Live readings from an instrument (weight, sigma, status), optionally logged to CSV.
+    #[command(
+        after_help = "Example:\n  elastica monitor --port /dev/pts/3 --count 100 --csv log.csv"
+    )]
+    Monitor(MonitorArgs),
+    /// Status of an instrument.
+    #[command(after_help = "Example:\n  elastica status --port /dev/pts/3")]
+    Status(PortArgs),
+    /// Set zero (the instrument must be stable).
+    #[command(after_help = "Example:\n  elastica zero --port /dev/pts/3")]
+    Zero(PortArgs),
+    /// Tare the present load (the instrument must be stable).
+    #[command(after_help = "Example:\n  elastica tare --port /dev/pts/3")]
+    Tare(PortArgs),
+    /// The README's main job: a virtual instrument weighing a sequence of weights, over a real pty.
+    #[command(after_help = "Example:\n  elastica demo\n  elastica demo --speed 10 --seed 3")]
+    Demo(DemoArgs),
     /// Measuring range: minimum measurable weight, sensitivity limit, steelyard crossover.
     #[command(
         after_help = "Example:\n  elastica range --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --s-min 0.01"
@@ -154,4 +177,62 @@ pub struct SimulateArgs {
     /// Output trace (CSV).
     #[arg(long, value_name = "FILE.csv", required_unless_present = "list")]
     pub out: Option<std::path::PathBuf>,
+}
+
+/// `elastica sim-device`.
+#[derive(Debug, Args)]
+pub struct SimDeviceArgs {
+    /// Scenario driving the simulated sensors (see `simulate --list`).
+    #[arg(long, default_value = "weight-sequence")]
+    pub scenario: String,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Simulated seconds per second of wall clock.
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Keep the device's flash (configuration, calibration) in this file.
+    #[arg(long, value_name = "FILE")]
+    pub flash: Option<std::path::PathBuf>,
+    /// Stop after this many simulated seconds (default: run until killed).
+    #[arg(long, value_name = "T")]
+    pub duration_s: Option<f64>,
+}
+
+/// A port to talk to.
+#[derive(Debug, Args)]
+pub struct PortArgs {
+    /// Serial port (e.g. /dev/ttyUSB0, or the pty printed by sim-device).
+    #[arg(long, value_name = "PATH")]
+    pub port: String,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `elastica monitor`.
+#[derive(Debug, Args)]
+pub struct MonitorArgs {
+    #[command(flatten)]
+    pub port: PortArgs,
+    /// Stop after this many readings (default: until Ctrl-C).
+    #[arg(long, value_name = "N")]
+    pub count: Option<u64>,
+    /// Readings per second to ask for.
+    #[arg(long, value_name = "HZ", default_value_t = 10)]
+    pub rate: u16,
+    /// Append every reading to this CSV file (units in the header, flushed per line).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<std::path::PathBuf>,
+}
+
+/// `elastica demo`.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Simulated seconds per second of wall clock.
+    #[arg(long, default_value_t = 4.0)]
+    pub speed: f64,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }

@@ -2,7 +2,9 @@
 
 mod cli;
 mod commands;
+mod device;
 mod error;
+mod link;
 mod output;
 
 use clap::Parser;
@@ -57,6 +59,12 @@ fn main() {
         Command::Invert(a) => (commands::invert::run(a), a.scale.json),
         Command::Range(a) => (commands::range::run(a), a.scale.json),
         Command::Simulate(a) => (commands::simulate::run(a), false),
+        Command::SimDevice(a) => (commands::instrument::sim_device(a), false),
+        Command::Monitor(a) => (commands::instrument::monitor(a), false),
+        Command::Status(a) => (commands::instrument::simple("status", a), a.json),
+        Command::Zero(a) => (commands::instrument::simple("zero", a), a.json),
+        Command::Tare(a) => (commands::instrument::simple("tare", a), a.json),
+        Command::Demo(a) => (commands::demo::run_demo(a), false),
     };
     match result {
         Ok(r) if json => println!("{}", r.to_json()),

@@ -1,6 +1,8 @@
 //! One module per subcommand; each turns arguments into a [`Report`].
 
+pub mod demo;
 pub mod forward;
+pub mod instrument;
 pub mod invert;
 pub mod range;
 pub mod simulate;

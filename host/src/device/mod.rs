@@ -1,0 +1,5 @@
+//! The virtual instrument: the unchanged firmware application, fed by the
+//! simulator, behind a pseudo-terminal.
+
+pub mod flash;
+pub mod virtual_device;

@@ -1,0 +1,116 @@
+//! Runs the firmware application on simulator samples and moves bytes
+//! between it and a pty master. IO only: the instrument is the firmware's
+//! `App`, the sensors the simulator's.
+
+use super::flash::{FileFlash, SECTOR};
+use elastica_firmware::app::App;
+use elastica_firmware::pipeline::config::CONFIG_FORMAT;
+use elastica_firmware::pipeline::{AngleSample, RawSample};
+use elastica_firmware::storage::Store;
+use elastica_sim::{Simulator, scenario};
+use serialport::{SerialPort, TTYPort};
+use std::io::{Read, Write};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct DeviceOptions {
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed.
+    pub seed: u64,
+    /// Simulated seconds per wall-clock second.
+    pub speed: f64,
+    /// Where the flash is kept (none: in memory).
+    pub flash: Option<PathBuf>,
+    /// Stop after this many simulated seconds (none: run forever).
+    pub stop_after_s: Option<f64>,
+}
+
+/// A pty pair: the device's end and the path a client opens.
+pub struct Pty {
+    /// The device's end.
+    pub master: TTYPort,
+    /// Held open so the pty stays up while no client is connected.
+    pub slave: TTYPort,
+    /// Path of the client's end (`/dev/pts/N`).
+    pub path: String,
+}
+
+/// Opens a pseudo-terminal.
+pub fn open_pty() -> Result<Pty, String> {
+    let (master, slave) =
+        TTYPort::pair().map_err(|e| format!("cannot open a pseudo-terminal: {e}"))?;
+    let path = slave.name().ok_or("the pseudo-terminal has no name")?;
+    Ok(Pty {
+        master,
+        slave,
+        path,
+    })
+}
+
+/// Runs the device until the stop time (or forever).
+pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
+    let sc = scenario(&o.scenario).ok_or_else(|| format!("unknown scenario {:?}", o.scenario))?;
+    let mut sim = Simulator::new(sc.params, sc.timeline, o.seed).map_err(|e| e.to_string())?;
+    let store = Store::new(
+        FileFlash::open(o.flash.clone()),
+        0,
+        SECTOR as u32,
+        CONFIG_FORMAT,
+    )
+    .map_err(|_| "flash geometry")?;
+    let mut app = App::new(store, 0x0E1A_5000 | o.seed);
+    let Pty {
+        mut master, slave, ..
+    } = pty;
+    master
+        .set_timeout(Duration::from_millis(1))
+        .map_err(|e| e.to_string())?;
+    let start = Instant::now();
+    let dt_ms = 1000.0 / sc.params.sample_rate_hz;
+    let mut rx = [0u8; 1024];
+    let mut tx = [0u8; 4096];
+    loop {
+        // Pace simulated time to the wall clock.
+        let t_sim = sim.time_s();
+        if o.stop_after_s.is_some_and(|t| t_sim >= t) {
+            break;
+        }
+        let due = Duration::from_secs_f64(t_sim / o.speed.max(1e-3));
+        if let Some(wait) = due.checked_sub(start.elapsed()) {
+            std::thread::sleep(wait.min(Duration::from_millis(5)));
+            continue;
+        }
+        let now_ms = (t_sim * 1000.0).round() as u32;
+        // Bytes from the host.
+        if master.bytes_to_read().unwrap_or(0) > 0 {
+            if let Ok(n) = master.read(&mut rx) {
+                let m = app.on_bytes(now_ms, &rx[..n], &mut tx);
+                let _ = master.write_all(&tx[..m]);
+            }
+        }
+        // One sensor tick.
+        let s = sim.next_sample().map_err(|e| e.to_string())?;
+        let angle = |r: elastica_sim::sensors::AngleReading| {
+            r.fresh.then_some(AngleSample {
+                code: r.code,
+                valid: r.valid,
+            })
+        };
+        let raw = RawSample {
+            psi0: angle(s.psi0),
+            psie: angle(s.psie),
+            quad_count: s.truth.quad_count as i32,
+            quad_invalid: 0,
+        };
+        let m = app.on_sample(now_ms, raw, &mut tx);
+        if m > 0 {
+            let _ = master.write_all(&tx[..m]);
+        }
+        let _ = dt_ms;
+    }
+    drop(slave);
+    Ok(())
+}

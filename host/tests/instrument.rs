@@ -1,0 +1,175 @@
+//! End to end over a real pseudo-terminal: `sim-device` runs the firmware
+//! application on simulated sensors; `monitor`, `status`, `zero`, `tare`
+//! and `demo` talk to it as any user would.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_elastica"))
+}
+
+/// Starts a virtual instrument and returns it with its port path.
+fn device(args: &[&str]) -> (Child, String) {
+    let mut child = bin()
+        .arg("sim-device")
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let port = line
+        .trim()
+        .strip_prefix("port: ")
+        .unwrap_or_else(|| panic!("first line was {line:?}"))
+        .to_string();
+    (child, port)
+}
+
+struct Kill(Child);
+impl Drop for Kill {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn monitor_logs_every_reading_without_drops_and_converges() {
+    let (child, port) = device(&[
+        "--scenario",
+        "weight-sequence",
+        "--speed",
+        "20",
+        "--duration-s",
+        "70",
+    ]);
+    let _guard = Kill(child);
+    let dir = std::env::temp_dir().join(format!("elastica-mon-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("log.csv");
+    // Zero the empty pan first, as a user would (it also cancels the fixed
+    // quantisation of a on the rod the sleeve holds still).
+    let z = bin().args(["zero", "--port", &port]).output().unwrap();
+    assert!(z.status.success(), "{}", String::from_utf8_lossy(&z.stderr));
+    // 600 readings at 10 Hz = 60 simulated seconds.
+    let o = bin()
+        .args([
+            "monitor",
+            "--port",
+            &port,
+            "--count",
+            "600",
+            "--rate",
+            "10",
+            "--csv",
+            csv.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("600 readings, 0 dropped"), "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t_s,seq,p2_n,sigma_n,status,stable"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 600);
+    // The last plateau of the sequence is 5.8 N on the 6 N pan: net -0.2 N.
+    // Every stable reading of its last five seconds within 3 sigma (the
+    // zero carries one sigma too).
+    let tail = &rows[rows.len() - 50..];
+    for r in tail {
+        assert!(
+            r[5] == 1.0 && (r[2] + 0.2).abs() <= 3.0 * 2f64.sqrt() * r[3],
+            "{r:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn status_zero_and_tare_round_trip_through_the_device() {
+    let (child, port) = device(&[
+        "--scenario",
+        "step-load",
+        "--speed",
+        "5",
+        "--duration-s",
+        "60",
+    ]);
+    let _guard = Kill(child);
+    std::thread::sleep(Duration::from_millis(600)); // ~3 simulated seconds: stable
+    let run = |cmd: &str| {
+        bin()
+            .args([cmd, "--port", &port, "--json"])
+            .output()
+            .unwrap()
+    };
+    let o = run("zero");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run("tare");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run("status");
+    let j = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        j.contains("zeroed") && j.contains("tared") && j.contains("\"protocol\": 1"),
+        "{j}"
+    );
+}
+
+#[test]
+fn monitor_reports_a_vanished_device_within_a_second() {
+    let (child, port) = device(&["--scenario", "step-load", "--speed", "1"]);
+    let mut guard = Kill(child);
+    let mut mon = bin()
+        .args(["monitor", "--port", &port])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(800));
+    let _ = guard.0.kill();
+    let killed = Instant::now();
+    let status = loop {
+        if let Some(s) = mon.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            killed.elapsed() < Duration::from_secs(3),
+            "monitor hangs after the device went away"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let waited = killed.elapsed();
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut mon.stderr.take().unwrap(), &mut err).unwrap();
+    assert!(!status.success(), "{err}");
+    assert!(waited < Duration::from_millis(1500), "took {waited:?}");
+    assert!(
+        err.starts_with("error: ") && err.lines().count() == 1,
+        "{err:?}"
+    );
+}
+
+#[test]
+fn demo_summary_matches_the_true_weights() {
+    let o = bin().args(["demo", "--speed", "20"]).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(out.matches("within 3 sigma").count(), 5, "{out}");
+    for w in ["0.2000", "0.4000", "0.0000", "-0.2000"] {
+        assert!(out.contains(w), "{w} missing: {out}");
+    }
+}
