@@ -46,6 +46,14 @@ pub enum Command {
         after_help = "Example:\n  elastica monitor --port /dev/pts/3 --count 100 --csv log.csv"
     )]
     Monitor(MonitorArgs),
+    /// Serial ports with what is known of them.
+    #[command(after_help = "Example:\n  elastica ports")]
+    Ports,
+    /// Read or change one configuration value of an instrument (persisted on the device).
+    #[command(
+        after_help = "Keys: alpha_rad, p1_n, b_nm2, lbar_m, scale_interval_n, stable_band_e, max_friction_n.\nExamples:\n  elastica config get --port /dev/pts/3 b_nm2\n  elastica config set --port /dev/pts/3 scale_interval_n 0.02"
+    )]
+    Config(ConfigArgs),
     /// Status of an instrument.
     #[command(after_help = "Example:\n  elastica status --port /dev/pts/3")]
     Status(PortArgs),
@@ -235,4 +243,19 @@ pub struct DemoArgs {
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+}
+
+/// `elastica config get|set`.
+#[derive(Debug, Args)]
+pub struct ConfigArgs {
+    /// get or set.
+    #[arg(value_parser = ["get", "set"])]
+    pub action: String,
+    #[command(flatten)]
+    pub port: PortArgs,
+    /// Key name (see --help).
+    pub key: String,
+    /// New value (for set), in the key's unit.
+    #[arg(allow_negative_numbers = true)]
+    pub value: Option<f64>,
 }

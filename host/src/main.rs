@@ -62,6 +62,8 @@ fn main() {
         Command::SimDevice(a) => (commands::instrument::sim_device(a), false),
         Command::Monitor(a) => (commands::instrument::monitor(a), false),
         Command::Status(a) => (commands::instrument::simple("status", a), a.json),
+        Command::Ports => (commands::instrument::ports(), false),
+        Command::Config(a) => (commands::instrument::config(a), a.port.json),
         Command::Zero(a) => (commands::instrument::simple("zero", a), a.json),
         Command::Tare(a) => (commands::instrument::simple("tare", a), a.json),
         Command::Demo(a) => (commands::demo::run_demo(a), false),

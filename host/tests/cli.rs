@@ -212,7 +212,7 @@ fn errors_have_codes_and_json() {
 
 #[test]
 fn help_has_examples() {
-    for cmd in ["forward", "invert", "range", "simulate"] {
+    for cmd in ["forward", "invert", "range", "simulate", "sim-device", "monitor", "status", "zero", "tare", "demo", "config", "ports"] {
         let o = run(&[cmd, "--help"]);
         assert!(o.status.success());
         assert!(

@@ -173,3 +173,68 @@ fn demo_summary_matches_the_true_weights() {
         assert!(out.contains(w), "{w} missing: {out}");
     }
 }
+
+#[test]
+fn config_set_survives_a_device_restart_and_garbage_is_shrugged_off() {
+    let dir = std::env::temp_dir().join(format!("elastica-flash-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let flash = dir.join("scale.flash");
+    let f = flash.to_str().unwrap();
+    {
+        let (child, port) = device(&["--scenario", "step-load", "--speed", "5", "--flash", f]);
+        let _guard = Kill(child);
+        // Garbage from a second writer on the line: rejected by the device.
+        {
+            use std::io::Write;
+            let mut w = std::fs::OpenOptions::new().write(true).open(&port).unwrap();
+            let junk: Vec<u8> = (0..300u32)
+                .map(|i| (i.wrapping_mul(2_654_435_761) >> 11) as u8)
+                .chain([0])
+                .collect();
+            w.write_all(&junk).unwrap();
+        }
+        let o = bin()
+            .args([
+                "config",
+                "set",
+                "--port",
+                &port,
+                "scale_interval_n",
+                "0.02",
+                "--json",
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            String::from_utf8(o.stdout)
+                .unwrap()
+                .contains("\"value\": 2.0000000000000000e-2")
+        );
+    }
+    let (child, port) = device(&["--scenario", "step-load", "--speed", "5", "--flash", f]);
+    let _guard = Kill(child);
+    let o = bin()
+        .args([
+            "config",
+            "get",
+            "--port",
+            &port,
+            "scale_interval_n",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        String::from_utf8(o.stdout)
+            .unwrap()
+            .contains("\"value\": 2.0000000000000000e-2"),
+        "not persisted"
+    );
+    let o = bin()
+        .args(["config", "get", "--port", &port, "nonsense"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,6 +1,6 @@
 //! Commands that talk to an instrument over a serial port.
 
-use crate::cli::{MonitorArgs, PortArgs, SimDeviceArgs};
+use crate::cli::{ConfigArgs, MonitorArgs, PortArgs, SimDeviceArgs};
 use crate::device::virtual_device::{DeviceOptions, open_pty, run};
 use crate::error::{CliError, EXIT_OTHER};
 use crate::link::Link;
@@ -203,5 +203,69 @@ pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
         "{n} readings, {dropped} dropped, {} garbage runs rejected",
         link.rejected()
     );
+    Ok(Report::default())
+}
+
+/// Configuration keys by name (PROTOCOL.md), as the firmware numbers them.
+pub const CONFIG_KEYS: [(&str, u8); 7] = [
+    ("alpha_rad", 1),
+    ("p1_n", 2),
+    ("b_nm2", 3),
+    ("lbar_m", 4),
+    ("scale_interval_n", 5),
+    ("stable_band_e", 6),
+    ("max_friction_n", 7),
+];
+
+/// `elastica config get|set`.
+pub fn config(a: &ConfigArgs) -> Result<Report, CliError> {
+    let key = CONFIG_KEYS
+        .iter()
+        .find(|(n, _)| *n == a.key)
+        .map(|k| k.1)
+        .ok_or_else(|| {
+            let names: Vec<&str> = CONFIG_KEYS.iter().map(|k| k.0).collect();
+            CliError::invalid(format!(
+                "unknown key {}; one of: {}",
+                a.key,
+                names.join(", ")
+            ))
+        })?;
+    let msg = match (a.action.as_str(), a.value) {
+        ("get", _) => Message::GetConfig { key },
+        ("set", Some(value)) => Message::SetConfig { key, value },
+        _ => return Err(CliError::invalid("config set needs a VALUE")),
+    };
+    let mut link = Link::open(&a.port.port)?;
+    match link.request(msg, TIMEOUT)? {
+        Message::ConfigValue { value, .. } => {
+            let mut r = Report::default();
+            r.text("key", &a.key).num("value", value, "");
+            Ok(r)
+        }
+        m => Err(reply_error("config", m)),
+    }
+}
+
+/// `elastica ports`.
+pub fn ports() -> Result<Report, CliError> {
+    let list = serialport::available_ports().unwrap_or_default();
+    if list.is_empty() {
+        println!("no serial ports found (a virtual instrument: elastica sim-device)");
+    }
+    for p in list {
+        let what = match p.port_type {
+            serialport::SerialPortType::UsbPort(u) => format!(
+                "USB {:04x}:{:04x} {}",
+                u.vid,
+                u.pid,
+                u.product.unwrap_or_default()
+            ),
+            serialport::SerialPortType::PciPort => "PCI".into(),
+            serialport::SerialPortType::BluetoothPort => "Bluetooth".into(),
+            serialport::SerialPortType::Unknown => "unknown".into(),
+        };
+        println!("{:24} {what}", p.port_name);
+    }
     Ok(Report::default())
 }
