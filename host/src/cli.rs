@@ -66,6 +66,9 @@ pub enum Command {
     /// The README's main job: a virtual instrument weighing a sequence of weights, over a real pty.
     #[command(after_help = "Example:\n  elastica demo\n  elastica demo --speed 10 --seed 3")]
     Demo(DemoArgs),
+    /// Plots (SVG): the scale's curves beside the steelyard, or the deformed rod to scale.
+    #[command(subcommand)]
+    Plot(PlotCommand),
     /// Measuring range: minimum measurable weight, sensitivity limit, steelyard crossover.
     #[command(
         after_help = "Example:\n  elastica range --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --s-min 0.01"
@@ -258,4 +261,51 @@ pub struct ConfigArgs {
     /// New value (for set), in the key's unit.
     #[arg(allow_negative_numbers = true)]
     pub value: Option<f64>,
+}
+
+/// `elastica plot ...`.
+#[derive(Debug, Subcommand)]
+pub enum PlotCommand {
+    /// a_eq(P2) and S(P2) for several inclinations, with the steelyard (Figs. 40-41).
+    #[command(after_help = "Example:\n  elastica plot curves --alpha-deg 0,30,60,90 --p1 5 --b 0.1 --lbar 0.5 --out curves.svg")]
+    Curves(PlotCurvesArgs),
+    /// The deformed rod with the sleeve and the loads, to scale.
+    #[command(after_help = "Example:\n  elastica plot shape --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --p2 8 --out rod.svg")]
+    Shape(PlotShapeArgs),
+}
+
+/// `elastica plot curves`.
+#[derive(Debug, Args)]
+pub struct PlotCurvesArgs {
+    /// Inclinations (deg), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0,30,60,90")]
+    pub alpha_deg: Vec<f64>,
+    /// Counterweight P1 (N).
+    #[arg(long)]
+    pub p1: f64,
+    /// Bending stiffness B (N m^2).
+    #[arg(long)]
+    pub b: f64,
+    /// Free length lbar (m).
+    #[arg(long)]
+    pub lbar: f64,
+    /// Largest weight on the axis (N); default 6 P1.
+    #[arg(long, value_name = "N")]
+    pub p2_max: Option<f64>,
+    /// Output file (.svg).
+    #[arg(long, value_name = "FILE.svg")]
+    pub out: std::path::PathBuf,
+}
+
+/// `elastica plot shape`.
+#[derive(Debug, Args)]
+pub struct PlotShapeArgs {
+    #[command(flatten)]
+    pub scale: ScaleArgs,
+    /// The weight P2 (N).
+    #[arg(long, value_name = "N")]
+    pub p2: f64,
+    /// Output file (.svg).
+    #[arg(long, value_name = "FILE.svg")]
+    pub out: std::path::PathBuf,
 }

@@ -6,6 +6,7 @@ mod device;
 mod error;
 mod link;
 mod output;
+mod plot;
 
 use clap::Parser;
 use clap::error::ErrorKind;
@@ -63,6 +64,7 @@ fn main() {
         Command::Monitor(a) => (commands::instrument::monitor(a), false),
         Command::Status(a) => (commands::instrument::simple("status", a), a.json),
         Command::Ports => (commands::instrument::ports(), false),
+        Command::Plot(c) => (commands::plot::run(c), false),
         Command::Config(a) => (commands::instrument::config(a), a.port.json),
         Command::Zero(a) => (commands::instrument::simple("zero", a), a.json),
         Command::Tare(a) => (commands::instrument::simple("tare", a), a.json),

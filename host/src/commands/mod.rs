@@ -3,6 +3,7 @@
 pub mod demo;
 pub mod forward;
 pub mod instrument;
+pub mod plot;
 pub mod invert;
 pub mod range;
 pub mod simulate;

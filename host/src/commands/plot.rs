@@ -1,0 +1,38 @@
+//! `elastica plot curves|shape`.
+
+use crate::cli::PlotCommand;
+use crate::error::CliError;
+use crate::output::Report;
+use crate::plot::{curves::curves, shape::shape};
+
+fn write(out: &std::path::Path, svg: &str) -> Result<Report, CliError> {
+    if out.extension().and_then(|e| e.to_str()) != Some("svg") {
+        return Err(CliError::invalid("only .svg output is supported (convert with any SVG tool)"));
+    }
+    std::fs::write(out, svg).map_err(|e| CliError::invalid(format!("cannot write {}: {e}", out.display())))?;
+    let mut r = Report::default();
+    r.text("out", &out.display().to_string()).int("bytes", svg.len() as i64);
+    Ok(r)
+}
+
+/// Runs a plot command.
+pub fn run(c: &PlotCommand) -> Result<Report, CliError> {
+    match c {
+        PlotCommand::Curves(a) => {
+            if a.alpha_deg.is_empty() || a.alpha_deg.len() > 6 {
+                return Err(CliError::invalid("give 1 to 6 inclinations with --alpha-deg"));
+            }
+            let p2_max = a.p2_max.unwrap_or(6.0 * a.p1);
+            if !(p2_max.is_finite() && p2_max > 0.0) {
+                return Err(CliError::invalid("--p2-max must be positive"));
+            }
+            let svg = curves(&a.alpha_deg, a.p1, a.b, a.lbar, p2_max)?;
+            write(&a.out, &svg)
+        }
+        PlotCommand::Shape(a) => {
+            let s = super::scale(&a.scale, "plot shape")?;
+            let svg = shape(&s, a.p2)?;
+            write(&a.out, &svg)
+        }
+    }
+}

@@ -1,0 +1,6 @@
+//! Plots as SVG, written by hand (no plotting dependency): the scale's
+//! curves like Figs. 40-42 of the notes, and the deformed rod to scale.
+
+pub mod curves;
+pub mod shape;
+pub mod svg;
