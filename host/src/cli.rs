@@ -66,6 +66,11 @@ pub enum Command {
     /// The README's main job: a virtual instrument weighing a sequence of weights, over a real pty.
     #[command(after_help = "Example:\n  elastica demo\n  elastica demo --speed 10 --seed 3")]
     Demo(DemoArgs),
+    /// The firmware's pipeline run offline over a recorded or simulated trace.
+    #[command(
+        after_help = "Example:\n  elastica simulate --scenario step-load --out step.csv\n  elastica replay --trace step.csv --csv weights.csv"
+    )]
+    Replay(ReplayArgs),
     /// Plots (SVG): the scale's curves beside the steelyard, or the deformed rod to scale.
     #[command(subcommand)]
     Plot(PlotCommand),
@@ -267,10 +272,14 @@ pub struct ConfigArgs {
 #[derive(Debug, Subcommand)]
 pub enum PlotCommand {
     /// a_eq(P2) and S(P2) for several inclinations, with the steelyard (Figs. 40-41).
-    #[command(after_help = "Example:\n  elastica plot curves --alpha-deg 0,30,60,90 --p1 5 --b 0.1 --lbar 0.5 --out curves.svg")]
+    #[command(
+        after_help = "Example:\n  elastica plot curves --alpha-deg 0,30,60,90 --p1 5 --b 0.1 --lbar 0.5 --out curves.svg"
+    )]
     Curves(PlotCurvesArgs),
     /// The deformed rod with the sleeve and the loads, to scale.
-    #[command(after_help = "Example:\n  elastica plot shape --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --p2 8 --out rod.svg")]
+    #[command(
+        after_help = "Example:\n  elastica plot shape --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --p2 8 --out rod.svg"
+    )]
     Shape(PlotShapeArgs),
 }
 
@@ -308,4 +317,18 @@ pub struct PlotShapeArgs {
     /// Output file (.svg).
     #[arg(long, value_name = "FILE.svg")]
     pub out: std::path::PathBuf,
+}
+
+/// `elastica replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// A trace in the format of `elastica simulate` (PROTOCOL of the trace: sim/src/trace.rs).
+    #[arg(long, value_name = "FILE.csv")]
+    pub trace: std::path::PathBuf,
+    /// Write every measurement here (CSV, units in the header).
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<std::path::PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
 }

@@ -212,7 +212,21 @@ fn errors_have_codes_and_json() {
 
 #[test]
 fn help_has_examples() {
-    for cmd in ["forward", "invert", "range", "simulate", "sim-device", "monitor", "status", "zero", "tare", "demo", "config", "ports"] {
+    for cmd in [
+        "forward",
+        "invert",
+        "range",
+        "simulate",
+        "sim-device",
+        "monitor",
+        "status",
+        "zero",
+        "tare",
+        "demo",
+        "config",
+        "ports",
+        "replay",
+    ] {
         let o = run(&[cmd, "--help"]);
         assert!(o.status.success());
         assert!(
@@ -359,5 +373,110 @@ fn simulate_lists_writes_traces_and_is_reproducible() {
         a.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn plots_and_replay() {
+    let dir = std::env::temp_dir().join(format!("elastica-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("c.svg");
+    let o = run(&[
+        "plot",
+        "curves",
+        "--alpha-deg",
+        "0,30,60,90",
+        "--p1",
+        "5",
+        "--b",
+        "0.1",
+        "--lbar",
+        "0.5",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg")
+            && text.contains("a_eq (m)")
+            && text.contains("S (m/N)")
+            && text.contains("steelyard")
+    );
+    assert_eq!(
+        text.matches("<polyline").count(),
+        10,
+        "4 inclinations + steelyard, two panels"
+    );
+    let rod = dir.join("r.svg");
+    let o = run(&[
+        "plot",
+        "shape",
+        "--alpha-deg",
+        "30",
+        "--p1",
+        "5",
+        "--b",
+        "0.1",
+        "--lbar",
+        "0.5",
+        "--p2",
+        "8",
+        "--out",
+        rod.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(std::fs::read_to_string(&rod).unwrap().contains("P2 = 8 N"));
+    let o = run(&[
+        "plot",
+        "shape",
+        "--alpha-deg",
+        "30",
+        "--p1",
+        "5",
+        "--b",
+        "0.1",
+        "--lbar",
+        "0.5",
+        "--p2",
+        "8",
+        "--out",
+        "x.png",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    // Replay a simulated trace through the firmware pipeline.
+    let trace = dir.join("t.csv");
+    let out = dir.join("w.csv");
+    assert!(
+        run(&[
+            "simulate",
+            "--scenario",
+            "weight-sequence",
+            "--seed",
+            "3",
+            "--out",
+            trace.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    let o = run(&[
+        "replay",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--csv",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = String::from_utf8(o.stdout).unwrap();
+    let frac = field(&j, "within_3_sigma_fraction").unwrap();
+    assert!(frac > 0.95, "{j}");
+    let w = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(
+        w.lines().next(),
+        Some("t_s,p2_n,sigma_n,friction_n,status,stable,true_p2_n")
+    );
+    assert_eq!(w.lines().count(), 12_001);
     std::fs::remove_dir_all(&dir).ok();
 }

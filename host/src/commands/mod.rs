@@ -3,9 +3,10 @@
 pub mod demo;
 pub mod forward;
 pub mod instrument;
-pub mod plot;
 pub mod invert;
+pub mod plot;
 pub mod range;
+pub mod replay;
 pub mod simulate;
 
 use crate::cli::ScaleArgs;

@@ -7,11 +7,15 @@ use crate::plot::{curves::curves, shape::shape};
 
 fn write(out: &std::path::Path, svg: &str) -> Result<Report, CliError> {
     if out.extension().and_then(|e| e.to_str()) != Some("svg") {
-        return Err(CliError::invalid("only .svg output is supported (convert with any SVG tool)"));
+        return Err(CliError::invalid(
+            "only .svg output is supported (convert with any SVG tool)",
+        ));
     }
-    std::fs::write(out, svg).map_err(|e| CliError::invalid(format!("cannot write {}: {e}", out.display())))?;
+    std::fs::write(out, svg)
+        .map_err(|e| CliError::invalid(format!("cannot write {}: {e}", out.display())))?;
     let mut r = Report::default();
-    r.text("out", &out.display().to_string()).int("bytes", svg.len() as i64);
+    r.text("out", &out.display().to_string())
+        .int("bytes", svg.len() as i64);
     Ok(r)
 }
 
@@ -20,7 +24,9 @@ pub fn run(c: &PlotCommand) -> Result<Report, CliError> {
     match c {
         PlotCommand::Curves(a) => {
             if a.alpha_deg.is_empty() || a.alpha_deg.len() > 6 {
-                return Err(CliError::invalid("give 1 to 6 inclinations with --alpha-deg"));
+                return Err(CliError::invalid(
+                    "give 1 to 6 inclinations with --alpha-deg",
+                ));
             }
             let p2_max = a.p2_max.unwrap_or(6.0 * a.p1);
             if !(p2_max.is_finite() && p2_max > 0.0) {

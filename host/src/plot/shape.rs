@@ -11,25 +11,62 @@ pub fn shape(s: &Scale, p2: f64) -> Result<String, elastica_core::Error> {
     rod_shape(s, &e, &mut pts)?;
     let xs = pts.iter().map(|p| p.x_m);
     let ys = pts.iter().map(|p| p.y_m);
-    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    let (y0, y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let (y0, y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
     let pad = 0.15 * (x1 - x0).max(y1 - y0);
-    let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - 2.0 * pad, y1 + pad);
+    let (x0, x1, y0, y1) = (x0 - pad, x1 + 3.0 * pad, y0 - 2.0 * pad, y1 + pad);
     let scale = 600.0 / (x1 - x0).max(y1 - y0);
-    let (w, h) = ((x1 - x0) * scale, (y1 - y0) * scale);
+    let (w, h) = (((x1 - x0) * scale).max(640.0), (y1 - y0) * scale);
     let fx = |x: f64| (x - x0) * scale;
     let fy = |y: f64| (y1 - y) * scale;
     let mut out = String::new();
-    let _ = writeln!(out, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{:.0}" font-family="sans-serif" font-size="13">"#, h + 40.0);
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{:.0}" font-family="sans-serif" font-size="13">"#,
+        h + 40.0
+    );
     let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let line: Vec<String> = pts.iter().map(|p| format!("{:.2},{:.2}", fx(p.x_m), fy(p.y_m))).collect();
+    let line: Vec<String> = pts
+        .iter()
+        .map(|p| format!("{:.2},{:.2}", fx(p.x_m), fy(p.y_m)))
+        .collect();
     let (sa, ca) = (s.alpha_rad().sin(), s.alpha_rad().cos());
     let ls = s.l_star_m();
-    let _ = writeln!(out, r##"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="#999" stroke-width="14" stroke-linecap="butt"/>"##, fx(0.0), fy(0.0), fx(ls * sa), fy(ls * ca));
-    let _ = writeln!(out, r##"<polyline fill="none" stroke="#1f77b4" stroke-width="3" points="{}"/>"##, line.join(" "));
-    for (p, label) in [(pts[0], format!("P1 = {} N", s.p1_n())), (pts[pts.len() - 1], format!("P2 = {p2} N"))] {
+    let _ = writeln!(
+        out,
+        r##"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="#999" stroke-width="14" stroke-linecap="butt"/>"##,
+        fx(0.0),
+        fy(0.0),
+        fx(ls * sa),
+        fy(ls * ca)
+    );
+    let _ = writeln!(
+        out,
+        r##"<polyline fill="none" stroke="#1f77b4" stroke-width="3" points="{}"/>"##,
+        line.join(" ")
+    );
+    for (p, label) in [
+        (pts[0], format!("P1 = {} N", s.p1_n())),
+        (pts[pts.len() - 1], format!("P2 = {p2} N")),
+    ] {
         let (x, y) = (fx(p.x_m), fy(p.y_m));
-        let _ = writeln!(out, r##"<line x1="{x:.2}" y1="{y:.2}" x2="{x:.2}" y2="{:.2}" stroke="#d62728" stroke-width="2"/><polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="#d62728"/><text x="{:.2}" y="{:.2}">{label}</text>"##, y + 40.0, x - 5.0, y + 32.0, x + 5.0, y + 32.0, x, y + 42.0, x + 8.0, y + 30.0);
+        let _ = writeln!(
+            out,
+            r##"<line x1="{x:.2}" y1="{y:.2}" x2="{x:.2}" y2="{:.2}" stroke="#d62728" stroke-width="2"/><polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="#d62728"/><text x="{:.2}" y="{:.2}">{label}</text>"##,
+            y + 40.0,
+            x - 5.0,
+            y + 32.0,
+            x + 5.0,
+            y + 32.0,
+            x,
+            y + 42.0,
+            x + 8.0,
+            y + 30.0
+        );
     }
     let _ = writeln!(
         out,

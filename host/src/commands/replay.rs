@@ -1,0 +1,194 @@
+//! `elastica replay`: the firmware pipeline over a trace, offline. The
+//! quadrature lines go through the firmware's decoder, the codes through
+//! the pipeline, with the instrument's parameters taken from the trace's
+//! header.
+
+use crate::cli::ReplayArgs;
+use crate::error::CliError;
+use crate::output::Report;
+use elastica_firmware::drivers::quadrature::Quadrature;
+use elastica_firmware::pipeline::{AngleSample, Config, Pipeline, RawSample, Status};
+use std::cell::Cell;
+use std::collections::HashMap;
+use std::io::Write;
+use std::rc::Rc;
+
+/// A line level the decoder reads through `InputPin`.
+#[derive(Clone)]
+struct Line(Rc<Cell<bool>>);
+impl embedded_hal::digital::ErrorType for Line {
+    type Error = std::convert::Infallible;
+}
+impl embedded_hal::digital::InputPin for Line {
+    fn is_high(&mut self) -> Result<bool, Self::Error> {
+        Ok(self.0.get())
+    }
+    fn is_low(&mut self) -> Result<bool, Self::Error> {
+        Ok(!self.0.get())
+    }
+}
+
+/// The pipeline's configuration from a trace header (`# name = value`).
+fn config_from(h: &HashMap<String, f64>) -> Config {
+    let mut c = Config::default();
+    let g = |k: &str, d: f64| h.get(k).copied().unwrap_or(d);
+    c.alpha_rad = g("alpha_rad", c.alpha_rad);
+    c.p1_n = g("p1_n", c.p1_n);
+    c.b_nm2 = g("b_nm2", c.b_nm2);
+    c.lbar_m = g("lbar_m", c.lbar_m);
+    c.l_star_m = g("l_star_m", c.l_star_m);
+    for (cal, pre) in [(&mut c.psi0, "psi0"), (&mut c.psie, "psie")] {
+        cal.bits = g(&format!("{pre}_bits"), cal.bits as f64) as u8;
+        cal.offset_rad = g(&format!("{pre}_offset_rad"), cal.offset_rad);
+        let q = std::f64::consts::TAU / (1u32 << cal.bits.min(16)) as f64;
+        let noise = g(&format!("{pre}_noise_rad"), cal.sigma_rad);
+        cal.sigma_rad = (noise * noise + q * q / 12.0).sqrt();
+    }
+    c.quad.counts_per_m = g("quad_counts_per_m", c.quad.counts_per_m);
+    c.quad.zero_count = g("quad_offset_counts", c.quad.zero_count as f64) as i32;
+    c.quad.sigma_m = 1.0 / c.quad.counts_per_m / 12f64.sqrt();
+    c
+}
+
+/// Runs the replay.
+pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
+    let text = std::fs::read_to_string(&a.trace)
+        .map_err(|e| CliError::invalid(format!("cannot read {}: {e}", a.trace.display())))?;
+    let mut header = HashMap::new();
+    let mut lines = text.lines().peekable();
+    while let Some(l) = lines.peek() {
+        let Some(rest) = l.strip_prefix('#') else {
+            break;
+        };
+        if let Some((k, v)) = rest.split_once('=') {
+            if let Ok(v) = v.trim().parse::<f64>() {
+                header.insert(k.trim().to_string(), v);
+            }
+        }
+        lines.next();
+    }
+    let cols: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| CliError::invalid("the trace has no header line"))?
+        .split(',')
+        .collect();
+    let col = |name: &str| {
+        cols.iter()
+            .position(|c| *c == name)
+            .ok_or_else(|| CliError::invalid(format!("the trace has no column {name}")))
+    };
+    let (ct, c0, c0v, c0f, ce, cev, cef, ca, cb) = (
+        col("t_s")?,
+        col("psi0_code")?,
+        col("psi0_valid")?,
+        col("psi0_fresh")?,
+        col("psie_code")?,
+        col("psie_valid")?,
+        col("psie_fresh")?,
+        col("quad_a")?,
+        col("quad_b")?,
+    );
+    let truth_p2 = col("true_p2_n").ok();
+    let truth_count = col("true_quad_count").ok();
+    let cfg = config_from(&header);
+    let mut pipe = Pipeline::new(cfg)?;
+    let (la, lb) = (Rc::new(Cell::new(false)), Rc::new(Cell::new(false)));
+    let mut quad: Option<Quadrature<Line, Line>> = None;
+    let mut out = match &a.csv {
+        Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p).map_err(
+            |e| CliError::invalid(format!("cannot create {}: {e}", p.display())),
+        )?)),
+        None => None,
+    };
+    if let Some(o) = out.as_mut() {
+        writeln!(o, "t_s,p2_n,sigma_n,friction_n,status,stable,true_p2_n").ok();
+    }
+    // Stable readings are compared with the truth once the truth has held
+    // for a second (the filtered reading lags a step by design).
+    let (mut rows, mut stable_rows, mut judged, mut within) = (0u64, 0u64, 0u64, 0u64);
+    let (mut last_truth, mut truth_since) = (f64::NAN, 0.0);
+    for (i, l) in lines.enumerate() {
+        let f: Vec<&str> = l.split(',').collect();
+        let num = |c: usize| {
+            f.get(c)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| CliError::invalid(format!("row {}: bad field {}", i + 1, cols[c])))
+        };
+        la.set(num(ca)? != 0.0);
+        lb.set(num(cb)? != 0.0);
+        let q = match quad.as_mut() {
+            Some(q) => {
+                let _ = q.poll();
+                q
+            }
+            None => {
+                let mut q = Quadrature::new(Line(la.clone()), Line(lb.clone()))
+                    .map_err(|_| CliError::invalid("decoder"))?;
+                // Absolute position: from the simulator's truth if recorded.
+                let start = truth_count
+                    .and_then(|c| f.get(c)?.parse::<i64>().ok())
+                    .unwrap_or(cfg.quad.zero_count as i64);
+                q.set_position(start as i32);
+                quad.insert(q)
+            }
+        };
+        let angle =
+            |code: usize, valid: usize, fresh: usize| -> Result<Option<AngleSample>, CliError> {
+                Ok((num(fresh)? != 0.0).then_some(AngleSample {
+                    code: num(code)? as u16,
+                    valid: num(valid)? != 0.0,
+                }))
+            };
+        let raw = RawSample {
+            psi0: angle(c0, c0v, c0f)?,
+            psie: angle(ce, cev, cef)?,
+            quad_count: q.position(),
+            quad_invalid: q.invalid_transitions(),
+        };
+        let t = num(ct)?;
+        let m = pipe.on_sample((t * 1000.0).round() as u32, raw);
+        rows += 1;
+        let stable = m.status.has(Status::STABLE);
+        stable_rows += stable as u64;
+        if let Some(tp) = truth_p2.and_then(|c| f.get(c)?.parse::<f64>().ok()) {
+            if tp != last_truth {
+                (last_truth, truth_since) = (tp, t);
+            }
+            if let (true, true, Some(p), Some(s)) =
+                (stable, t - truth_since >= 1.0, m.gross_n, m.sigma_n)
+            {
+                judged += 1;
+                within += ((p - tp).abs() <= 3.0 * s) as u64;
+            }
+        }
+        if let Some(o) = out.as_mut() {
+            let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:?}"));
+            let tp = truth_p2.and_then(|c| f.get(c)).copied().unwrap_or("");
+            writeln!(
+                o,
+                "{t:?},{},{},{},{},{},{tp}",
+                opt(m.p2_n),
+                opt(m.sigma_n),
+                opt(m.friction_n),
+                m.status.0,
+                stable as u8
+            )
+            .ok();
+        }
+    }
+    if let Some(o) = out.as_mut() {
+        o.flush()
+            .map_err(|e| CliError::invalid(format!("write: {e}")))?;
+    }
+    let mut r = Report::default();
+    r.int("rows", rows as i64)
+        .int("stable_rows", stable_rows as i64);
+    if truth_p2.is_some() && judged > 0 {
+        r.int("judged_rows", judged as i64).num(
+            "within_3_sigma_fraction",
+            within as f64 / judged as f64,
+            "",
+        );
+    }
+    Ok(r)
+}
