@@ -213,6 +213,9 @@ pub struct SimDeviceArgs {
     /// Stop after this many simulated seconds (default: run until killed).
     #[arg(long, value_name = "T")]
     pub duration_s: Option<f64>,
+    /// Also make PATH a symlink to the pty, so that clients find a restarted device at one path.
+    #[arg(long, value_name = "PATH")]
+    pub link: Option<std::path::PathBuf>,
 }
 
 /// A port to talk to.
@@ -240,6 +243,9 @@ pub struct MonitorArgs {
     /// Append every reading to this CSV file (units in the header, flushed per line).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<std::path::PathBuf>,
+    /// When the device goes away, keep trying to reconnect instead of exiting.
+    #[arg(long)]
+    pub reconnect: bool,
 }
 
 /// `elastica demo`.
@@ -253,15 +259,15 @@ pub struct DemoArgs {
     pub seed: u64,
 }
 
-/// `elastica config get|set`.
+/// `elastica config get|set|push|pull`.
 #[derive(Debug, Args)]
 pub struct ConfigArgs {
-    /// get or set.
-    #[arg(value_parser = ["get", "set"])]
+    /// get KEY, set KEY VALUE, pull FILE.toml, push FILE.toml.
+    #[arg(value_parser = ["get", "set", "push", "pull"])]
     pub action: String,
     #[command(flatten)]
     pub port: PortArgs,
-    /// Key name (see --help).
+    /// Key name (get/set) or file (push/pull).
     pub key: String,
     /// New value (for set), in the key's unit.
     #[arg(allow_negative_numbers = true)]

@@ -238,3 +238,94 @@ fn config_set_survives_a_device_restart_and_garbage_is_shrugged_off() {
     assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn config_push_then_pull_round_trips() {
+    let (child, port) = device(&["--scenario", "step-load", "--speed", "5"]);
+    let _guard = Kill(child);
+    let dir = std::env::temp_dir().join(format!("elastica-push-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = dir.join("in.toml");
+    std::fs::write(
+        &src,
+        "b_nm2 = 0.0987\nscale_interval_n = 0.005\npsie_offset_rad = -0.002\n",
+    )
+    .unwrap();
+    let o = bin()
+        .args(["config", "push", "--port", &port, src.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.join("out.toml");
+    let o = bin()
+        .args(["config", "pull", "--port", &port, out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t: toml::Table = std::fs::read_to_string(&out).unwrap().parse().unwrap();
+    assert_eq!(t["b_nm2"].as_float(), Some(0.0987));
+    assert_eq!(t["scale_interval_n"].as_float(), Some(0.005));
+    assert!((t["psie_offset_rad"].as_float().unwrap() + 0.002).abs() < 1e-9);
+    assert_eq!(t["p1_n"].as_float(), Some(5.0));
+    // The shipped sample file is accepted as it is.
+    let sample = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../config/instrument.example.toml"
+    );
+    let o = bin()
+        .args(["config", "push", "--port", &port, sample])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn monitor_reconnects_when_the_device_comes_back() {
+    let dir = std::env::temp_dir().join(format!("elastica-link-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let link = dir.join("scale");
+    let l = link.to_str().unwrap();
+    let (child, _) = device(&["--scenario", "step-load", "--speed", "2", "--link", l]);
+    let mut first = Kill(child);
+    let mut mon = bin()
+        .args([
+            "monitor",
+            "--port",
+            l,
+            "--reconnect",
+            "--count",
+            "40",
+            "--rate",
+            "10",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(600));
+    let _ = first.0.kill();
+    let _ = first.0.wait();
+    std::thread::sleep(Duration::from_millis(1500));
+    let (child, _) = device(&["--scenario", "step-load", "--speed", "2", "--link", l]);
+    let _second = Kill(child);
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = mon.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "monitor did not resume"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut mon.stderr.take().unwrap(), &mut err).unwrap();
+    assert!(status.success(), "{err}");
+    assert!(
+        err.contains("reconnecting") && err.contains("reconnected") && err.contains("40 readings"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

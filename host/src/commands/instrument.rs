@@ -49,6 +49,11 @@ pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
     })?;
     println!("port: {}", pty.path);
     std::io::stdout().flush().ok();
+    if let Some(l) = &a.link {
+        let _ = std::fs::remove_file(l);
+        std::os::unix::fs::symlink(&pty.path, l)
+            .map_err(|e| CliError::invalid(format!("cannot link {}: {e}", l.display())))?;
+    }
     let o = DeviceOptions {
         scenario: a.scenario.clone(),
         seed: a.seed,
@@ -130,19 +135,24 @@ pub fn simple(which: &str, a: &PortArgs) -> Result<Report, CliError> {
     Ok(r)
 }
 
-/// `elastica monitor`.
-pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
-    let mut link = Link::open(&a.port.port)?;
+/// Opens the port and starts the stream.
+fn start_stream(port: &str, rate: u16) -> Result<Link, CliError> {
+    let mut link = Link::open(port)?;
     match link.request(
         Message::StreamStart {
-            rate_hz: a.rate.clamp(1, 1000),
+            rate_hz: rate.clamp(1, 1000),
             raw: false,
         },
         TIMEOUT,
     )? {
-        Message::Ack { .. } => {}
-        m => return Err(reply_error("stream start", m)),
+        Message::Ack { .. } => Ok(link),
+        m => Err(reply_error("stream start", m)),
     }
+}
+
+/// `elastica monitor`.
+pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
+    let mut link = start_stream(&a.port.port, a.rate)?;
     let mut csv = match &a.csv {
         Some(p) => {
             let mut f = std::fs::File::create(p)
@@ -154,7 +164,22 @@ pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
     };
     let (mut n, mut dropped, mut last_seq): (u64, u64, Option<u16>) = (0, 0, None);
     while a.count.is_none_or(|c| n < c) {
-        let f = link.next_frame(TIMEOUT)?;
+        let f = match link.next_frame(TIMEOUT) {
+            Ok(f) => f,
+            Err(e) if a.reconnect => {
+                eprintln!("{}; reconnecting", e.message);
+                link = loop {
+                    std::thread::sleep(Duration::from_millis(200));
+                    if let Ok(l) = start_stream(&a.port.port, a.rate) {
+                        break l;
+                    }
+                };
+                eprintln!("reconnected");
+                last_seq = None; // a restarted device counts afresh
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         let Message::Measurement(m) = f.msg else {
             continue;
         };
@@ -217,8 +242,143 @@ pub const CONFIG_KEYS: [(&str, u8); 7] = [
     ("max_friction_n", 7),
 ];
 
-/// `elastica config get|set`.
+/// Calibration fields in push/pull files, with their units.
+const CAL_FIELDS: [(&str, &str); 3] = [
+    (
+        "psi0_offset_rad",
+        "zero offset of the left-tip encoder (rad)",
+    ),
+    (
+        "psie_offset_rad",
+        "zero offset of the right-tip encoder (rad)",
+    ),
+    (
+        "quad_counts_per_m",
+        "scale of the sliding-length encoder (counts/m)",
+    ),
+];
+
+/// Units and meaning of the configuration keys, for the files.
+const KEY_DOCS: [&str; 7] = [
+    "sleeve inclination from the vertical (rad)",
+    "counterweight (N)",
+    "bending stiffness (N m^2)",
+    "free length outside the sleeve (m)",
+    "scale interval e (N)",
+    "stability band (scale intervals e)",
+    "largest held axial force before 'inconsistent' (N)",
+];
+
+fn read_cal(link: &mut Link) -> Result<elastica_proto::Calibration, CliError> {
+    match link.request(Message::ReadCalibration, TIMEOUT)? {
+        Message::CalibrationReply(c) => Ok(c),
+        m => Err(reply_error("read calibration", m)),
+    }
+}
+
+/// `config pull FILE`: every key and calibration field into a TOML file.
+fn pull(link: &mut Link, path: &str) -> Result<Report, CliError> {
+    let mut text = String::from(
+        "# elastica instrument configuration (elastica config pull); units in the comments\n",
+    );
+    for ((name, key), doc) in CONFIG_KEYS.iter().zip(KEY_DOCS) {
+        match link.request(Message::GetConfig { key: *key }, TIMEOUT)? {
+            Message::ConfigValue { value, .. } => {
+                text.push_str(&format!("{name} = {value:?}  # {doc}\n"))
+            }
+            m => return Err(reply_error("config get", m)),
+        }
+    }
+    let c = read_cal(link)?;
+    let vals = [
+        c.psi0_offset_rad as f64,
+        c.psie_offset_rad as f64,
+        c.quad_counts_per_m as f64,
+    ];
+    for ((name, doc), v) in CAL_FIELDS.iter().zip(vals) {
+        text.push_str(&format!("{name} = {v:?}  # {doc}\n"));
+    }
+    std::fs::write(path, &text)
+        .map_err(|e| CliError::invalid(format!("cannot write {path}: {e}")))?;
+    let mut r = Report::default();
+    r.text("out", path)
+        .int("values", (CONFIG_KEYS.len() + CAL_FIELDS.len()) as i64);
+    Ok(r)
+}
+
+/// `config push FILE`: set every key the file names.
+fn push(link: &mut Link, path: &str) -> Result<Report, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::invalid(format!("cannot read {path}: {e}")))?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| CliError::invalid(format!("{path}: {}", e.message())))?;
+    let mut cal = None;
+    let mut n = 0;
+    for (name, value) in &table {
+        let v = value
+            .as_float()
+            .or_else(|| value.as_integer().map(|i| i as f64))
+            .ok_or_else(|| CliError::invalid(format!("{path}: {name} must be a number")))?;
+        if let Some((_, key)) = CONFIG_KEYS.iter().find(|(k, _)| k == name) {
+            match link.request(
+                Message::SetConfig {
+                    key: *key,
+                    value: v,
+                },
+                TIMEOUT,
+            )? {
+                Message::ConfigValue { .. } => n += 1,
+                m => return Err(reply_error(&format!("config set {name}"), m)),
+            }
+        } else if CAL_FIELDS.iter().any(|(k, _)| k == name) {
+            let c = match cal.take() {
+                Some(c) => c,
+                None => read_cal(link)?,
+            };
+            let mut c: elastica_proto::Calibration = c;
+            match name.as_str() {
+                "psi0_offset_rad" => c.psi0_offset_rad = v as f32,
+                "psie_offset_rad" => c.psie_offset_rad = v as f32,
+                _ => c.quad_counts_per_m = v as f32,
+            }
+            cal = Some(c);
+            n += 1;
+        } else {
+            return Err(CliError::invalid(format!("{path}: unknown key {name}")));
+        }
+    }
+    if let Some(c) = cal {
+        // The calibration carries the scale's parameters too: keep the
+        // values just set.
+        let now = read_cal(link)?;
+        let c = elastica_proto::Calibration {
+            alpha_rad: now.alpha_rad,
+            p1_n: now.p1_n,
+            b_nm2: now.b_nm2,
+            lbar_m: now.lbar_m,
+            ..c
+        };
+        match link.request(Message::WriteCalibration(c), TIMEOUT)? {
+            Message::Ack { .. } => {}
+            m => return Err(reply_error("write calibration", m)),
+        }
+    }
+    let mut r = Report::default();
+    r.text("file", path).int("values_set", n);
+    Ok(r)
+}
+
+/// `elastica config get|set|push|pull`.
 pub fn config(a: &ConfigArgs) -> Result<Report, CliError> {
+    if a.action == "pull" || a.action == "push" {
+        let mut link = Link::open(&a.port.port)?;
+        return if a.action == "pull" {
+            pull(&mut link, &a.key)
+        } else {
+            push(&mut link, &a.key)
+        };
+    }
     let key = CONFIG_KEYS
         .iter()
         .find(|(n, _)| *n == a.key)
