@@ -47,13 +47,14 @@ pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
         message: m,
         code: EXIT_OTHER,
     })?;
-    println!("port: {}", pty.path);
-    std::io::stdout().flush().ok();
+    // The link first: a client may open it as soon as the port line is out.
     if let Some(l) = &a.link {
         let _ = std::fs::remove_file(l);
         std::os::unix::fs::symlink(&pty.path, l)
             .map_err(|e| CliError::invalid(format!("cannot link {}: {e}", l.display())))?;
     }
+    println!("port: {}", pty.path);
+    std::io::stdout().flush().ok();
     let o = DeviceOptions {
         scenario: a.scenario.clone(),
         seed: a.seed,
