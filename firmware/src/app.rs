@@ -61,7 +61,8 @@ pub struct App<F> {
     stream_seq: u16,
     next_stream_ms: u32,
     last: Option<Measurement>,
-    last_raw: Option<RawSample>,
+    /// The latest code of each angle encoder (held between samples).
+    held_codes: (u16, u16),
     storage_ok: bool,
 }
 
@@ -124,7 +125,7 @@ impl<F: NorFlash> App<F> {
             stream_seq: 0,
             next_stream_ms: 0,
             last: None,
-            last_raw: None,
+            held_codes: (0, 0),
             storage_ok,
         }
     }
@@ -149,7 +150,12 @@ impl<F: NorFlash> App<F> {
     pub fn on_sample(&mut self, now_ms: u32, raw: RawSample, tx: &mut [u8]) -> usize {
         let m = self.pipeline.on_sample(now_ms, raw);
         self.last = Some(m);
-        self.last_raw = Some(raw);
+        if let Some(s) = raw.psi0 {
+            self.held_codes.0 = s.code;
+        }
+        if let Some(s) = raw.psie {
+            self.held_codes.1 = s.code;
+        }
         let mut out = Out { buf: tx, len: 0 };
         if let Some((rate, with_raw)) = self.stream {
             if now_ms.wrapping_sub(self.next_stream_ms) as i32 >= 0 {
@@ -165,8 +171,8 @@ impl<F: NorFlash> App<F> {
                     Message::MeasurementRaw(
                         meas,
                         elastica_proto::Raw {
-                            psi0_code: raw.psi0.map_or(0, |s| s.code),
-                            psie_code: raw.psie.map_or(0, |s| s.code),
+                            psi0_code: self.held_codes.0,
+                            psie_code: self.held_codes.1,
                             quad_count: raw.quad_count,
                         },
                     )

@@ -66,6 +66,11 @@ pub enum Command {
     /// The README's main job: a virtual instrument weighing a sequence of weights, over a real pty.
     #[command(after_help = "Example:\n  elastica demo\n  elastica demo --speed 10 --seed 3")]
     Demo(DemoArgs),
+    /// Calibrate B and the encoder offsets from known weights (least squares over the plateaus).
+    #[command(
+        after_help = "The rod is held still (clamped) while the weights are placed; the empty pan's\nweight is part of P2 and must be given (--pan-n).\nExamples:\n  elastica sim-device --scenario calibration &\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan-n 6 --auto --fit b,offsets"
+    )]
+    Calibrate(CalibrateArgs),
     /// The firmware's pipeline run offline over a recorded or simulated trace.
     #[command(
         after_help = "Example:\n  elastica simulate --scenario step-load --out step.csv\n  elastica replay --trace step.csv --csv weights.csv"
@@ -337,4 +342,32 @@ pub struct ReplayArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `elastica calibrate`.
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    #[command(flatten)]
+    pub port: PortArgs,
+    /// Weights added to the pan, in the order they are placed (N).
+    #[arg(long, value_delimiter = ',', default_value = "0,1,2,5")]
+    pub weights: Vec<f64>,
+    /// Weight of the empty pan (N): part of P2.
+    #[arg(long, value_name = "N")]
+    pub pan_n: f64,
+    /// Take the stable plateaus as they come instead of asking for each weight.
+    #[arg(long)]
+    pub auto: bool,
+    /// What to fit: b and/or offsets (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "b,offsets")]
+    pub fit: Vec<String>,
+    /// Resolution of the angle encoders (bits).
+    #[arg(long, default_value_t = 14)]
+    pub bits: u8,
+    /// Sliding-length encoder count at a = 0.
+    #[arg(long, default_value_t = 1000)]
+    pub zero_count: i64,
+    /// Where to write the result (TOML).
+    #[arg(long, value_name = "FILE.toml", default_value = "calibration.toml")]
+    pub out: std::path::PathBuf,
 }

@@ -66,6 +66,7 @@ fn main() {
         Command::Ports => (commands::instrument::ports(), false),
         Command::Plot(c) => (commands::plot::run(c), false),
         Command::Replay(a) => (commands::replay::run(a), a.json),
+        Command::Calibrate(a) => (commands::calibrate::run(a), a.port.json),
         Command::Config(a) => (commands::instrument::config(a), a.port.json),
         Command::Zero(a) => (commands::instrument::simple("zero", a), a.json),
         Command::Tare(a) => (commands::instrument::simple("tare", a), a.json),

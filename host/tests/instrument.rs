@@ -329,3 +329,114 @@ fn monitor_reconnects_when_the_device_comes_back() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Parses `key   value unit` lines of the text report.
+fn value(text: &str, key: &str) -> f64 {
+    let line = text
+        .lines()
+        .find(|l| l.split_whitespace().next() == Some(key))
+        .unwrap_or_else(|| panic!("{key} missing: {text}"));
+    line.split_whitespace().nth(1).unwrap().parse().unwrap()
+}
+
+#[test]
+fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
+    // True B 0.104 N m^2, offsets +0.012 and -0.015 rad (sim scenario
+    // "calibration"); the device starts from B = 0.1 and zero offsets.
+    let (child, port) = device(&["--scenario", "calibration", "--speed", "5"]);
+    let _guard = Kill(child);
+    let out = std::env::temp_dir().join(format!("elastica-cal-{}.toml", std::process::id()));
+    let o = bin()
+        .args([
+            "calibrate",
+            "--port",
+            &port,
+            "--weights",
+            "0,1,2,5",
+            "--pan-n",
+            "6",
+            "--auto",
+            "--fit",
+            "b,offsets",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let count = std::f64::consts::TAU / 16384.0;
+    assert!((value(&text, "b_nm2") / 0.104 - 1.0).abs() < 1e-3, "{text}");
+    assert!(
+        (value(&text, "psi0_offset_rad") - 0.012).abs() < count,
+        "{text}"
+    );
+    assert!(
+        (value(&text, "psie_offset_rad") + 0.015).abs() < count,
+        "{text}"
+    );
+    assert!(std::fs::read_to_string(&out).unwrap().contains("b_nm2 = "));
+    // After calibration the device reads the 11 N on the pan within 3 sigma.
+    let o = bin()
+        .args(["monitor", "--port", &port, "--count", "5", "--json"])
+        .output()
+        .unwrap();
+    let last = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .last()
+        .unwrap()
+        .to_string();
+    let p: f64 = last
+        .split("\"p2_n\": ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let s: f64 = last
+        .split("\"sigma_n\": ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((p - 11.0).abs() <= 3.0 * s, "{last}");
+    std::fs::remove_file(&out).ok();
+}
+
+#[test]
+fn calibrate_refuses_implausible_residuals() {
+    // Wrong weights (the pan is 6 N, not 2): the fit cannot match.
+    let (child, port) = device(&["--scenario", "calibration", "--speed", "5"]);
+    let _guard = Kill(child);
+    let out = std::env::temp_dir().join(format!("elastica-cal-bad-{}.toml", std::process::id()));
+    let o = bin()
+        .args([
+            "calibrate",
+            "--port",
+            &port,
+            "--weights",
+            "0,3,1,9",
+            "--pan-n",
+            "2",
+            "--auto",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("residuals implausible"),
+        "{err}"
+    );
+}

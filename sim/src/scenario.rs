@@ -27,7 +27,7 @@ pub struct Scenario {
 }
 
 /// Every scenario name, for listings.
-pub const NAMES: [&str; 9] = [
+pub const NAMES: [&str; 10] = [
     "step-load",
     "weight-sequence",
     "friction",
@@ -37,6 +37,7 @@ pub const NAMES: [&str; 9] = [
     "below-range",
     "overload",
     "bump",
+    "calibration",
 ];
 
 /// The scenario of this name, or `None`.
@@ -126,6 +127,27 @@ pub fn scenario(name: &str) -> Option<Scenario> {
                 "a 0.05 N s knock along the sleeve at 2 s: the rod jumps and friction catches it",
                 5.0,
                 p,
+            )
+        }
+        "calibration" => {
+            // The rod clamped (a known, fixed sliding length), a 6 N pan,
+            // then 1, 2 and 5 N added, 3 s each. The true stiffness and the
+            // encoders' zero offsets differ from the nominal instrument's.
+            let mut q = p;
+            q.rod.friction_static_n = 1e3;
+            q.rod.friction_kinetic_n = 1e3;
+            q.rod.b_nm2 = 0.104;
+            q.psi0.offset_rad = 0.012;
+            q.psie.offset_rad = -0.015;
+            // The empty pan stays 6 s, so that a calibration started with the
+            // device catches it.
+            for (i, w) in [7.0, 8.0, 11.0].iter().enumerate() {
+                t.push(6.0 + 3.0 * i as f64, EventKind::SetWeight(*w));
+            }
+            (
+                "clamped rod; 0 (6 s), then 1, 2, 5 N added to a 6 N pan, 3 s each; B and encoder offsets off nominal",
+                15.0,
+                q,
             )
         }
         _ => return None,

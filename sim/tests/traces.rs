@@ -67,6 +67,9 @@ fn every_named_scenario_runs_and_behaves_as_described() {
             .collect();
         let end = rows.last().unwrap().truth;
         let expect_end_stop = matches!(name, "friction" | "below-range" | "overload");
+        if name == "calibration" {
+            assert_eq!(rows[0].truth.a_m, end.a_m, "the calibration rod is clamped");
+        }
         assert_eq!(
             end.motion == elastica_sim::mechanics::Motion::EndStop,
             expect_end_stop,

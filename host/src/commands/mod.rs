@@ -1,5 +1,6 @@
 //! One module per subcommand; each turns arguments into a [`Report`].
 
+pub mod calibrate;
 pub mod demo;
 pub mod forward;
 pub mod instrument;

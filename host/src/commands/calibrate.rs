@@ -1,0 +1,316 @@
+//! `elastica calibrate`: B and the encoder zero offsets by least squares
+//! over stable plateaus of known weights, with the rod held still.
+//!
+//! Model (each arm's own equation, so sleeve friction or a clamp does not
+//! matter): for plateau i with weight `P2_i = pan + w_i` at sliding length
+//! `a_i`, the raw angles are `psi0_raw = psi0(a_i; B) + off0` and
+//! `psie_raw = psie(a_i, P2_i; B) + offe` (core's `axial_state`). The left
+//! tip fixes `off0` once B is known; how psie moves with P2 fixes B.
+
+use super::instrument::TIMEOUT;
+use crate::cli::CalibrateArgs;
+use crate::error::{CliError, EXIT_OTHER};
+use crate::link::Link;
+use crate::output::Report;
+use elastica_core::{Scale, axial_state};
+use elastica_proto::{Calibration, Message};
+use std::time::{Duration, Instant};
+
+/// One plateau: mean raw angles (rad), their sigma of the mean, and a (m).
+struct Plateau {
+    psi0: f64,
+    psie: f64,
+    sigma: f64,
+    a_m: f64,
+}
+
+fn fail(m: impl Into<String>) -> CliError {
+    CliError {
+        kind: "calibration",
+        message: m.into(),
+        code: EXIT_OTHER,
+    }
+}
+
+/// Collects `n` stable plateaus (at least `min_s` of stable readings each)
+/// from the raw stream.
+fn plateaus(link: &mut Link, a: &CalibrateArgs, cpm: f64) -> Result<Vec<Plateau>, CliError> {
+    let q = std::f64::consts::TAU / (1u32 << a.bits.min(16)) as f64;
+    let mut out = Vec::new();
+    let mut run: Vec<(f64, f64, f64, f64)> = Vec::new(); // (t, code0, codee, count)
+    let t0 = Instant::now();
+    let mut asked = false;
+    let mut taken = false;
+    while out.len() < a.weights.len() {
+        if !a.auto && !asked {
+            eprintln!(
+                "place {} N on the pan (total {} N) and leave it; waiting for a stable reading ...",
+                a.weights[out.len()],
+                a.pan_n + a.weights[out.len()]
+            );
+            asked = true;
+        }
+        if t0.elapsed() > Duration::from_secs(600) {
+            return Err(fail("no plateau for ten minutes"));
+        }
+        let f = link.next_frame(Duration::from_secs(2))?;
+        let Message::MeasurementRaw(m, raw) = f.msg else {
+            continue;
+        };
+        let t = m.t_ms as f64 / 1000.0;
+        let stable = m.status & 1 != 0;
+        if !stable {
+            run.clear();
+            taken = false;
+            continue;
+        }
+        run.push((
+            t,
+            raw.psi0_code as f64,
+            raw.psie_code as f64,
+            raw.quad_count as f64,
+        ));
+        // A plateau is taken once it has been stable for 2 s; the rest of
+        // the run is ignored until the reading moves again.
+        if !taken && run[run.len() - 1].0 - run[0].0 >= 2.0 {
+            out.push(summarise(&run, q, cpm, a.zero_count));
+            eprintln!(
+                "plateau {} of {}: {} N added",
+                out.len(),
+                a.weights.len(),
+                a.weights[out.len() - 1]
+            );
+            asked = false;
+            taken = true;
+        }
+    }
+    Ok(out)
+}
+
+fn summarise(run: &[(f64, f64, f64, f64)], q: f64, cpm: f64, zero: i64) -> Plateau {
+    // The last second of the run.
+    let end = run[run.len() - 1].0;
+    let tail: Vec<_> = run.iter().filter(|r| r.0 >= end - 1.0).collect();
+    let n = tail.len() as f64;
+    let mean = |f: fn(&&(f64, f64, f64, f64)) -> f64| tail.iter().map(f).sum::<f64>() / n;
+    let (c0, ce, cnt) = (mean(|r| r.1), mean(|r| r.2), mean(|r| r.3));
+    let var = tail.iter().map(|r| (r.2 - ce).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    // Codes are sampled at their own rate and held between samples, so the
+    // rows are not independent: count the distinct samples, about a tenth.
+    let sigma = (var + 1.0 / 12.0).sqrt() * q / (n / 10.0).max(1.0).sqrt();
+    Plateau {
+        psi0: c0 * q,
+        psie: ce * q,
+        sigma,
+        a_m: (cnt - zero as f64) / cpm,
+    }
+}
+
+/// Residuals (rad) of all plateaus for (B, off0, offe).
+fn residuals(
+    cal: &Calibration,
+    pan: f64,
+    w: &[f64],
+    p: &[Plateau],
+    th: [f64; 3],
+) -> Result<Vec<f64>, CliError> {
+    let s = Scale::new(cal.alpha_rad, cal.p1_n, th[0], cal.lbar_m, 0.1)?;
+    let mut r = Vec::new();
+    for (pl, wi) in p.iter().zip(w) {
+        let x = axial_state(&s, pan + wi, pl.a_m.clamp(0.0, cal.lbar_m))?;
+        r.push(pl.psi0 - th[1] - x.psi0_rad);
+        r.push(pl.psie - th[2] - x.psie_rad);
+    }
+    Ok(r)
+}
+
+/// Solves the 3x3 (or smaller) normal equations by Gauss-Jordan.
+fn solve(mut m: Vec<Vec<f64>>, mut v: Vec<f64>) -> Option<Vec<f64>> {
+    let n = v.len();
+    for c in 0..n {
+        let piv = (c..n).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
+        m.swap(c, piv);
+        v.swap(c, piv);
+        if m[c][c].abs() < 1e-300 {
+            return None;
+        }
+        let pivot_row = m[c].clone();
+        for r in 0..n {
+            if r != c {
+                let f = m[r][c] / pivot_row[c];
+                for (x, p) in m[r].iter_mut().zip(&pivot_row) {
+                    *x -= f * p;
+                }
+                v[r] -= f * v[c];
+            }
+        }
+    }
+    Some((0..n).map(|i| v[i] / m[i][i]).collect())
+}
+
+/// Runs the calibration.
+pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
+    let fit_b = a.fit.iter().any(|f| f == "b");
+    let fit_off = a.fit.iter().any(|f| f == "offsets");
+    if let Some(bad) = a.fit.iter().find(|f| *f != "b" && *f != "offsets") {
+        return Err(CliError::invalid(format!(
+            "cannot fit {bad:?} (b and offsets are supported)"
+        )));
+    }
+    if a.weights.len() < 3 {
+        return Err(CliError::invalid("give at least three weights"));
+    }
+    let mut link = Link::open(&a.port.port)?;
+    let cal = match link.request(Message::ReadCalibration, TIMEOUT)? {
+        Message::CalibrationReply(c) => c,
+        m => return Err(fail(format!("unexpected reply {m:?}"))),
+    };
+    link.request(
+        Message::StreamStart {
+            rate_hz: 20,
+            raw: true,
+        },
+        TIMEOUT,
+    )?;
+    let p = plateaus(&mut link, a, cal.quad_counts_per_m as f64)?;
+    let _ = link.request(Message::StreamStop, TIMEOUT);
+
+    // Gauss-Newton over the chosen parameters; the others stay at the
+    // device's values.
+    let mut th = [
+        cal.b_nm2,
+        cal.psi0_offset_rad as f64,
+        cal.psie_offset_rad as f64,
+    ];
+    let free: Vec<usize> = [(0, fit_b), (1, fit_off), (2, fit_off)]
+        .iter()
+        .filter(|x| x.1)
+        .map(|x| x.0)
+        .collect();
+    let sig: Vec<f64> = p.iter().flat_map(|pl| [pl.sigma, pl.sigma]).collect();
+    let mut jac = vec![vec![0.0; free.len()]; sig.len()];
+    let diverged = |_| {
+        fail(
+            "the fit does not converge for these weights; check the weights, their order and the pan weight",
+        )
+    };
+    for _ in 0..30 {
+        let r0 = residuals(&cal, a.pan_n, &a.weights, &p, th).map_err(diverged)?;
+        for (c, &k) in free.iter().enumerate() {
+            let h = if k == 0 { 1e-6 * th[0] } else { 1e-7 };
+            let mut t2 = th;
+            t2[k] += h;
+            let r1 = residuals(&cal, a.pan_n, &a.weights, &p, t2).map_err(diverged)?;
+            for i in 0..sig.len() {
+                jac[i][c] = (r1[i] - r0[i]) / h / sig[i];
+            }
+        }
+        let nf = free.len();
+        let mut ata = vec![vec![0.0; nf]; nf];
+        let mut atr = vec![0.0; nf];
+        for i in 0..sig.len() {
+            for x in 0..nf {
+                atr[x] -= jac[i][x] * r0[i] / sig[i];
+                for y in 0..nf {
+                    ata[x][y] += jac[i][x] * jac[i][y];
+                }
+            }
+        }
+        let step = solve(ata, atr).ok_or_else(|| {
+            fail("the plateaus do not determine the parameters (are the weights different?)")
+        })?;
+        for (c, &k) in free.iter().enumerate() {
+            // B stays positive: at most halve it per step.
+            th[k] = if k == 0 {
+                (th[k] + step[c]).max(0.5 * th[k])
+            } else {
+                th[k] + step[c]
+            };
+        }
+        if step
+            .iter()
+            .zip(&free)
+            .all(|(d, &k)| d.abs() <= 1e-12 * th[k].abs().max(1e-9))
+        {
+            break;
+        }
+    }
+    let r = residuals(&cal, a.pan_n, &a.weights, &p, th).map_err(diverged)?;
+    let chi2: f64 = r.iter().zip(&sig).map(|(x, s)| (x / s).powi(2)).sum();
+    let dof = (r.len() as f64 - free.len() as f64).max(1.0);
+    // Covariance from the Jacobian at the solution, scaled by chi2/dof if larger.
+    let nf = free.len();
+    let mut ata = vec![vec![0.0; nf]; nf];
+    for row in &jac {
+        for x in 0..nf {
+            for y in 0..nf {
+                ata[x][y] += row[x] * row[y];
+            }
+        }
+    }
+    let scale = (chi2 / dof).max(1.0);
+    let var: Vec<f64> = (0..nf)
+        .map(|c| {
+            let mut e = vec![0.0; nf];
+            e[c] = 1.0;
+            solve(ata.clone(), e).map_or(f64::INFINITY, |x| x[c] * scale)
+        })
+        .collect();
+    let rms = (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
+    let expected = (sig.iter().map(|s| s * s).sum::<f64>() / sig.len() as f64).sqrt();
+    eprintln!(
+        "{:>6}  {:>10}  {:>14}  {:>14}",
+        "added", "P2 (N)", "psi0 resid", "psie resid"
+    );
+    for (i, w) in a.weights.iter().enumerate() {
+        eprintln!(
+            "{w:>6}  {:>10.4}  {:>12.2e} rad  {:>12.2e} rad",
+            a.pan_n + w,
+            r[2 * i],
+            r[2 * i + 1]
+        );
+    }
+    if rms > 5.0 * expected + 2e-4 {
+        return Err(fail(format!(
+            "residuals implausible: rms {rms:.2e} rad against an expected {expected:.2e} rad; check the weights, their order and the pan weight"
+        )));
+    }
+    let new = Calibration {
+        b_nm2: th[0],
+        psi0_offset_rad: th[1] as f32,
+        psie_offset_rad: th[2] as f32,
+        ..cal
+    };
+    match link.request(Message::WriteCalibration(new), TIMEOUT)? {
+        Message::Ack { .. } => {}
+        m => return Err(fail(format!("the device refused the calibration: {m:?}"))),
+    }
+    let sd = |k: usize| {
+        free.iter()
+            .position(|&f| f == k)
+            .map_or(0.0, |c| var[c].sqrt())
+    };
+    let toml = format!(
+        "# elastica calibration ({} plateaus, chi2 {chi2:.2} for {dof} dof)\nb_nm2 = {:?}  # +- {:.2e} N m^2\npsi0_offset_rad = {:?}  # +- {:.2e} rad\npsie_offset_rad = {:?}  # +- {:.2e} rad\n",
+        p.len(),
+        th[0],
+        sd(0),
+        th[1],
+        sd(1),
+        th[2],
+        sd(2)
+    );
+    std::fs::write(&a.out, toml)
+        .map_err(|e| CliError::invalid(format!("cannot write {}: {e}", a.out.display())))?;
+    let mut rep = Report::default();
+    rep.num("b_nm2", th[0], "N m^2")
+        .num("b_sigma_nm2", sd(0), "N m^2");
+    rep.num("psi0_offset_rad", th[1], "rad")
+        .num("psi0_offset_sigma_rad", sd(1), "rad");
+    rep.num("psie_offset_rad", th[2], "rad")
+        .num("psie_offset_sigma_rad", sd(2), "rad");
+    rep.num("chi2", chi2, "")
+        .num("residual_rms_rad", rms, "rad")
+        .text("out", &a.out.display().to_string());
+    Ok(rep)
+}
