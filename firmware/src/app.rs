@@ -3,13 +3,14 @@
 //! and calls the drivers; the same code runs on the desktop in tests.
 
 use crate::pipeline::config::CONFIG_BYTES;
-use crate::pipeline::{Config, Measurement, Pipeline, RawSample, Status};
+use crate::pipeline::zero::ZERO_TARE_BYTES;
+use crate::pipeline::{Config, Measurement, Pipeline, RawSample, Status, ZeroTare};
 use crate::storage::{MAX_PAYLOAD, Store};
 use elastica_proto::{Calibration, Decoder, Frame, MAX_ENCODED, Message, encode};
 use embedded_storage::nor_flash::NorFlash;
 
 /// Firmware version reported by Identify.
-pub const FIRMWARE: [u8; 3] = [0, 1, 0];
+pub const FIRMWARE: [u8; 3] = [0, 1, 1];
 
 /// Error codes of `Message::Error` (PROTOCOL.md).
 pub mod code {
@@ -102,9 +103,14 @@ impl<F: NorFlash> App<F> {
         let mut buf = [0u8; MAX_PAYLOAD];
         let loaded = store.load(&mut buf);
         let storage_ok = loaded.is_ok();
-        let cfg = match loaded {
-            Ok(Some(n)) => Config::decode(&buf[..n]).unwrap_or_default(),
-            _ => Config::default(),
+        // The record: the configuration, then (since firmware 0.1.1) the
+        // zero and tare; a record of the configuration alone still loads.
+        let (cfg, zero) = match loaded {
+            Ok(Some(n)) => match Config::decode(buf.get(..CONFIG_BYTES.min(n)).unwrap_or(&[])) {
+                Some(c) => (c, buf.get(CONFIG_BYTES..n).and_then(ZeroTare::decode)),
+                None => (Config::default(), None),
+            },
+            _ => (Config::default(), None),
         };
         crate::log!(
             "start: stored configuration {=bool}",
@@ -112,9 +118,17 @@ impl<F: NorFlash> App<F> {
         );
         // A stored configuration that core rejects falls back to the
         // defaults, which are a valid scale (tested).
-        let pipeline = match Pipeline::new(cfg).or_else(|_| Pipeline::new(Config::default())) {
-            Ok(p) => p,
-            Err(_) => unreachable_defaults(),
+        let pipeline = match Pipeline::new(cfg) {
+            Ok(mut p) => {
+                if let Some(z) = zero {
+                    p.restore_zero_tare(z);
+                }
+                p
+            }
+            Err(_) => match Pipeline::new(Config::default()) {
+                Ok(p) => p,
+                Err(_) => unreachable_defaults(),
+            },
         };
         App {
             pipeline,
@@ -210,11 +224,31 @@ impl<F: NorFlash> App<F> {
         self.decoder.stats()
     }
 
+    /// Saves the configuration followed by the zero and tare.
     fn persist(&mut self) -> bool {
-        let mut buf = [0u8; CONFIG_BYTES];
-        match self.pipeline.config().encode(&mut buf) {
-            Some(n) => self.store.save(&buf[..n]).is_ok(),
-            None => false,
+        let mut buf = [0u8; CONFIG_BYTES + ZERO_TARE_BYTES];
+        let (head, tail) = buf.split_at_mut(CONFIG_BYTES);
+        match (
+            self.pipeline.config().encode(head),
+            self.pipeline.zero_tare().encode(tail),
+        ) {
+            (Some(_), Some(_)) => self.store.save(&buf).is_ok(),
+            _ => false,
+        }
+    }
+
+    /// Acknowledges a zero or tare that took, once it is stored.
+    fn zero_or_tare(&mut self, done: Result<(), crate::pipeline::CommandError>, of: u8) -> Message {
+        match done {
+            Err(_) => Message::Error {
+                of,
+                code: code::BUSY,
+            },
+            Ok(()) if self.persist() => Message::Ack { of },
+            Ok(()) => Message::Error {
+                of,
+                code: code::STORAGE,
+            },
         }
     }
 
@@ -263,8 +297,14 @@ impl<F: NorFlash> App<F> {
                     Err(e) => e,
                 }
             }
-            Message::Zero => self.pipeline.zero().map_or(err(code::BUSY), |_| ack),
-            Message::Tare => self.pipeline.tare().map_or(err(code::BUSY), |_| ack),
+            Message::Zero => {
+                let done = self.pipeline.zero();
+                self.zero_or_tare(done, of)
+            }
+            Message::Tare => {
+                let done = self.pipeline.tare();
+                self.zero_or_tare(done, of)
+            }
             Message::StreamStart { rate_hz, raw } => {
                 if rate_hz == 0 || rate_hz > 1000 {
                     return err(code::OUT_OF_RANGE);

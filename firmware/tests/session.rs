@@ -243,3 +243,76 @@ fn garbage_on_the_link_is_rejected_and_the_session_goes_on() {
         Message::Error { of: 0x55, code: 1 }
     );
 }
+
+#[test]
+fn zero_and_tare_survive_a_reboot_and_a_new_calibration_clears_them() {
+    let sc = scenario("step-load").unwrap();
+    let mut sim = Simulator::new(sc.params, sc.timeline, 9).unwrap();
+    let mut app = App::new(store(SimFlash::new()), 1);
+    let mut host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+    run(&mut app, &mut sim, &mut host, 1500);
+    assert_eq!(
+        host.reply(&mut app, 1500, Message::Zero),
+        Message::Ack { of: 0x04 }
+    );
+    run(&mut app, &mut sim, &mut host, 4000);
+    assert_eq!(
+        host.reply(&mut app, 5500, Message::Tare),
+        Message::Ack { of: 0x05 }
+    );
+    let before = app.pipeline().zero_tare();
+    assert!(
+        before.zeroed && (before.tare_n - 0.5).abs() < 0.05,
+        "{before:?}"
+    );
+    // Reboot: the same zero and tare, and the first readings say so.
+    let flash = app.into_store().release();
+    let mut app = App::new(store(flash), 1);
+    assert_eq!(app.pipeline().zero_tare(), before);
+    host.reply(
+        &mut app,
+        0,
+        Message::StreamStart {
+            rate_hz: 10,
+            raw: false,
+        },
+    );
+    let frames = run(&mut app, &mut sim, &mut host, 2000);
+    let Message::Measurement(m) = frames.last().unwrap().msg else {
+        panic!()
+    };
+    assert_eq!(m.status & (1 << 7 | 1 << 8), 1 << 7 | 1 << 8, "{m:?}");
+    assert!(m.p2_n.abs() < 0.05, "tared load reads zero: {m:?}");
+    // A new configuration clears them, and that is stored too.
+    host.reply(
+        &mut app,
+        2000,
+        Message::SetConfig {
+            key: 5,
+            value: 0.02,
+        },
+    );
+    let flash = app.into_store().release();
+    let app = App::new(store(flash), 1);
+    assert_eq!(app.pipeline().zero_tare(), Default::default());
+}
+
+#[test]
+fn a_record_of_the_configuration_alone_still_loads() {
+    use elastica_firmware::pipeline::Config;
+    use elastica_firmware::pipeline::config::CONFIG_BYTES;
+    let cfg = Config {
+        scale_interval_n: 0.05,
+        ..Config::default()
+    };
+    let mut b = [0u8; CONFIG_BYTES];
+    cfg.encode(&mut b).unwrap();
+    let mut s = store(SimFlash::new());
+    s.save(&b).unwrap();
+    let app = App::new(store(s.release()), 1);
+    assert_eq!(app.pipeline().config(), &cfg);
+    assert_eq!(app.pipeline().zero_tare(), Default::default());
+}

@@ -96,33 +96,55 @@ fn monitor_logs_every_reading_without_drops_and_converges() {
 }
 
 #[test]
-fn status_zero_and_tare_round_trip_through_the_device() {
-    let (child, port) = device(&[
+fn status_zero_and_tare_round_trip_through_the_device_and_survive_a_restart() {
+    let dir = std::env::temp_dir().join(format!("elastica-zero-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let flash = dir.join("scale.flash");
+    let args = [
         "--scenario",
         "step-load",
         "--speed",
         "5",
         "--duration-s",
         "60",
-    ]);
-    let _guard = Kill(child);
-    std::thread::sleep(Duration::from_millis(600)); // ~3 simulated seconds: stable
-    let run = |cmd: &str| {
+        "--flash",
+        flash.to_str().unwrap(),
+    ];
+    let run = |cmd: &str, port: &str| {
         bin()
-            .args([cmd, "--port", &port, "--json"])
+            .args([cmd, "--port", port, "--json"])
             .output()
             .unwrap()
     };
-    let o = run("zero");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = run("tare");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = run("status");
+    {
+        let (child, port) = device(&args);
+        let _guard = Kill(child);
+        std::thread::sleep(Duration::from_millis(600)); // ~3 simulated seconds: stable
+        let o = run("status", &port);
+        let j = String::from_utf8(o.stdout).unwrap();
+        assert!(!j.contains("zeroed") && !j.contains("tared"), "{j}");
+        let o = run("zero", &port);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let o = run("tare", &port);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let o = run("status", &port);
+        let j = String::from_utf8(o.stdout).unwrap();
+        assert!(
+            j.contains("zeroed") && j.contains("tared") && j.contains("\"protocol\": 1"),
+            "{j}"
+        );
+    }
+    // The same flash file: the device comes back zeroed and tared.
+    let (child, port) = device(&args);
+    let _guard = Kill(child);
+    std::thread::sleep(Duration::from_millis(200));
+    let o = run("status", &port);
     let j = String::from_utf8(o.stdout).unwrap();
     assert!(
-        j.contains("zeroed") && j.contains("tared") && j.contains("\"protocol\": 1"),
-        "{j}"
+        j.contains("zeroed") && j.contains("tared"),
+        "after restart: {j}"
     );
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -20,7 +20,10 @@
 //!   `stable_band_e` scale intervals of each other.
 //! * **Zero** (command): only when stable; the present gross weight becomes
 //!   the zero and any tare is cleared. **Tare**: only when stable; the
-//!   present net load becomes the tare.
+//!   present net load becomes the tare. Both are kept in the stored record
+//!   by the application and come back after a restart; a new
+//!   configuration clears them (a zero in newtons means nothing under a
+//!   different calibration).
 //! * **Zero tracking**: while stable, untared, and within
 //!   `zero_tracking_band_e` scale intervals of zero, the zero moves toward
 //!   the reading by `zero_tracking_gain` of the difference per sample (slow
@@ -41,7 +44,9 @@ pub mod convert;
 mod run;
 pub mod stability;
 pub mod status;
+pub mod zero;
 
 pub use config::Config;
 pub use run::{AngleSample, CommandError, Measurement, Pipeline, RawSample};
 pub use status::Status;
+pub use zero::ZeroTare;

@@ -4,6 +4,7 @@ use super::config::{AngleCal, Config};
 use super::convert;
 use super::stability::Stability;
 use super::status::Status;
+use super::zero::ZeroTare;
 use elastica_core::invert::{Observation, Readings, angles, fused_with_friction, length_p2};
 use elastica_core::{Error, Result, Scale};
 
@@ -355,6 +356,26 @@ impl Pipeline {
         self.tare_n = g - self.zero_n;
         self.stability.clear();
         Ok(())
+    }
+
+    /// The zero and tare in force (zero tracking included).
+    pub fn zero_tare(&self) -> ZeroTare {
+        ZeroTare {
+            zero_n: self.zero_n,
+            tare_n: self.tare_n,
+            zeroed: self.zeroed,
+        }
+    }
+
+    /// Puts back a zero and tare saved earlier (a non-finite value is
+    /// ignored, leaving the scale unzeroed).
+    pub fn restore_zero_tare(&mut self, z: ZeroTare) {
+        if z.zero_n.is_finite() && z.tare_n.is_finite() {
+            self.zero_n = z.zero_n;
+            self.tare_n = z.tare_n;
+            self.zeroed = z.zeroed;
+            self.stability.clear();
+        }
     }
 
     /// Removes the tare.
