@@ -221,6 +221,18 @@ pub struct SimDeviceArgs {
     /// Also make PATH a symlink to the pty, so that clients find a restarted device at one path.
     #[arg(long, value_name = "PATH")]
     pub link: Option<std::path::PathBuf>,
+    /// Testing aid: every T simulated seconds, alternately write a burst of
+    /// garbage or flip a bit in a measurement frame (the host must reject
+    /// and count both).
+    #[arg(long, value_name = "T", value_parser = positive_seconds)]
+    pub line_noise_every_s: Option<f64>,
+}
+
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.01 => Ok(v),
+        _ => Err(format!("{s:?} is not a number of seconds >= 0.01")),
+    }
 }
 
 /// A port to talk to.

@@ -462,3 +462,53 @@ fn calibrate_refuses_implausible_residuals() {
         "{err}"
     );
 }
+
+/// Reads "N readings, D dropped, R garbage runs rejected" from monitor's
+/// stderr.
+fn link_counts(err: &str) -> (u64, u64, u64) {
+    let line = err
+        .lines()
+        .find(|l| l.contains("garbage runs rejected"))
+        .unwrap_or_else(|| panic!("no summary in {err}"));
+    let n: Vec<u64> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    (n[0], n[1], n[2])
+}
+
+#[test]
+fn garbage_and_corrupted_frames_from_the_device_are_rejected_and_counted() {
+    // A fault every 0.5 simulated s: garbage bursts and frames with a
+    // flipped bit, alternately.
+    let (child, port) = device(&[
+        "--scenario",
+        "step-load",
+        "--speed",
+        "10",
+        "--line-noise-every-s",
+        "0.5",
+    ]);
+    let _guard = Kill(child);
+    let o = bin()
+        .args(["monitor", "--port", &port, "--count", "150", "--rate", "10"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let (n, dropped, rejected) = link_counts(&err);
+    assert_eq!(n, 150, "{err}");
+    // ~15 s streamed: ~15 corrupted frames (each a gap in the sequence
+    // numbers) and ~15 bursts, every one a rejected run.
+    assert!((8..=24).contains(&dropped), "{err}");
+    assert!(rejected >= 2 * dropped - 2, "{err}");
+    // The clean line for comparison: nothing dropped, nothing rejected.
+    let (child, port) = device(&["--scenario", "step-load", "--speed", "10"]);
+    let _guard = Kill(child);
+    let o = bin()
+        .args(["monitor", "--port", &port, "--count", "50", "--rate", "10"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(link_counts(&err), (50, 0, 0), "{err}");
+}

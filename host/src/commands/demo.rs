@@ -54,6 +54,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
         speed: a.speed.clamp(0.1, 50.0),
         flash: None,
         stop_after_s: Some(end + 2.0),
+        line_noise_every_s: None,
     };
     let device = std::thread::spawn(move || run(pty, &opts));
     println!(

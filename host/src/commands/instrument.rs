@@ -61,6 +61,7 @@ pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
         speed: a.speed,
         flash: a.flash.clone(),
         stop_after_s: a.duration_s,
+        line_noise_every_s: a.line_noise_every_s,
     };
     run(pty, &o).map_err(CliError::invalid)?;
     Ok(Report::default())

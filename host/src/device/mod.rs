@@ -2,4 +2,5 @@
 //! simulator, behind a pseudo-terminal.
 
 pub mod flash;
+pub mod line_noise;
 pub mod virtual_device;

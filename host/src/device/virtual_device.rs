@@ -3,6 +3,7 @@
 //! `App`, the sensors the simulator's.
 
 use super::flash::{FileFlash, SECTOR};
+use super::line_noise::LineNoise;
 use elastica_firmware::app::App;
 use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::pipeline::{AngleSample, RawSample};
@@ -26,6 +27,9 @@ pub struct DeviceOptions {
     pub flash: Option<PathBuf>,
     /// Stop after this many simulated seconds (none: run forever).
     pub stop_after_s: Option<f64>,
+    /// Test tap: a fault on the measurement stream every this many
+    /// simulated seconds (none: a clean line).
+    pub line_noise_every_s: Option<f64>,
 }
 
 /// A pty pair: the device's end and the path a client opens.
@@ -69,9 +73,9 @@ pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
         .set_timeout(Duration::from_millis(1))
         .map_err(|e| e.to_string())?;
     let start = Instant::now();
-    let dt_ms = 1000.0 / sc.params.sample_rate_hz;
     let mut rx = [0u8; 1024];
     let mut tx = [0u8; 4096];
+    let mut noise = o.line_noise_every_s.map(|s| LineNoise::new(s, o.seed));
     loop {
         // Pace simulated time to the wall clock.
         let t_sim = sim.time_s();
@@ -107,9 +111,12 @@ pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
         };
         let m = app.on_sample(now_ms, raw, &mut tx);
         if m > 0 {
+            if let Some(n) = noise.as_mut() {
+                let junk = n.apply(t_sim, &mut tx[..m]);
+                let _ = master.write_all(&junk);
+            }
             let _ = master.write_all(&tx[..m]);
         }
-        let _ = dt_ms;
     }
     drop(slave);
     Ok(())
