@@ -296,7 +296,7 @@ pub struct ConfigArgs {
 pub enum PlotCommand {
     /// a_eq(P2) and S(P2) for several inclinations, with the steelyard (Figs. 40-41).
     #[command(
-        after_help = "Example:\n  elastica plot curves --alpha-deg 0,30,60,90 --p1 5 --b 0.1 --lbar 0.5 --out curves.svg"
+        after_help = "Example:\n  elastica plot curves --alpha-deg 0,30,60,90 --p1 5 --b 0.1 --lbar 0.5 --out curves.svg\n  elastica plot curves --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --out curves.png"
     )]
     Curves(PlotCurvesArgs),
     /// The deformed rod with the sleeve and the loads, to scale.
@@ -324,8 +324,8 @@ pub struct PlotCurvesArgs {
     /// Largest weight on the axis (N); default 6 P1.
     #[arg(long, value_name = "N")]
     pub p2_max: Option<f64>,
-    /// Output file (.svg).
-    #[arg(long, value_name = "FILE.svg")]
+    /// Output file: .svg (vector) or .png (raster, 2 px per point).
+    #[arg(long, value_name = "FILE.svg|png")]
     pub out: std::path::PathBuf,
 }
 
@@ -337,8 +337,8 @@ pub struct PlotShapeArgs {
     /// The weight P2 (N).
     #[arg(long, value_name = "N")]
     pub p2: f64,
-    /// Output file (.svg).
-    #[arg(long, value_name = "FILE.svg")]
+    /// Output file: .svg (vector) or .png (raster, 2 px per point).
+    #[arg(long, value_name = "FILE.svg|png")]
     pub out: std::path::PathBuf,
 }
 

@@ -441,9 +441,40 @@ fn plots_and_replay() {
         "--p2",
         "8",
         "--out",
-        "x.png",
+        "x.jpg",
     ]);
     assert_eq!(o.status.code(), Some(2));
+    // PNG: the same plot rasterised at 2 px per SVG unit.
+    let png = dir.join("r.png");
+    let o = run(&[
+        "plot",
+        "shape",
+        "--alpha-deg",
+        "30",
+        "--p1",
+        "5",
+        "--b",
+        "0.1",
+        "--lbar",
+        "0.5",
+        "--p2",
+        "8",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let b = std::fs::read(&png).unwrap();
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n");
+    let wh = |at: usize| u32::from_be_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]);
+    let text = std::fs::read_to_string(&rod).unwrap();
+    let svg_w: f64 = text
+        .split("width=\"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .and_then(|w| w.parse().ok())
+        .unwrap();
+    assert_eq!(wh(16), 2 * svg_w as u32, "IHDR width");
+    assert!(wh(20) > 0);
     // Replay a simulated trace through the firmware pipeline.
     let trace = dir.join("t.csv");
     let out = dir.join("w.csv");

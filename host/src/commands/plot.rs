@@ -5,17 +5,23 @@ use crate::error::CliError;
 use crate::output::Report;
 use crate::plot::{curves::curves, shape::shape};
 
+/// Writes the plot as SVG or, for a `.png` name, as a PNG image.
 fn write(out: &std::path::Path, svg: &str) -> Result<Report, CliError> {
-    if out.extension().and_then(|e| e.to_str()) != Some("svg") {
-        return Err(CliError::invalid(
-            "only .svg output is supported (convert with any SVG tool)",
-        ));
-    }
-    std::fs::write(out, svg)
+    let bytes = match out.extension().and_then(|e| e.to_str()) {
+        Some("svg") => svg.as_bytes().to_vec(),
+        Some("png") => crate::plot::png::svg_to_png(svg).map_err(CliError::invalid)?,
+        _ => {
+            return Err(CliError::invalid(format!(
+                "{}: the output must end in .svg or .png",
+                out.display()
+            )));
+        }
+    };
+    std::fs::write(out, &bytes)
         .map_err(|e| CliError::invalid(format!("cannot write {}: {e}", out.display())))?;
     let mut r = Report::default();
     r.text("out", &out.display().to_string())
-        .int("bytes", svg.len() as i64);
+        .int("bytes", bytes.len() as i64);
     Ok(r)
 }
 
