@@ -68,7 +68,7 @@ pub enum Command {
     Demo(DemoArgs),
     /// Calibrate B and the encoder offsets from known weights (least squares over the plateaus).
     #[command(
-        after_help = "The rod is held still (clamped) while the weights are placed; the empty pan's\nweight is part of P2 and must be given (--pan-n).\nExamples:\n  elastica sim-device --scenario calibration &\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan-n 6 --auto --fit b,offsets"
+        after_help = "The rod is held still (clamped) while the weights are placed; the empty pan's\nweight is part of P2 and must be given (--pan-n).\nExamples:\n  elastica sim-device --scenario calibration &\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan-n 6 --auto --fit b,offsets\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan-n 6 --auto --fit b,offsets,alpha"
     )]
     Calibrate(CalibrateArgs),
     /// The firmware's pipeline run offline over a recorded or simulated trace.
@@ -370,7 +370,7 @@ pub struct CalibrateArgs {
     /// Take the stable plateaus as they come instead of asking for each weight.
     #[arg(long)]
     pub auto: bool,
-    /// What to fit: b and/or offsets (comma-separated).
+    /// What to fit: b, offsets and/or alpha (comma-separated; alpha needs four or more weights).
     #[arg(long, value_delimiter = ',', default_value = "b,offsets")]
     pub fit: Vec<String>,
     /// Resolution of the angle encoders (bits).

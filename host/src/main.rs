@@ -42,12 +42,21 @@ fn main() {
         }
         Err(e) => {
             let text = e.render().to_string();
+            // clap's first paragraph, on one line (a missing argument's
+            // name is on the lines after the first).
             let line = text
                 .lines()
-                .next()
-                .unwrap_or("invalid arguments")
+                .take_while(|l| !l.trim().is_empty() && !l.starts_with("Usage:"))
+                .map(str::trim)
+                .collect::<Vec<_>>()
+                .join(" ")
                 .trim_start_matches("error: ")
                 .to_string();
+            let line = if line.is_empty() {
+                "invalid arguments".to_string()
+            } else {
+                line
+            };
             fail(&CliError {
                 kind: "invalid_input",
                 message: format!("{line} (see --help)"),

@@ -208,6 +208,11 @@ fn errors_have_codes_and_json() {
     let o = run(&["forward", "--nonsense"]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(String::from_utf8(o.stderr).unwrap().lines().count(), 1);
+    // A missing required flag is named, on the one line.
+    let o = run(&["calibrate", "--port", "/dev/null", "--weights", "0,1,2"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8(o.stderr).unwrap();
+    assert!(e.lines().count() == 1 && e.contains("--pan-n"), "{e}");
 }
 
 #[test]

@@ -512,3 +512,69 @@ fn garbage_and_corrupted_frames_from_the_device_are_rejected_and_counted() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(link_counts(&err), (50, 0, 0), "{err}");
 }
+
+#[test]
+fn calibrate_can_fit_alpha_and_says_how_well() {
+    // The calibration scenario's true alpha is the device's 30 deg: fitted
+    // with B and the offsets it must come back within 3 of its sigma, and
+    // B and the offsets likewise.
+    let (child, port) = device(&["--scenario", "calibration", "--speed", "5"]);
+    let _guard = Kill(child);
+    let out = std::env::temp_dir().join(format!("elastica-cal-a-{}.toml", std::process::id()));
+    let o = bin()
+        .args([
+            "calibrate",
+            "--port",
+            &port,
+            "--weights",
+            "0,1,2,5",
+            "--pan-n",
+            "6",
+            "--auto",
+            "--fit",
+            "b,offsets,alpha",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{text}\n{err}");
+    let check = |key: &str, sigma_key: &str, truth: f64| {
+        let (v, s) = (value(&text, key), value(&text, sigma_key));
+        assert!(
+            s > 0.0 && (v - truth).abs() <= 3.0 * s,
+            "{key}: {v} +- {s} vs {truth}\n{text}"
+        );
+    };
+    check("alpha_rad", "alpha_sigma_rad", 30f64.to_radians());
+    check("b_nm2", "b_sigma_nm2", 0.104);
+    check("psi0_offset_rad", "psi0_offset_sigma_rad", 0.012);
+    check("psie_offset_rad", "psie_offset_sigma_rad", -0.015);
+    // With four weights alpha is loose, and the tool says so.
+    assert!(err.contains("alpha is poorly determined"), "{err}");
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .contains("alpha_rad = ")
+    );
+    std::fs::remove_file(&out).ok();
+    // Three weights cannot determine alpha: refused before any work.
+    let o = bin()
+        .args([
+            "calibrate",
+            "--port",
+            &port,
+            "--weights",
+            "0,1,2",
+            "--pan-n",
+            "6",
+            "--fit",
+            "alpha",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("four weights"));
+}

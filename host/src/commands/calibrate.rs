@@ -5,7 +5,11 @@
 //! matter): for plateau i with weight `P2_i = pan + w_i` at sliding length
 //! `a_i`, the raw angles are `psi0_raw = psi0(a_i; B) + off0` and
 //! `psie_raw = psie(a_i, P2_i; B) + offe` (core's `axial_state`). The left
-//! tip fixes `off0` once B is known; how psie moves with P2 fixes B.
+//! tip fixes `off0` once B is known; how psie moves with P2 fixes B. The
+//! sleeve inclination alpha turns both arms, almost as the offsets do, and
+//! is told apart from them only by how the bending changes with it: fit it
+//! only with several weights spread over the range, and read its standard
+//! deviation.
 
 use super::instrument::TIMEOUT;
 use crate::cli::CalibrateArgs;
@@ -106,15 +110,19 @@ fn summarise(run: &[(f64, f64, f64, f64)], q: f64, cpm: f64, zero: i64) -> Plate
     }
 }
 
-/// Residuals (rad) of all plateaus for (B, off0, offe).
+/// The fitted parameters, by index: B (N m^2), off0 (rad), offe (rad),
+/// alpha (rad).
+type Theta = [f64; 4];
+
+/// Residuals (rad) of all plateaus for (B, off0, offe, alpha).
 fn residuals(
     cal: &Calibration,
     pan: f64,
     w: &[f64],
     p: &[Plateau],
-    th: [f64; 3],
+    th: Theta,
 ) -> Result<Vec<f64>, CliError> {
-    let s = Scale::new(cal.alpha_rad, cal.p1_n, th[0], cal.lbar_m, 0.1)?;
+    let s = Scale::new(th[3], cal.p1_n, th[0], cal.lbar_m, 0.1)?;
     let mut r = Vec::new();
     for (pl, wi) in p.iter().zip(w) {
         let x = axial_state(&s, pan + wi, pl.a_m.clamp(0.0, cal.lbar_m))?;
@@ -124,7 +132,7 @@ fn residuals(
     Ok(r)
 }
 
-/// Solves the 3x3 (or smaller) normal equations by Gauss-Jordan.
+/// Solves the (at most 4x4) normal equations by Gauss-Jordan.
 fn solve(mut m: Vec<Vec<f64>>, mut v: Vec<f64>) -> Option<Vec<f64>> {
     let n = v.len();
     for c in 0..n {
@@ -152,10 +160,20 @@ fn solve(mut m: Vec<Vec<f64>>, mut v: Vec<f64>) -> Option<Vec<f64>> {
 pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     let fit_b = a.fit.iter().any(|f| f == "b");
     let fit_off = a.fit.iter().any(|f| f == "offsets");
-    if let Some(bad) = a.fit.iter().find(|f| *f != "b" && *f != "offsets") {
+    let fit_alpha = a.fit.iter().any(|f| f == "alpha");
+    if let Some(bad) = a
+        .fit
+        .iter()
+        .find(|f| !["b", "offsets", "alpha"].contains(&f.as_str()))
+    {
         return Err(CliError::invalid(format!(
-            "cannot fit {bad:?} (b and offsets are supported)"
+            "cannot fit {bad:?} (b, offsets and alpha are supported)"
         )));
+    }
+    if fit_alpha && a.weights.len() < 4 {
+        return Err(CliError::invalid(
+            "fitting alpha needs at least four weights spread over the range",
+        ));
     }
     if a.weights.len() < 3 {
         return Err(CliError::invalid("give at least three weights"));
@@ -177,12 +195,13 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
 
     // Gauss-Newton over the chosen parameters; the others stay at the
     // device's values.
-    let mut th = [
+    let mut th: Theta = [
         cal.b_nm2,
         cal.psi0_offset_rad as f64,
         cal.psie_offset_rad as f64,
+        cal.alpha_rad,
     ];
-    let free: Vec<usize> = [(0, fit_b), (1, fit_off), (2, fit_off)]
+    let free: Vec<usize> = [(0, fit_b), (1, fit_off), (2, fit_off), (3, fit_alpha)]
         .iter()
         .filter(|x| x.1)
         .map(|x| x.0)
@@ -276,6 +295,7 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         )));
     }
     let new = Calibration {
+        alpha_rad: th[3],
         b_nm2: th[0],
         psi0_offset_rad: th[1] as f32,
         psie_offset_rad: th[2] as f32,
@@ -290,15 +310,26 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
             .position(|&f| f == k)
             .map_or(0.0, |c| var[c].sqrt())
     };
+    // alpha is nearly degenerate with the offsets: say so when the data
+    // leave it loose (0.2 deg is what a good inclinometer gives).
+    if fit_alpha && sd(3) > 0.2f64.to_radians() {
+        eprintln!(
+            "note: alpha is poorly determined ({:.2} +- {:.2} deg, correlated with the offsets); measure it with an inclinometer and fit b,offsets, or add weights spread over the range",
+            th[3].to_degrees(),
+            sd(3).to_degrees()
+        );
+    }
     let toml = format!(
-        "# elastica calibration ({} plateaus, chi2 {chi2:.2} for {dof} dof)\nb_nm2 = {:?}  # +- {:.2e} N m^2\npsi0_offset_rad = {:?}  # +- {:.2e} rad\npsie_offset_rad = {:?}  # +- {:.2e} rad\n",
+        "# elastica calibration ({} plateaus, chi2 {chi2:.2} for {dof} dof)\nb_nm2 = {:?}  # +- {:.2e} N m^2\npsi0_offset_rad = {:?}  # +- {:.2e} rad\npsie_offset_rad = {:?}  # +- {:.2e} rad\nalpha_rad = {:?}  # +- {:.2e} rad\n",
         p.len(),
         th[0],
         sd(0),
         th[1],
         sd(1),
         th[2],
-        sd(2)
+        sd(2),
+        th[3],
+        sd(3)
     );
     std::fs::write(&a.out, toml)
         .map_err(|e| CliError::invalid(format!("cannot write {}: {e}", a.out.display())))?;
@@ -309,6 +340,8 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         .num("psi0_offset_sigma_rad", sd(1), "rad");
     rep.num("psie_offset_rad", th[2], "rad")
         .num("psie_offset_sigma_rad", sd(2), "rad");
+    rep.num("alpha_rad", th[3], "rad")
+        .num("alpha_sigma_rad", sd(3), "rad");
     rep.num("chi2", chi2, "")
         .num("residual_rms_rad", rms, "rad")
         .text("out", &a.out.display().to_string());
