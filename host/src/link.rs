@@ -76,7 +76,13 @@ impl Link {
                         return Ok(f);
                     }
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+                // A timeout, or a signal (Ctrl-C) arriving during the read:
+                // the caller decides what happens next.
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::TimedOut | std::io::ErrorKind::Interrupted
+                    ) => {}
                 Err(e) => return Err(io_error("the device went away", e)),
             }
             if t0.elapsed() >= timeout {

@@ -578,3 +578,39 @@ fn calibrate_can_fit_alpha_and_says_how_well() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("four weights"));
 }
+
+#[test]
+fn monitor_exits_cleanly_on_ctrl_c_and_loses_no_line() {
+    let (child, port) = device(&["--scenario", "step-load", "--speed", "5"]);
+    let _guard = Kill(child);
+    let csv = std::env::temp_dir().join(format!("elastica-int-{}.csv", std::process::id()));
+    let mon = bin()
+        .args(["monitor", "--port", &port, "--rate", "50"])
+        .arg("--csv")
+        .arg(&csv)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let t0 = Instant::now();
+    let k = Command::new("kill")
+        .args(["-INT", &mon.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success());
+    let o = mon.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "exit {:?}: {err}", o.status);
+    assert!(t0.elapsed() < Duration::from_secs(2), "slow to stop");
+    let (n, dropped, _) = link_counts(&err);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    // Every reading counted is in the file, whole, ending in a newline.
+    assert!(n > 20, "{err}");
+    assert_eq!(rows.len() as u64, n, "{err}");
+    assert!(text.ends_with('\n'));
+    assert!(rows.iter().all(|r| r.split(',').count() == 6), "{text}");
+    assert_eq!(dropped, 0);
+    std::fs::remove_file(&csv).ok();
+}

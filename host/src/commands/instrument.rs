@@ -165,7 +165,14 @@ pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
         None => None,
     };
     let (mut n, mut dropped, mut last_seq): (u64, u64, Option<u16>) = (0, 0, None);
-    while a.count.is_none_or(|c| n < c) {
+    // Ctrl-C ends the loop after the reading in hand, so the stream is
+    // stopped, the summary printed and no CSV line cut.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::SeqCst));
+    }
+    while a.count.is_none_or(|c| n < c) && !stop.load(std::sync::atomic::Ordering::SeqCst) {
         let f = match link.next_frame(TIMEOUT) {
             Ok(f) => f,
             Err(e) if a.reconnect => {
@@ -210,19 +217,19 @@ pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
                 status_text(m.status)
             );
         }
-        if let Some(f) = csv.as_mut() {
-            writeln!(
-                f,
-                "{},{},{},{},{},{}",
+        if let Some(file) = csv.as_mut() {
+            // One write per line: a line is in the file whole or not at all.
+            let line = format!(
+                "{},{},{},{},{},{}\n",
                 m.t_ms as f64 / 1000.0,
-                last_seq.unwrap_or(0),
+                f.seq,
                 m.p2_n,
                 m.sigma_n,
                 m.status,
                 stable as u8
-            )
-            .ok();
-            f.flush().ok();
+            );
+            file.write_all(line.as_bytes())
+                .map_err(|e| CliError::invalid(format!("cannot write the CSV: {e}")))?;
         }
     }
     let _ = link.request(Message::StreamStop, TIMEOUT);
