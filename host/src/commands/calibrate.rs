@@ -18,6 +18,7 @@ use crate::link::Link;
 use crate::output::Report;
 use elastica_core::{Scale, axial_state};
 use elastica_proto::{Calibration, Message};
+use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
 /// One plateau: mean raw angles (rad), their sigma of the mean, and a (m).
@@ -45,6 +46,7 @@ fn plateaus(link: &mut Link, a: &CalibrateArgs, cpm: f64) -> Result<Vec<Plateau>
     let t0 = Instant::now();
     let mut asked = false;
     let mut taken = false;
+    let tty = std::io::stderr().is_terminal();
     while out.len() < a.weights.len() {
         if !a.auto && !asked {
             eprintln!(
@@ -63,6 +65,14 @@ fn plateaus(link: &mut Link, a: &CalibrateArgs, cpm: f64) -> Result<Vec<Plateau>
         };
         let t = m.t_ms as f64 / 1000.0;
         let stable = m.status & 1 != 0;
+        if tty && !taken {
+            let held = if stable {
+                run.first().map_or(0.0, |r: &(f64, f64, f64, f64)| t - r.0)
+            } else {
+                0.0
+            };
+            progress(m.p2_n, stable, held / HOLD_S);
+        }
         if !stable {
             run.clear();
             taken = false;
@@ -76,7 +86,10 @@ fn plateaus(link: &mut Link, a: &CalibrateArgs, cpm: f64) -> Result<Vec<Plateau>
         ));
         // A plateau is taken once it has been stable for 2 s; the rest of
         // the run is ignored until the reading moves again.
-        if !taken && run[run.len() - 1].0 - run[0].0 >= 2.0 {
+        if !taken && run[run.len() - 1].0 - run[0].0 >= HOLD_S {
+            if tty {
+                eprintln!();
+            }
             out.push(summarise(&run, q, cpm, a.zero_count));
             eprintln!(
                 "plateau {} of {}: {} N added",
@@ -89,6 +102,21 @@ fn plateaus(link: &mut Link, a: &CalibrateArgs, cpm: f64) -> Result<Vec<Plateau>
         }
     }
     Ok(out)
+}
+
+/// Seconds of stable readings that make a plateau.
+const HOLD_S: f64 = 2.0;
+
+/// One line, redrawn in place: the reading and how far the plateau is.
+fn progress(p2_n: f32, stable: bool, done: f64) {
+    let filled = (done.clamp(0.0, 1.0) * 20.0).round() as usize;
+    eprint!(
+        "\r  {p2_n:+9.4} N  {}  [{}{}]",
+        if stable { "stable " } else { "moving " },
+        "#".repeat(filled),
+        ".".repeat(20 - filled)
+    );
+    std::io::stderr().flush().ok();
 }
 
 fn summarise(run: &[(f64, f64, f64, f64)], q: f64, cpm: f64, zero: i64) -> Plateau {
