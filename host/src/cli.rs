@@ -209,6 +209,10 @@ pub struct SimDeviceArgs {
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Parameter overrides of the simulated scale, as for `simulate --params`
+    /// (e.g. config/sim-params.example.toml).
+    #[arg(long, value_name = "FILE.toml")]
+    pub params: Option<std::path::PathBuf>,
     /// Simulated seconds per second of wall clock.
     #[arg(long, default_value_t = 1.0)]
     pub speed: f64,

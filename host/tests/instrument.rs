@@ -614,3 +614,49 @@ fn monitor_exits_cleanly_on_ctrl_c_and_loses_no_line() {
     assert_eq!(dropped, 0);
     std::fs::remove_file(&csv).ok();
 }
+
+#[test]
+fn sim_device_takes_parameter_overrides_and_refuses_bad_ones() {
+    let dir = std::env::temp_dir().join(format!("elastica-par-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let last_p2 = |extra: &[&str]| {
+        let mut args = vec!["--scenario", "step-load", "--speed", "10"];
+        args.extend_from_slice(extra);
+        let (child, port) = device(&args);
+        let _guard = Kill(child);
+        std::thread::sleep(Duration::from_millis(300));
+        let o = bin()
+            .args(["monitor", "--port", &port, "--count", "5", "--json"])
+            .output()
+            .unwrap();
+        let out = String::from_utf8(o.stdout).unwrap();
+        let last = out.lines().last().unwrap().to_string();
+        last.split("\"p2_n\": ")
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse::<f64>()
+            .unwrap()
+    };
+    // A stiffer true rod than the device's B = 0.1 reads differently.
+    let stiff = dir.join("stiff.toml");
+    std::fs::write(&stiff, "b_nm2 = 0.13\n").unwrap();
+    let (plain, changed) = (
+        last_p2(&[]),
+        last_p2(&["--params", stiff.to_str().unwrap()]),
+    );
+    assert!((plain - changed).abs() > 0.05, "{plain} vs {changed}");
+    // A bad file: exit 2, one line, and no port line.
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "no_such_parameter = 1\n").unwrap();
+    let o = bin()
+        .args(["sim-device", "--params", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(o.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no_such_parameter"));
+    std::fs::remove_dir_all(&dir).ok();
+}

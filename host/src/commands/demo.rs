@@ -55,6 +55,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
         flash: None,
         stop_after_s: Some(end + 2.0),
         line_noise_every_s: None,
+        params: None,
     };
     let device = std::thread::spawn(move || run(pty, &opts));
     println!(

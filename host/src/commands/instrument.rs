@@ -42,6 +42,17 @@ pub fn status_text(s: u16) -> String {
 
 /// `elastica sim-device`.
 pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
+    // Bad input is refused before the port line.
+    let sc = elastica_sim::scenario(&a.scenario).ok_or_else(|| {
+        CliError::invalid(format!(
+            "unknown scenario {:?} (see simulate --list)",
+            a.scenario
+        ))
+    })?;
+    let mut params = sc.params;
+    if let Some(path) = &a.params {
+        super::simulate::apply_params(&mut params, path)?;
+    }
     let pty = open_pty().map_err(|m| CliError {
         kind: "io",
         message: m,
@@ -62,6 +73,7 @@ pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
         flash: a.flash.clone(),
         stop_after_s: a.duration_s,
         line_noise_every_s: a.line_noise_every_s,
+        params: Some(params),
     };
     run(pty, &o).map_err(CliError::invalid)?;
     Ok(Report::default())

@@ -24,7 +24,7 @@ impl<W: Write> std::fmt::Write for FmtIo<W> {
 }
 
 /// Applies the `name = value` overrides of a TOML file.
-fn apply_params(p: &mut SimParams, path: &std::path::Path) -> Result<(), CliError> {
+pub(crate) fn apply_params(p: &mut SimParams, path: &std::path::Path) -> Result<(), CliError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::invalid(format!("cannot read {}: {e}", path.display())))?;
     let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {

@@ -30,6 +30,8 @@ pub struct DeviceOptions {
     /// Test tap: a fault on the measurement stream every this many
     /// simulated seconds (none: a clean line).
     pub line_noise_every_s: Option<f64>,
+    /// The simulated scale's parameters (none: the scenario's own).
+    pub params: Option<elastica_sim::SimParams>,
 }
 
 /// A pty pair: the device's end and the path a client opens.
@@ -57,7 +59,8 @@ pub fn open_pty() -> Result<Pty, String> {
 /// Runs the device until the stop time (or forever).
 pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
     let sc = scenario(&o.scenario).ok_or_else(|| format!("unknown scenario {:?}", o.scenario))?;
-    let mut sim = Simulator::new(sc.params, sc.timeline, o.seed).map_err(|e| e.to_string())?;
+    let params = o.params.unwrap_or(sc.params);
+    let mut sim = Simulator::new(params, sc.timeline, o.seed).map_err(|e| e.to_string())?;
     let store = Store::new(
         FileFlash::open(o.flash.clone()),
         0,
