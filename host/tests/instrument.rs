@@ -174,7 +174,7 @@ fn monitor_reports_a_vanished_device_within_a_second() {
     let mut err = String::new();
     std::io::Read::read_to_string(&mut mon.stderr.take().unwrap(), &mut err).unwrap();
     assert!(!status.success(), "{err}");
-    assert!(waited < Duration::from_millis(1500), "took {waited:?}");
+    assert!(waited < Duration::from_secs(1), "took {waited:?}");
     assert!(
         err.starts_with("error: ") && err.lines().count() == 1,
         "{err:?}"
