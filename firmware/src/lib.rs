@@ -17,4 +17,7 @@ pub(crate) use log;
 pub mod app;
 pub mod drivers;
 pub mod pipeline;
+pub mod ram_flash;
+#[cfg(feature = "sim")]
+pub mod sim_source;
 pub mod storage;

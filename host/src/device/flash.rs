@@ -1,6 +1,7 @@
-//! A NOR flash in memory, optionally kept in a file so that a virtual
+//! The firmware's RAM flash, optionally kept in a file so that a virtual
 //! device's configuration survives a restart.
 
+use elastica_firmware::ram_flash::{OutOfBounds, RamFlash};
 use embedded_storage::nor_flash::{
     ErrorType, NorFlash, NorFlashError, NorFlashErrorKind, ReadNorFlash,
 };
@@ -11,39 +12,46 @@ pub const SIZE: usize = 2048;
 /// Erase sector (bytes).
 pub const SECTOR: usize = 1024;
 
-/// Why a flash operation failed.
+/// Out of bounds, or the file could not be written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FlashError;
+pub struct FlashError(NorFlashErrorKind);
 
 impl NorFlashError for FlashError {
     fn kind(&self) -> NorFlashErrorKind {
-        NorFlashErrorKind::Other
+        self.0
     }
 }
 
-/// The flash.
+impl From<OutOfBounds> for FlashError {
+    fn from(e: OutOfBounds) -> Self {
+        FlashError(e.kind())
+    }
+}
+
+/// Flash memory, written through to `path` after every change.
 pub struct FileFlash {
-    mem: Vec<u8>,
+    mem: RamFlash<SIZE, SECTOR>,
     path: Option<PathBuf>,
 }
 
 impl FileFlash {
-    /// Erased flash, or the contents of `path` if it exists.
+    /// Opens the file's content (erased memory if there is none or it has
+    /// the wrong size).
     pub fn open(path: Option<PathBuf>) -> Self {
-        let mut mem = vec![0xFF; SIZE];
-        if let Some(p) = &path {
-            if let Ok(b) = std::fs::read(p) {
-                if b.len() == SIZE {
-                    mem = b;
-                }
-            }
+        let content = path
+            .as_ref()
+            .and_then(|p| std::fs::read(p).ok())
+            .and_then(|b| <[u8; SIZE]>::try_from(b).ok());
+        FileFlash {
+            mem: content.map_or_else(RamFlash::new, RamFlash::from_bytes),
+            path,
         }
-        FileFlash { mem, path }
     }
 
     fn persist(&self) -> Result<(), FlashError> {
         match &self.path {
-            Some(p) => std::fs::write(p, &self.mem).map_err(|_| FlashError),
+            Some(p) => std::fs::write(p, self.mem.bytes())
+                .map_err(|_| FlashError(NorFlashErrorKind::Other)),
             None => Ok(()),
         }
     }
@@ -56,10 +64,7 @@ impl ErrorType for FileFlash {
 impl ReadNorFlash for FileFlash {
     const READ_SIZE: usize = 1;
     fn read(&mut self, offset: u32, bytes: &mut [u8]) -> Result<(), FlashError> {
-        let o = offset as usize;
-        let src = self.mem.get(o..o + bytes.len()).ok_or(FlashError)?;
-        bytes.copy_from_slice(src);
-        Ok(())
+        Ok(self.mem.read(offset, bytes)?)
     }
     fn capacity(&self) -> usize {
         SIZE
@@ -70,18 +75,11 @@ impl NorFlash for FileFlash {
     const WRITE_SIZE: usize = 4;
     const ERASE_SIZE: usize = SECTOR;
     fn erase(&mut self, from: u32, to: u32) -> Result<(), FlashError> {
-        self.mem
-            .get_mut(from as usize..to as usize)
-            .ok_or(FlashError)?
-            .fill(0xFF);
+        self.mem.erase(from, to)?;
         self.persist()
     }
     fn write(&mut self, offset: u32, bytes: &[u8]) -> Result<(), FlashError> {
-        let o = offset as usize;
-        let dst = self.mem.get_mut(o..o + bytes.len()).ok_or(FlashError)?;
-        for (d, s) in dst.iter_mut().zip(bytes) {
-            *d &= s;
-        }
+        self.mem.write(offset, bytes)?;
         self.persist()
     }
 }

@@ -1,12 +1,13 @@
 //! Runs the firmware application on simulator samples and moves bytes
 //! between it and a pty master. IO only: the instrument is the firmware's
-//! `App`, the sensors the simulator's.
+//! `App`, the sensors the simulator's (through the firmware's `sim_source`,
+//! as on the emulated board).
 
 use super::flash::{FileFlash, SECTOR};
 use super::line_noise::LineNoise;
 use elastica_firmware::app::App;
 use elastica_firmware::pipeline::config::CONFIG_FORMAT;
-use elastica_firmware::pipeline::{AngleSample, RawSample};
+use elastica_firmware::sim_source::raw_sample;
 use elastica_firmware::storage::Store;
 use elastica_sim::{Simulator, scenario};
 use serialport::{SerialPort, TTYPort};
@@ -100,18 +101,7 @@ pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
         }
         // One sensor tick.
         let s = sim.next_sample().map_err(|e| e.to_string())?;
-        let angle = |r: elastica_sim::sensors::AngleReading| {
-            r.fresh.then_some(AngleSample {
-                code: r.code,
-                valid: r.valid,
-            })
-        };
-        let raw = RawSample {
-            psi0: angle(s.psi0),
-            psie: angle(s.psie),
-            quad_count: s.truth.quad_count as i32,
-            quad_invalid: 0,
-        };
+        let raw = raw_sample(&s);
         let m = app.on_sample(now_ms, raw, &mut tx);
         if m > 0 {
             if let Some(n) = noise.as_mut() {
