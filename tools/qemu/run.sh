@@ -31,5 +31,10 @@ for _ in $(seq 100); do
     sleep 0.05
 done
 [ -n "$port" ] || { echo "error: QEMU gave no pty" >&2; exit 1; }
+# Hold the pty open: QEMU drops what the board sends while no one has it
+# open and looks again only once a second, which would cost every new
+# client its first second.
+stty -F "$port" raw -echo
+exec 3<>"$port"
 echo "port: $port"
 wait $qemu
