@@ -316,3 +316,32 @@ fn a_record_of_the_configuration_alone_still_loads() {
     assert_eq!(app.pipeline().config(), &cfg);
     assert_eq!(app.pipeline().zero_tare(), Default::default());
 }
+
+#[test]
+fn a_tare_of_the_zeroed_load_still_counts_as_tared() {
+    let sc = scenario("step-load").unwrap();
+    let mut sim = Simulator::new(sc.params, sc.timeline, 4).unwrap();
+    let mut app = App::new(store(SimFlash::new()), 1);
+    let mut host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+    run(&mut app, &mut sim, &mut host, 1000);
+    assert_eq!(
+        host.reply(&mut app, 1000, Message::Zero),
+        Message::Ack { of: 0x04 }
+    );
+    run(&mut app, &mut sim, &mut host, 150);
+    // Same load as the zero (the step comes at 2 s): tare_n is about 0.
+    assert_eq!(
+        host.reply(&mut app, 1150, Message::Tare),
+        Message::Ack { of: 0x05 }
+    );
+    let z = app.pipeline().zero_tare();
+    assert!(z.tared && z.tare_n.abs() < 0.01, "{z:?}");
+    run(&mut app, &mut sim, &mut host, 5);
+    match host.reply(&mut app, 1155, Message::Status) {
+        Message::StatusReply { flags, .. } => assert_eq!(flags & 0x180, 0x180, "{flags:#x}"),
+        m => panic!("{m:?}"),
+    }
+}

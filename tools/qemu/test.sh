@@ -20,7 +20,12 @@ port="$(sed -n 's/^port: //p' "$out")"
 [ -n "$port" ] || { echo "FAIL: no port line" >&2; exit 1; }
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-id="$("$elastica" status --port "$port" --json)"
+# The first answer may take a moment while the board boots.
+id=""
+for _ in $(seq 20); do
+    id="$("$elastica" status --port "$port" --json 2>/dev/null)" && break
+    sleep 0.5
+done
 grep -q '"device_id": "000000000e1a5386"' <<<"$id" || fail "identify: $id"
 grep -q '"protocol": 1' <<<"$id" || fail "protocol: $id"
 
@@ -37,11 +42,25 @@ r = stable[0]
 assert abs(r["p2_n"] - 6.0) <= 3 * max(r["sigma_n"], 1e-3), r
 PY
 
-"$elastica" zero --port "$port" >/dev/null || fail "zero"
-"$elastica" tare --port "$port" >/dev/null || fail "tare"
+# Zero and tare need a stable reading, and zero restarts the stability
+# window (1 simulated s, several wall seconds here): a few tries.
+retry() { for _ in 1 2 3 4 5 6 7 8 9 10; do "$@" >/dev/null 2>&1 && return 0; sleep 1; done; "$@"; }
+retry "$elastica" zero --port "$port" || fail "zero"
+retry "$elastica" tare --port "$port" || fail "tare"
 st="$("$elastica" status --port "$port" --json)"
 grep -q 'zeroed' <<<"$st" && grep -q 'tared' <<<"$st" || fail "status after zero and tare: $st"
 "$elastica" config set --port "$port" scale_interval_n 0.02 >/dev/null || fail "config set"
 got="$("$elastica" config get --port "$port" scale_interval_n --json)"
 grep -q '"value": 2.0000000000000000e-2' <<<"$got" || fail "config get: $got"
-echo "qemu end-to-end: ok (identify, 10 readings, zero, tare, config round trip)"
+# Calibration write and read back (WriteCalibration / ReadCalibration).
+printf 'psi0_offset_rad = 0.001\npsie_offset_rad = -0.002\n' >"$out.cal.toml"
+"$elastica" config push --port "$port" "$out.cal.toml" >/dev/null || fail "config push"
+"$elastica" config pull --port "$port" "$out.back.toml" >/dev/null || fail "config pull"
+python3 - "$out.back.toml" <<'PY' || fail "calibration read back: $(cat "$out.back.toml")"
+import sys, tomllib
+t = tomllib.load(open(sys.argv[1], "rb"))
+assert abs(t["psi0_offset_rad"] - 0.001) < 1e-9 and abs(t["psie_offset_rad"] + 0.002) < 1e-9, t
+assert abs(t["scale_interval_n"] - 0.02) < 1e-12, t
+PY
+rm -f "$out.err" "$out.cal.toml" "$out.back.toml"
+echo "qemu end-to-end: ok (identify, 10 readings, zero, tare, config and calibration round trips)"

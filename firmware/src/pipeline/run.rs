@@ -153,6 +153,7 @@ pub struct Pipeline {
     last_t_ms: Option<u32>,
     zero_n: f64,
     tare_n: f64,
+    tared: bool,
     zeroed: bool,
     stability: Stability,
     last_gross: Option<f64>,
@@ -172,6 +173,7 @@ impl Pipeline {
             last_t_ms: None,
             zero_n: 0.0,
             tare_n: 0.0,
+            tared: false,
             zeroed: false,
             stability: Stability::new(cfg.stable_window),
             last_gross: None,
@@ -273,7 +275,7 @@ impl Pipeline {
             status.set(Status::STABLE);
             if let Some(g) = gross {
                 if (g - self.zero_n).abs() <= c.zero_tracking_band_e * c.scale_interval_n
-                    && self.tare_n == 0.0
+                    && !self.tared
                 {
                     self.zero_n += c.zero_tracking_gain * (g - self.zero_n);
                 }
@@ -282,7 +284,7 @@ impl Pipeline {
         if self.zeroed {
             status.set(Status::ZEROED);
         }
-        if self.tare_n != 0.0 {
+        if self.tared {
             status.set(Status::TARED);
         }
         Measurement {
@@ -345,6 +347,7 @@ impl Pipeline {
         let g = self.stable_gross()?;
         self.zero_n = g;
         self.tare_n = 0.0;
+        self.tared = false;
         self.zeroed = true;
         self.stability.clear();
         Ok(())
@@ -354,6 +357,8 @@ impl Pipeline {
     pub fn tare(&mut self) -> core::result::Result<(), CommandError> {
         let g = self.stable_gross()?;
         self.tare_n = g - self.zero_n;
+        // Tared even when the load is the zero itself (tare_n 0).
+        self.tared = true;
         self.stability.clear();
         Ok(())
     }
@@ -364,6 +369,7 @@ impl Pipeline {
             zero_n: self.zero_n,
             tare_n: self.tare_n,
             zeroed: self.zeroed,
+            tared: self.tared,
         }
     }
 
@@ -374,6 +380,7 @@ impl Pipeline {
             self.zero_n = z.zero_n;
             self.tare_n = z.tare_n;
             self.zeroed = z.zeroed;
+            self.tared = z.tared;
             self.stability.clear();
         }
     }
@@ -381,6 +388,7 @@ impl Pipeline {
     /// Removes the tare.
     pub fn clear_tare(&mut self) {
         self.tare_n = 0.0;
+        self.tared = false;
         self.stability.clear();
     }
 

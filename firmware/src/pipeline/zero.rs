@@ -10,6 +10,8 @@ pub struct ZeroTare {
     pub tare_n: f64,
     /// Whether a Zero command has set `zero_n`.
     pub zeroed: bool,
+    /// Whether a Tare command is in force (`tare_n` may then be 0).
+    pub tared: bool,
 }
 
 /// Encoded size of a [`ZeroTare`] (bytes).
@@ -22,12 +24,13 @@ impl ZeroTare {
         let out = out.get_mut(..ZERO_TARE_BYTES)?;
         out[..8].copy_from_slice(&self.zero_n.to_le_bytes());
         out[8..16].copy_from_slice(&self.tare_n.to_le_bytes());
-        out[16] = u8::from(self.zeroed);
+        // Flags: bit 0 zeroed, bit 1 tared.
+        out[16] = u8::from(self.zeroed) | u8::from(self.tared) << 1;
         Some(ZERO_TARE_BYTES)
     }
 
     /// Reads a record written by [`ZeroTare::encode`]; `None` for a wrong
-    /// length, a non-finite value or a flag other than 0 or 1.
+    /// length, a non-finite value or an unknown flag bit.
     pub fn decode(b: &[u8]) -> Option<ZeroTare> {
         if b.len() != ZERO_TARE_BYTES {
             return None;
@@ -37,14 +40,14 @@ impl ZeroTare {
             w.copy_from_slice(&b[i..i + 8]);
             f64::from_le_bytes(w)
         };
+        if b[16] > 3 {
+            return None;
+        }
         let z = ZeroTare {
             zero_n: f(0),
             tare_n: f(8),
-            zeroed: match b[16] {
-                0 => false,
-                1 => true,
-                _ => return None,
-            },
+            zeroed: b[16] & 1 != 0,
+            tared: b[16] & 2 != 0,
         };
         (z.zero_n.is_finite() && z.tare_n.is_finite()).then_some(z)
     }
@@ -60,6 +63,7 @@ mod tests {
             zero_n: -0.012_5,
             tare_n: 1.75,
             zeroed: true,
+            tared: true,
         };
         let mut b = [0u8; 32];
         assert_eq!(z.encode(&mut b), Some(ZERO_TARE_BYTES));
@@ -67,7 +71,7 @@ mod tests {
         assert_eq!(z.encode(&mut b[..16]), None);
         assert_eq!(ZeroTare::decode(&b[..16]), None);
         let mut bad = b;
-        bad[16] = 2;
+        bad[16] = 4;
         assert_eq!(ZeroTare::decode(&bad[..ZERO_TARE_BYTES]), None);
         let mut nan = b;
         nan[..8].copy_from_slice(&f64::NAN.to_le_bytes());
