@@ -1,0 +1,139 @@
+//! Instructions per operation on the emulated Cortex-M4F. Run under QEMU
+//! with `-icount shift=0` (one instruction = 1 ns of virtual time), so that
+//! SysTick, clocked at the 25 MHz core clock, advances once per 40
+//! instructions; `tools/qemu/cost.sh` runs it and prints the table.
+#![no_std]
+#![no_main]
+
+#[path = "../uart.rs"]
+#[allow(dead_code)] // the cost run only writes
+mod uart;
+
+use core::fmt::Write;
+use cortex_m::peripheral::SYST;
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::entry;
+use elastica_core::{Scale, equilibrium, invert::length_p2};
+use elastica_firmware::pipeline::{Config, Pipeline};
+use elastica_firmware::sim_source::{now_ms, raw_sample};
+use elastica_sim::{Simulator, scenario};
+
+/// Instructions per SysTick count: 1 GHz of virtual instructions over the
+/// 25 MHz SysTick clock.
+const INSN_PER_TICK: u64 = 40;
+
+struct Out(uart::Uart);
+impl Write for Out {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        self.0.write_all(s.as_bytes());
+        Ok(())
+    }
+}
+
+/// Instructions taken by `f` (a resolution of 40).
+fn cost<R>(f: impl FnOnce() -> R) -> (u64, R) {
+    let t0 = SYST::get_current();
+    let r = core::hint::black_box(f());
+    let t1 = SYST::get_current();
+    (
+        ((t0.wrapping_sub(t1)) & 0x00FF_FFFF) as u64 * INSN_PER_TICK,
+        r,
+    )
+}
+
+/// The plain baseline: bisection on core's forward model for a_eq(P2) = a.
+fn bisect_p2(s: &Scale, a: f64) -> f64 {
+    let (mut lo, mut hi) = (4.5, 60.0);
+    while hi - lo > 1e-12 * hi {
+        let mid = 0.5 * (lo + hi);
+        match equilibrium(s, mid) {
+            Ok(e) if e.a_eq_m < a => lo = mid,
+            Ok(_) => hi = mid,
+            Err(_) => lo = mid,
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[entry]
+fn main() -> ! {
+    let Some(mut cp) = cortex_m::Peripherals::take() else {
+        exit(1)
+    };
+    cp.SYST.set_clock_source(SystClkSource::Core);
+    cp.SYST.set_reload(0x00FF_FFFF);
+    cp.SYST.clear_current();
+    cp.SYST.enable_counter();
+    // SAFETY: UART0 of the MPS2 memory map, driven only here.
+    let mut out = Out(unsafe { uart::Uart::new(0x4000_4000) });
+    let _ = writeln!(
+        out,
+        "# instructions per call on the emulated Cortex-M4F (resolution 40)"
+    );
+
+    // Calibration: 100,000 iterations of a 4-instruction loop.
+    let (n, _) = cost(|| {
+        for _ in 0..100_000u32 {
+            cortex_m::asm::nop();
+        }
+    });
+    let _ = writeln!(out, "calibration_loop_100k {n}");
+
+    let Ok(s) = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1) else {
+        exit(1)
+    };
+    let a = 0.278_240_709_009_155; // P2 = 8 N
+    let (n, p) = cost(|| length_p2(&s, a));
+    let _ = writeln!(out, "core_length_p2 {n} p2={:?}", p.ok());
+    let (n, p) = cost(|| bisect_p2(&s, a));
+    let _ = writeln!(out, "naive_bisection_forward {n} p2={p}");
+    let (n, e) = cost(|| equilibrium(&s, 8.0));
+    let _ = writeln!(out, "core_equilibrium {n} a={:?}", e.ok().map(|e| e.a_eq_m));
+
+    // The pipeline at 1 kHz on a settled plateau of the step-load scenario.
+    let Some(sc) = scenario("step-load") else {
+        exit(1)
+    };
+    let Ok(mut sim) = Simulator::new(sc.params, sc.timeline, 1) else {
+        exit(1)
+    };
+    let Ok(mut pipe) = Pipeline::new(Config::default()) else {
+        exit(1)
+    };
+    let (mut total, mut worst, mut count, mut sim_total) = (0u64, 0u64, 0u64, 0u64);
+    for i in 0..1500u32 {
+        let (ns, sample) = cost(|| sim.next_sample());
+        let Ok(sample) = sample else { exit(1) };
+        let (n, m) = cost(|| pipe.on_sample(now_ms(&sample), raw_sample(&sample)));
+        if i >= 1000 {
+            total += n;
+            worst = worst.max(n);
+            count += 1;
+            sim_total += ns;
+            if i == 1499 {
+                let _ = writeln!(out, "# last weight {:?} N", m.p2_n);
+            }
+        }
+    }
+    let _ = writeln!(out, "pipeline_update_mean {}", total / count.max(1));
+    let _ = writeln!(out, "pipeline_update_max {worst}");
+    let _ = writeln!(out, "simulator_sample_mean {}", sim_total / count.max(1));
+    exit(0)
+}
+
+fn exit(code: i32) -> ! {
+    let status = if code == 0 {
+        cortex_m_semihosting::debug::EXIT_SUCCESS
+    } else {
+        cortex_m_semihosting::debug::EXIT_FAILURE
+    };
+    cortex_m_semihosting::debug::exit(status);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    exit(1)
+}
