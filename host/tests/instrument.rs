@@ -361,13 +361,19 @@ fn value(text: &str, key: &str) -> f64 {
     line.split_whitespace().nth(1).unwrap().parse().unwrap()
 }
 
-#[test]
-fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
-    // True B 0.104 N m^2, offsets +0.012 and -0.015 rad (sim scenario
-    // "calibration"); the device starts from B = 0.1 and zero offsets.
+/// A virtual instrument on the calibration scenario, and `calibrate --auto`
+/// over the 0, 1, 2, 5 N plateaus on the 6 N pan fitting `fit`: the device
+/// (still running), the TOML file written, and the output.
+fn calibrate_on_the_scenario(
+    fit: &str,
+) -> (Kill, String, std::path::PathBuf, std::process::Output) {
     let (child, port) = device(&["--scenario", "calibration", "--speed", "5"]);
-    let _guard = Kill(child);
-    let out = std::env::temp_dir().join(format!("elastica-cal-{}.toml", std::process::id()));
+    let guard = Kill(child);
+    let out = std::env::temp_dir().join(format!(
+        "elastica-cal-{}-{}.toml",
+        fit.replace(',', "-"),
+        std::process::id()
+    ));
     let o = bin()
         .args([
             "calibrate",
@@ -379,12 +385,20 @@ fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
             "6",
             "--auto",
             "--fit",
-            "b,offsets",
+            fit,
             "--out",
             out.to_str().unwrap(),
         ])
         .output()
         .unwrap();
+    (guard, port, out, o)
+}
+
+#[test]
+fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
+    // True B 0.104 N m^2, offsets +0.012 and -0.015 rad (sim scenario
+    // "calibration"); the device starts from B = 0.1 and zero offsets.
+    let (_guard, port, out, o) = calibrate_on_the_scenario("b,offsets");
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
         o.status.success(),
@@ -518,26 +532,7 @@ fn calibrate_can_fit_alpha_and_says_how_well() {
     // The calibration scenario's true alpha is the device's 30 deg: fitted
     // with B and the offsets it must come back within 3 of its sigma, and
     // B and the offsets likewise.
-    let (child, port) = device(&["--scenario", "calibration", "--speed", "5"]);
-    let _guard = Kill(child);
-    let out = std::env::temp_dir().join(format!("elastica-cal-a-{}.toml", std::process::id()));
-    let o = bin()
-        .args([
-            "calibrate",
-            "--port",
-            &port,
-            "--weights",
-            "0,1,2,5",
-            "--pan-n",
-            "6",
-            "--auto",
-            "--fit",
-            "b,offsets,alpha",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let (_guard, port, out, o) = calibrate_on_the_scenario("b,offsets,alpha");
     let text = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{text}\n{err}");
