@@ -29,17 +29,32 @@ done
 grep -q '"device_id": "000000000e1a5386"' <<<"$id" || fail "identify: $id"
 grep -q '"protocol": 1' <<<"$id" || fail "protocol: $id"
 
-# Readings: 10 at 5 Hz, none dropped, the first plateau (6 N on the pan)
-# within 3 sigma once stable.
-mon="$("$elastica" monitor --port "$port" --count 10 --rate 5 --json 2>"$out.err")" || fail "monitor: $(cat "$out.err")"
-grep -q '10 readings, 0 dropped' "$out.err" || fail "monitor summary: $(cat "$out.err")"
-python3 - "$mon" <<'PY' || fail "readings: $mon"
-import json, sys
-rows = [json.loads(l) for l in sys.argv[1].splitlines()]
-stable = [r for r in rows if r["stable"]]
-assert stable, "no stable reading"
-r = stable[0]
-assert abs(r["p2_n"] - 6.0) <= 3 * max(r["sigma_n"], 1e-3), r
+# Readings through the weighing scenario the board runs (weight-sequence,
+# seed 1): 60 at 5 Hz, none dropped, and every stable reading taken once
+# the load has been unchanged for 1 s within 3 sigma of the simulated
+# truth (the truth's schedule, from `elastica simulate` of the same
+# scenario, does not depend on the board's sample rate).
+"$elastica" simulate --scenario weight-sequence --seed 1 --duration-s 30 --out "$out.trace.csv" >/dev/null
+"$elastica" monitor --port "$port" --count 60 --rate 5 --json >"$out.mon" 2>"$out.err" || fail "monitor: $(cat "$out.err")"
+grep -q '60 readings, 0 dropped' "$out.err" || fail "monitor summary: $(cat "$out.err")"
+python3 - "$out.trace.csv" "$out.mon" <<'PY' || fail "readings against the truth"
+import bisect, csv, json, sys
+trace = [r for r in csv.DictReader(l for l in open(sys.argv[1]) if not l.startswith("#"))]
+ts = [float(r["t_s"]) for r in trace]
+p2 = [float(r["true_p2_n"]) for r in trace]
+def truth(t):
+    return p2[max(0, min(bisect.bisect_right(ts, t) - 1, len(p2) - 1))]
+rows = [json.loads(l) for l in open(sys.argv[2])]
+checked = 0
+for r in rows:
+    t = r["t_s"]
+    if r["stable"] and t >= 1.0 and truth(t) == truth(t - 1.0):
+        z = (r["p2_n"] - truth(t)) / r["sigma_n"]
+        assert abs(z) <= 3.0, f"t {t} s: {r['p2_n']} N against {truth(t)} N ({z:.2f} sigma)"
+        checked += 1
+plateaus = {truth(r["t_s"]) for r in rows if r["stable"]}
+assert checked >= 10 and len(plateaus) >= 4, (checked, plateaus)
+print(f"{checked} settled readings on {len(plateaus)} weights within 3 sigma", file=sys.stderr)
 PY
 
 # Zero and tare need a stable reading, and zero restarts the stability
@@ -62,5 +77,5 @@ t = tomllib.load(open(sys.argv[1], "rb"))
 assert abs(t["psi0_offset_rad"] - 0.001) < 1e-9 and abs(t["psie_offset_rad"] + 0.002) < 1e-9, t
 assert abs(t["scale_interval_n"] - 0.02) < 1e-12, t
 PY
-rm -f "$out.err" "$out.cal.toml" "$out.back.toml"
-echo "qemu end-to-end: ok (identify, 10 readings, zero, tare, config and calibration round trips)"
+rm -f "$out.err" "$out.cal.toml" "$out.back.toml" "$out.trace.csv" "$out.mon"
+echo "qemu end-to-end: ok (identify, 60 readings through the weighing scenario, zero, tare, config and calibration round trips)"
