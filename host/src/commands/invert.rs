@@ -114,6 +114,22 @@ pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
     Ok(r)
 }
 
+/// The given readings with their standard deviations (the flags', else
+/// the defaults).
+fn readings(a: &InvertArgs, psi0: Option<f64>, psie: Option<f64>) -> Readings {
+    let sp = a
+        .sigma_psi_deg
+        .unwrap_or(DEFAULT_SIGMA_PSI_DEG)
+        .to_radians();
+    let sa = a.sigma_a_eq.unwrap_or(DEFAULT_SIGMA_A_EQ_M);
+    let obs = |v: Option<f64>, sd: f64| v.map(|value| Observation { value, sigma: sd });
+    Readings {
+        psi0_rad: obs(psi0, sp),
+        psie_rad: obs(psie, sp),
+        a_eq_m: obs(a.a_eq, sa),
+    }
+}
+
 fn fused(
     a: &InvertArgs,
     psi0: Option<f64>,
@@ -121,17 +137,7 @@ fn fused(
     r: &mut Report,
 ) -> Result<(), CliError> {
     let s = super::scale(&a.scale, "mode fused")?;
-    let sp = a
-        .sigma_psi_deg
-        .unwrap_or(DEFAULT_SIGMA_PSI_DEG)
-        .to_radians();
-    let sa = a.sigma_a_eq.unwrap_or(DEFAULT_SIGMA_A_EQ_M);
-    let obs = |v: Option<f64>, sd: f64| v.map(|value| Observation { value, sigma: sd });
-    let readings = Readings {
-        psi0_rad: obs(psi0, sp),
-        psie_rad: obs(psie, sp),
-        a_eq_m: obs(a.a_eq, sa),
-    };
+    let readings = readings(a, psi0, psie);
     if psi0.is_none() && psie.is_none() && a.a_eq.is_none() {
         return Err(CliError::invalid(
             "give at least one reading: --psi0-deg, --psie-deg or --a-eq",
@@ -161,19 +167,9 @@ fn friction(
     r: &mut Report,
 ) -> Result<(), CliError> {
     let s = super::scale(&a.scale, "mode friction")?;
-    let sp = a
-        .sigma_psi_deg
-        .unwrap_or(DEFAULT_SIGMA_PSI_DEG)
-        .to_radians();
-    let sa = a.sigma_a_eq.unwrap_or(DEFAULT_SIGMA_A_EQ_M);
-    let obs = |v: Option<f64>, sd: f64| v.map(|value| Observation { value, sigma: sd });
     need(psie, "--psie-deg", "friction")?;
     need(a.a_eq, "--a-eq", "friction")?;
-    let readings = Readings {
-        psi0_rad: obs(psi0, sp),
-        psie_rad: obs(psie, sp),
-        a_eq_m: obs(a.a_eq, sa),
-    };
+    let readings = readings(a, psi0, psie);
     let f = invert::fused_with_friction(&s, &readings)?;
     let with_sigma = sigma_given(a, true, true);
     r.text("mode", "friction").num("p2_n", f.p2_n, "N");
