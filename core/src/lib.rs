@@ -33,6 +33,7 @@ mod error;
 mod forward;
 pub mod invert;
 mod params;
+mod poly;
 pub mod range;
 mod roots;
 pub mod shape;

@@ -45,7 +45,7 @@ pub struct FrictionFit {
     pub iterations: u8,
 }
 
-fn need(o: Option<Observation>, q: Quantity) -> Result<Observation> {
+pub(super) fn need(o: Option<Observation>, q: Quantity) -> Result<Observation> {
     let o = o.ok_or(Error::NoReadings)?;
     if !(o.value.is_finite() && o.sigma.is_finite()) {
         return Err(Error::invalid(q, Problem::NotFinite));

@@ -29,6 +29,7 @@
 
 mod angles;
 mod friction;
+mod friction_tables;
 mod fused;
 mod length;
 mod right_arm;
@@ -37,6 +38,7 @@ mod table;
 
 pub use angles::angles;
 pub use friction::{FrictionFit, fused_with_friction};
+pub use friction_tables::FrictionInverter;
 pub use fused::{Fused, Observation, Readings, fused};
 pub use length::{LengthInverter, length, length_p2};
 pub(crate) use length::{solve_left_arm, solve_right_q};

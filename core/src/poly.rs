@@ -1,0 +1,130 @@
+//! Polynomial approximation on an interval, for the per-sample tables of
+//! [`crate::invert::FrictionInverter`].
+//!
+//! A function is interpolated at the `N` Chebyshev points of the first kind
+//! of `[lo, hi]` (near-minimax, Lebesgue constant below 3 for `N <= 24`)
+//! and stored as the monomial coefficients of the interpolant in the mapped
+//! variable `x = (t - mid) / half` in `[-1, 1]`, so that one evaluation is
+//! Horner's rule: two multiply-adds per degree, three with the first
+//! derivative, five with the second. The monomial form is stable here
+//! because every table segment lies at least one half-width away from the
+//! nearest singularity of its function, so the coefficients decay
+//! geometrically and no evaluation cancels.
+
+use crate::error::Result;
+
+/// Monomial coefficients `c[0] + c[1] x + ... + c[N-1] x^(N-1)`.
+pub(crate) type Coeffs<const N: usize> = [f64; N];
+
+/// Interpolates `f` on `[lo, hi]` at the Chebyshev points and returns the
+/// interpolant's monomial coefficients in `x = (t - mid) / half`.
+pub(crate) fn interpolate<const N: usize>(
+    mut f: impl FnMut(f64) -> Result<f64>,
+    lo: f64,
+    hi: f64,
+) -> Result<Coeffs<N>> {
+    let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+    let mut values = [0.0; N];
+    let mut theta = [0.0; N];
+    for (j, (v, th)) in values.iter_mut().zip(theta.iter_mut()).enumerate() {
+        *th = core::f64::consts::PI * (j as f64 + 0.5) / N as f64;
+        *v = f(mid + half * libm::cos(*th))?;
+    }
+    // Chebyshev coefficients a_k = (2/N) sum_j v_j cos(k theta_j), a_0 halved.
+    let mut cheb = [0.0; N];
+    for (k, a) in cheb.iter_mut().enumerate() {
+        let s: f64 = values
+            .iter()
+            .zip(theta.iter())
+            .map(|(v, th)| v * libm::cos(k as f64 * th))
+            .sum();
+        *a = s * 2.0 / N as f64;
+    }
+    cheb[0] *= 0.5;
+    // sum_k a_k T_k(x) in monomials, T_{k+1} = 2 x T_k - T_{k-1}.
+    let mut out = [0.0; N];
+    let mut prev = [0.0; N];
+    let mut cur = [0.0; N];
+    prev[0] = 1.0;
+    if N > 1 {
+        cur[1] = 1.0;
+    }
+    for (k, a) in cheb.iter().enumerate() {
+        let t = if k == 0 { &prev } else { &cur };
+        for (o, c) in out.iter_mut().zip(t.iter()) {
+            *o += a * c;
+        }
+        if k >= 1 {
+            let mut next = [0.0; N];
+            for i in 0..N {
+                let up = if i > 0 { 2.0 * cur[i - 1] } else { 0.0 };
+                next[i] = up - prev[i];
+            }
+            prev = cur;
+            cur = next;
+        }
+    }
+    Ok(out)
+}
+
+/// The polynomial at `x`.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn value<const N: usize>(c: &Coeffs<N>, x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |p, &a| p * x + a)
+}
+
+/// The polynomial and its first derivative (per unit of x) at `x`.
+pub(crate) fn value_d1<const N: usize>(c: &Coeffs<N>, x: f64) -> (f64, f64) {
+    let (mut p, mut d) = (0.0, 0.0);
+    for &a in c.iter().rev() {
+        d = d * x + p;
+        p = p * x + a;
+    }
+    (p, d)
+}
+
+/// The polynomial and its first two derivatives (per unit of x) at `x`.
+pub(crate) fn value_d2<const N: usize>(c: &Coeffs<N>, x: f64) -> (f64, f64, f64) {
+    let (mut p, mut d, mut dd) = (0.0, 0.0, 0.0);
+    for &a in c.iter().rev() {
+        dd = dd * x + d;
+        d = d * x + p;
+        p = p * x + a;
+    }
+    (p, d, 2.0 * dd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reproduces_a_polynomial_of_its_degree_exactly() {
+        // 3 - 2t + t^3 on [1, 3]: x = t - 2, so 3 - 2(x+2) + (x+2)^3
+        // = 7 + 10x + 6x^2 + x^3.
+        let c: Coeffs<4> = interpolate(|t| Ok(3.0 - 2.0 * t + t * t * t), 1.0, 3.0).unwrap();
+        for (got, want) in c.iter().zip([7.0, 10.0, 6.0, 1.0]) {
+            assert!((got - want).abs() < 1e-13, "{c:?}");
+        }
+        let (p, d, dd) = value_d2(&c, 0.5);
+        assert!((p - (7.0 + 5.0 + 1.5 + 0.125)).abs() < 1e-13);
+        assert!((d - (10.0 + 6.0 + 0.75)).abs() < 1e-13);
+        assert!((dd - (12.0 + 3.0)).abs() < 1e-13);
+        assert_eq!(value_d1(&c, 0.5), (p, d));
+    }
+
+    #[test]
+    fn approximates_exp_to_rounding_on_a_unit_interval() {
+        let c: Coeffs<16> = interpolate(|t| Ok(libm::exp(t)), 0.0, 1.0).unwrap();
+        let mut worst = 0.0f64;
+        for i in 0..=200 {
+            let t = i as f64 / 200.0;
+            let x = (t - 0.5) / 0.5;
+            worst = worst.max((value(&c, x) / libm::exp(t) - 1.0).abs());
+            let (_, d) = value_d1(&c, x);
+            assert!((d * 2.0 / libm::exp(t) - 1.0).abs() < 1e-12);
+        }
+        // Interpolation plus the change to monomials: a few tens of ulp.
+        assert!(worst < 1e-14, "{worst:e}");
+    }
+}

@@ -1,0 +1,164 @@
+//! The table-driven friction fit against core's exact fit, over the whole
+//! domain of the round-trip tests, with noisy readings of rods held off
+//! equilibrium by friction.
+
+use elastica_core::invert::{FrictionInverter, Observation, Readings, fused_with_friction};
+use elastica_core::range::p2_min;
+use elastica_core::{Error, Scale, axial_state, equilibrium};
+use proptest::prelude::*;
+use std::f64::consts::FRAC_PI_2;
+
+fn obs(v: f64, sd: f64) -> Option<Observation> {
+    Some(Observation {
+        value: v,
+        sigma: sd,
+    })
+}
+
+fn alpha() -> impl Strategy<Value = f64> {
+    prop_oneof![1 => Just(0.0), 1 => Just(FRAC_PI_2), 6 => 0.0..FRAC_PI_2, 1 => 0.0..1e-3]
+}
+
+/// A scale, a weight, a held length, and readings with noise.
+#[derive(Debug, Clone)]
+struct Case {
+    s: Scale,
+    p2: f64,
+    r: Readings,
+}
+
+prop_compose! {
+    fn case()(a in alpha(), p1 in 0.1f64..100.0, lg in -3.0f64..1.0, lbar in 0.05f64..2.0, lx in -4.0f64..3.0,
+              off in -0.2f64..0.2, n in prop::array::uniform3(-3.0f64..3.0), with_psi0 in any::<bool>(),
+              sd in prop::array::uniform3(-4.5f64..-2.5))
+        -> Option<Case> {
+        let b = 10f64.powf(lg) * p1 * lbar * lbar;
+        let s = Scale::new(a, p1, b, lbar, 0.1).unwrap();
+        let p2 = match p2_min(&s).unwrap() {
+            Some(pm) => pm * (1.0 + 10f64.powf(lx)),
+            None => p1 * 10f64.powf(lx / 3.0 * 2.0 - 1.0).clamp(1e-3, 1e3),
+        };
+        let e = equilibrium(&s, p2).ok()?;
+        let at = (e.a_eq_m * (1.0 + off)).clamp(0.01 * lbar, 0.99 * lbar);
+        let x = axial_state(&s, p2, at).ok()?;
+        let sd = sd.map(|v| 10f64.powf(v));
+        let r = Readings {
+            psi0_rad: with_psi0.then(|| obs(x.psi0_rad + n[0] * sd[0], sd[0])).flatten(),
+            psie_rad: obs(x.psie_rad + n[1] * sd[1], sd[1]),
+            a_eq_m: obs(at + n[2] * sd[2] * lbar, sd[2] * lbar),
+        };
+        Some(Case { s, p2, r })
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
+    /// Same weight as the exact fit to 1e-9 relative, the same held force,
+    /// chi-square and sigma to 1e-6.
+    #[test]
+    fn matches_the_exact_fit(c in case()) {
+        let Some(c) = c else { return Ok(()) };
+        let fast = FrictionInverter::new(&c.s);
+        let exact = fused_with_friction(&c.s, &c.r);
+        let got = fast.fit(&c.r);
+        // The tables cover every psie from pi/2 to within 1e-9 of pi.
+        let psie = c.r.psie_rad.map_or(0.0, |o| o.value);
+        if exact.is_ok() && psie >= FRAC_PI_2.max(c.s.alpha_rad()) && psie < std::f64::consts::PI - 1e-9 {
+            prop_assert!(matches!(fast.from_tables(&c.r), Ok(Some(_))), "not covered: {:?}", c.r);
+        }
+        match (exact, got) {
+            (Ok(x), Ok(f)) => {
+                // The exact fit resolves P2 no better than eps times its
+                // condition number (1e8 with psie within 1e-8 of pi).
+                let tol = 1e-9 + 8.0 * f64::EPSILON * x.condition;
+                prop_assert!(rel(f.p2_n, x.p2_n) < tol, "P2 {} vs {} (true {})", f.p2_n, x.p2_n, c.p2);
+                prop_assert!(rel(f.sigma_n, x.sigma_n) < 1e-6, "sigma {} vs {}", f.sigma_n, x.sigma_n);
+                let scale = c.s.p1_n() + x.p2_n;
+                prop_assert!((f.friction_n - x.friction_n).abs() < 1e-9 * scale, "F {} vs {}", f.friction_n, x.friction_n);
+                prop_assert!((f.chi2 - x.chi2).abs() < 1e-6 * (1.0 + x.chi2), "chi2 {} vs {}", f.chi2, x.chi2);
+                prop_assert!(rel(f.friction_sigma_n, x.friction_sigma_n) < 1e-6 || (f.friction_sigma_n - x.friction_sigma_n).abs() < 1e-9 * scale);
+                prop_assert_eq!(f.dof, x.dof);
+            }
+            (Err(a), Err(b)) => prop_assert_eq!(a, b),
+            (x, f) => prop_assert!(false, "exact {x:?} fast {f:?}"),
+        }
+    }
+}
+
+/// Any f64, weighted toward the awkward ones.
+fn wild() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        2 => any::<f64>(),
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(0.0),
+        1 => Just(f64::MIN_POSITIVE / 4.0),
+        1 => Just(std::f64::consts::PI),
+        1 => Just(FRAC_PI_2),
+        4 => -2.0f64..4.0,
+        2 => (-300.0f64..300.0).prop_map(|e| 10f64.powf(e)),
+    ]
+}
+
+fn inverters() -> &'static [FrictionInverter] {
+    static ALL: std::sync::OnceLock<Vec<FrictionInverter>> = std::sync::OnceLock::new();
+    ALL.get_or_init(|| {
+        [(0.0, 0.1), (0.5, 0.1), (FRAC_PI_2, 0.1), (0.5, 2e-5)]
+            .iter()
+            .map(|&(a, b)| FrictionInverter::new(&Scale::new(a, 5.0, b, 0.5, 0.1).unwrap()))
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+    /// Arbitrary readings: no panic, the exact fit's verdict, never a NaN.
+    #[test]
+    fn any_readings_give_the_exact_verdict(r0 in wild(), r1 in wild(), r2 in wild(), sg in wild(), some in any::<[bool; 3]>()) {
+        let o = |on: bool, v: f64| on.then_some(Observation { value: v, sigma: sg });
+        let r = Readings { psi0_rad: o(some[0], r0), psie_rad: o(some[1], r1), a_eq_m: o(some[2], r2) };
+        for inv in inverters() {
+            match (inv.fit(&r), fused_with_friction(inv.scale(), &r)) {
+                (Ok(f), Ok(x)) => {
+                    prop_assert!(f.p2_n.is_finite() && f.sigma_n.is_finite() && f.friction_n.is_finite(), "{f:?}");
+                    // Absurd readings (sigma of radians, a at an end stop) can
+                    // stop the exact two-parameter Gauss-Newton at the end of
+                    // the travel; the one-dimensional fit then finds a lower
+                    // chi-square, which is the better answer.
+                    let better = f.chi2 < x.chi2 * (1.0 - 1e-9);
+                    prop_assert!(better || rel(f.p2_n, x.p2_n) < 1e-9 + 8.0 * f64::EPSILON * x.condition, "{f:?} {x:?}");
+                }
+                (Err(a), Err(b)) => prop_assert_eq!(a, b),
+                // Where the exact iteration gives up (a at 1e-217 m, say),
+                // the one-dimensional fit may still converge: finite values.
+                (Ok(f), Err(Error::NoConvergence)) => {
+                    prop_assert!(f.p2_n.is_finite() && f.p2_n > 0.0 && f.sigma_n.is_finite(), "{f:?}");
+                }
+                (f, x) => prop_assert!(false, "fast {f:?} exact {x:?}"),
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    /// Arbitrary valid scales: the tables build, or are left out and the
+    /// fit is the exact one; plausible scales always have them.
+    #[test]
+    fn every_valid_scale_builds(a in 0.0..=FRAC_PI_2, p1 in wild(), b in wild(), lbar in wild(), lg in -3.0f64..1.0) {
+        if let Ok(s) = Scale::new(a, p1, b, lbar, 0.1) {
+            let inv = FrictionInverter::new(&s);
+            let r = Readings { psi0_rad: None, psie_rad: obs(2.5, 1e-3), a_eq_m: obs(0.5 * s.lbar_m(), 1e-4 * s.lbar_m()) };
+            if let (Ok(f), Ok(x)) = (inv.fit(&r), fused_with_friction(&s, &r)) {
+                prop_assert!(rel(f.p2_n, x.p2_n) < 1e-9 + 8.0 * f64::EPSILON * x.condition, "{f:?} {x:?}");
+            }
+        }
+        let s = Scale::new(a, 5.0, 10f64.powf(lg) * 5.0 * 0.25, 0.5, 0.1).unwrap();
+        prop_assert!(FrictionInverter::new(&s).has_tables());
+    }
+}
