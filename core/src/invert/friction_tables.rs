@@ -261,8 +261,8 @@ impl FrictionInverter {
         let psie = e.value;
         let lbar = s.lbar_m();
         // Readings far off the rod's travel are left to the exact fit.
-        if !(psie >= FRAC_PI_2.max(s.alpha_rad()) && psie < PI) || !(0.0..=lbar).contains(&am.value)
-        {
+        let on_travel = (0.0..=lbar).contains(&am.value);
+        if !(psie >= FRAC_PI_2.max(s.alpha_rad()) && psie < PI && on_travel) {
             return Ok(None);
         }
         let t = PI - psie;
