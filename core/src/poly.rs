@@ -67,8 +67,29 @@ pub(crate) fn interpolate<const N: usize>(
     Ok(out)
 }
 
+/// The coefficients of the `order`-th derivative (per unit of x) in single
+/// precision, for slopes that only steer an iteration or feed a standard
+/// deviation: `M` of them, `M <= N - order`.
+pub(crate) fn derivative_f32<const N: usize, const M: usize>(
+    c: &Coeffs<N>,
+    order: usize,
+) -> [f32; M] {
+    let mut out = [0.0f32; M];
+    for (i, o) in out.iter_mut().enumerate() {
+        let k = i + order;
+        let factor: f64 = (i + 1..=k).map(|j| j as f64).product();
+        *o = c.get(k).map_or(0.0, |v| (v * factor) as f32);
+    }
+    out
+}
+
+/// A single-precision polynomial at `x` (one hardware multiply-add per
+/// degree on a Cortex-M4F).
+pub(crate) fn value_f32<const M: usize>(c: &[f32; M], x: f32) -> f32 {
+    c.iter().rev().fold(0.0, |p, &a| p * x + a)
+}
+
 /// The polynomial at `x`.
-#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn value<const N: usize>(c: &Coeffs<N>, x: f64) -> f64 {
     c.iter().rev().fold(0.0, |p, &a| p * x + a)
 }
@@ -83,17 +104,6 @@ pub(crate) fn value_d1<const N: usize>(c: &Coeffs<N>, x: f64) -> (f64, f64) {
     (p, d)
 }
 
-/// The polynomial and its first two derivatives (per unit of x) at `x`.
-pub(crate) fn value_d2<const N: usize>(c: &Coeffs<N>, x: f64) -> (f64, f64, f64) {
-    let (mut p, mut d, mut dd) = (0.0, 0.0, 0.0);
-    for &a in c.iter().rev() {
-        dd = dd * x + d;
-        d = d * x + p;
-        p = p * x + a;
-    }
-    (p, d, 2.0 * dd)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,11 +116,15 @@ mod tests {
         for (got, want) in c.iter().zip([7.0, 10.0, 6.0, 1.0]) {
             assert!((got - want).abs() < 1e-13, "{c:?}");
         }
-        let (p, d, dd) = value_d2(&c, 0.5);
+        let (p, d) = value_d1(&c, 0.5);
+        let dd = 12.0 + 3.0;
         assert!((p - (7.0 + 5.0 + 1.5 + 0.125)).abs() < 1e-13);
         assert!((d - (10.0 + 6.0 + 0.75)).abs() < 1e-13);
-        assert!((dd - (12.0 + 3.0)).abs() < 1e-13);
-        assert_eq!(value_d1(&c, 0.5), (p, d));
+        assert_eq!(value(&c, 0.5), p);
+        let d1: [f32; 3] = derivative_f32(&c, 1);
+        let d2: [f32; 2] = derivative_f32(&c, 2);
+        assert!((value_f32(&d1, 0.5) as f64 - d).abs() < 1e-5);
+        assert!((value_f32(&d2, 0.5) as f64 - dd).abs() < 1e-5);
     }
 
     #[test]

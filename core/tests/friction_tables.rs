@@ -78,10 +78,15 @@ proptest! {
                 prop_assert!(rel(f.p2_n, x.p2_n) < tol, "P2 {} vs {} (true {})", f.p2_n, x.p2_n, c.p2);
                 prop_assert!(rel(f.sigma_n, x.sigma_n) < 1e-6, "sigma {} vs {}", f.sigma_n, x.sigma_n);
                 let scale = c.s.p1_n() + x.p2_n;
-                prop_assert!((f.friction_n - x.friction_n).abs() < 1e-9 * scale, "F {} vs {}", f.friction_n, x.friction_n);
-                prop_assert!((f.chi2 - x.chi2).abs() < 1e-6 * (1.0 + x.chi2), "chi2 {} vs {}", f.chi2, x.chi2);
+                // The held force agrees far inside its own uncertainty.
+                prop_assert!((f.friction_n - x.friction_n).abs() < 1e-8 * scale + 1e-6 * x.friction_sigma_n, "F {} vs {}", f.friction_n, x.friction_n);
+                prop_assert!((f.chi2 - x.chi2).abs() < 1e-5 * (1.0 + x.chi2), "chi2 {} vs {}", f.chi2, x.chi2);
                 prop_assert!(rel(f.friction_sigma_n, x.friction_sigma_n) < 1e-6 || (f.friction_sigma_n - x.friction_sigma_n).abs() < 1e-9 * scale);
                 prop_assert_eq!(f.dof, x.dof);
+                // Started from a nearby length (the previous sample's fit),
+                // the same minimum.
+                let near = fast.fit_near(&c.r, Some(x.a_eq_m + 0.3 * c.r.a_eq_m.map_or(0.0, |o| o.sigma))).unwrap();
+                prop_assert!(rel(near.p2_n, x.p2_n) < tol, "warm start P2 {} vs {}", near.p2_n, x.p2_n);
             }
             (Err(a), Err(b)) => prop_assert_eq!(a, b),
             (x, f) => prop_assert!(false, "exact {x:?} fast {f:?}"),
@@ -130,7 +135,8 @@ proptest! {
                     // stop the exact two-parameter Gauss-Newton at the end of
                     // the travel; the one-dimensional fit then finds a lower
                     // chi-square, which is the better answer.
-                    let better = f.chi2 < x.chi2 * (1.0 - 1e-9);
+                    // (or run out of iterations short of the minimum).
+                    let better = f.chi2 < x.chi2 * (1.0 - 1e-9) || (x.iterations >= 50 && f.chi2 <= x.chi2 * (1.0 + 1e-12));
                     prop_assert!(better || rel(f.p2_n, x.p2_n) < 1e-9 + 8.0 * f64::EPSILON * x.condition, "{f:?} {x:?}");
                 }
                 (Err(a), Err(b)) => prop_assert_eq!(a, b),

@@ -35,7 +35,7 @@ use super::length::solve_left_arm;
 use crate::error::{Quantity, Result};
 use crate::forward::{Side, right_at};
 use crate::params::Scale;
-use crate::poly::{Coeffs, interpolate, value_d1, value_d2};
+use crate::poly::{Coeffs, derivative_f32, interpolate, value, value_d1, value_f32};
 use core::f64::consts::{FRAC_2_PI, FRAC_PI_2, PI};
 
 /// Points per left segment (degree + 1).
@@ -66,52 +66,76 @@ enum LeftArm {
     Missing,
 }
 
-/// `psi0(u)` on equal segments of `[0, u_hi]`.
+/// `psi0(u)` on equal segments of `[0, u_hi]`, evaluated at a length `a`
+/// (m) with `u = a sqrt(P1/B)`.
 #[derive(Debug, Clone, PartialEq)]
 struct Left {
     segments: usize,
-    width: f64,
-    u_hi: f64,
+    /// dx/da: 2 / (segment width in u) times sqrt(P1/B) (1/m).
+    per_m: f64,
+    /// The same in single precision, for the steering derivatives.
+    per_m_f32: f32,
+    /// The last tabulated length (m).
+    a_hi: f64,
     coeffs: [Coeffs<LEFT_N>; LEFT_SEGMENTS],
+    /// The second and third derivatives' coefficients (they only steer
+    /// Newton and predict its error).
+    second: [[f32; LEFT_N - 2]; LEFT_SEGMENTS],
+    third: [[f32; LEFT_N - 3]; LEFT_SEGMENTS],
 }
 
-/// psi0 (rad) and its first two derivatives in u.
+/// psi0 (rad) and its first three derivatives in a (rad/m^k).
 struct LeftPoint {
     psi0: f64,
     d1: f64,
     d2: f64,
+    d3: f64,
 }
 
 impl Left {
-    fn new(s: &Scale, u_total: f64) -> Result<Self> {
+    fn new(s: &Scale, u_per_m: f64, u_total: f64) -> Result<Self> {
         let u_hi = u_total.min(U_MAX);
         let segments = (libm::ceil(u_hi / LEFT_WIDTH) as usize).clamp(1, LEFT_SEGMENTS);
         let width = u_hi / segments as f64;
         let mut coeffs = [[0.0; LEFT_N]; LEFT_SEGMENTS];
-        for (j, c) in coeffs.iter_mut().take(segments).enumerate() {
+        let mut second = [[0.0; LEFT_N - 2]; LEFT_SEGMENTS];
+        let mut third = [[0.0; LEFT_N - 3]; LEFT_SEGMENTS];
+        for j in 0..segments {
             let lo = width * j as f64;
-            *c = interpolate(|u| Ok(solve_left_arm(s, u)?.psi0), lo, lo + width)?;
+            let c = interpolate(|u| Ok(solve_left_arm(s, u)?.psi0), lo, lo + width)?;
+            second[j] = derivative_f32(&c, 2);
+            third[j] = derivative_f32(&c, 3);
+            coeffs[j] = c;
         }
+        let per_m = 2.0 / width * u_per_m;
         Ok(Left {
             segments,
-            width,
-            u_hi,
+            per_m,
+            per_m_f32: per_m as f32,
+            a_hi: u_hi / u_per_m,
             coeffs,
+            second,
+            third,
         })
     }
 
-    fn at(&self, u: f64) -> Option<LeftPoint> {
-        if !(0.0..=self.u_hi).contains(&u) {
+    fn at(&self, a: f64) -> Option<LeftPoint> {
+        if !(0.0..=self.a_hi).contains(&a) {
             return None;
         }
-        let j = ((u / self.width) as usize).min(self.segments - 1);
-        let half = 0.5 * self.width;
-        let x = (u - self.width * j as f64 - half) / half;
-        let (p, d, dd) = value_d2(&self.coeffs[j], x);
+        // x = (u - lo) 2/width - 1 on segment j = floor(u / width).
+        let y = a * self.per_m;
+        let j = ((0.5 * y) as usize).min(self.segments - 1);
+        let x = y - (2 * j + 1) as f64;
+        let (p, d) = value_d1(&self.coeffs[j], x);
+        let (xs, k) = (x as f32, self.per_m_f32);
+        let dd = value_f32(&self.second[j], xs) * k * k;
+        let ddd = value_f32(&self.third[j], xs) * k * k * k;
         Some(LeftPoint {
             psi0: p,
-            d1: d / half,
-            d2: dd / (half * half),
+            d1: d * self.per_m,
+            d2: dd as f64,
+            d3: ddd as f64,
         })
     }
 }
@@ -120,6 +144,8 @@ impl Left {
 #[derive(Debug, Clone, PartialEq)]
 struct Right {
     coeffs: [Coeffs<RIGHT_N>; RIGHT_SEGMENTS],
+    /// dh/dx (it only enters the standard deviations).
+    slope: [[f32; RIGHT_N - 1]; RIGHT_SEGMENTS],
 }
 
 /// `2^k` for small integer k, exactly.
@@ -130,8 +156,9 @@ fn pow2(k: i32) -> f64 {
 impl Right {
     fn new(s: &Scale) -> Result<Self> {
         let mut coeffs = [[0.0; RIGHT_N]; RIGHT_SEGMENTS];
+        let mut slope = [[0.0; RIGHT_N - 1]; RIGHT_SEGMENTS];
         let comp = s.comp_alpha;
-        for (k, c) in coeffs.iter_mut().enumerate() {
+        for (k, (c, c1)) in coeffs.iter_mut().zip(slope.iter_mut()).enumerate() {
             let lo = FRAC_PI_2 * pow2(-(k as i32) - 1);
             *c = interpolate(
                 |t| {
@@ -141,8 +168,9 @@ impl Right {
                 lo,
                 2.0 * lo,
             )?;
+            *c1 = derivative_f32(c, 1);
         }
-        Ok(Right { coeffs })
+        Ok(Right { coeffs, slope })
     }
 
     /// `(h, dh/dt)` at `t` in `(0, pi/2]`, or `None` below the last octave.
@@ -156,17 +184,21 @@ impl Right {
         let c = self.coeffs.get(k as usize)?;
         // x = (t - 1.5 lo) / (0.5 lo) with lo = 2^-(k+1) pi/2.
         let scale = pow2(k + 2) * FRAC_2_PI;
-        let (h, dh) = value_d1(c, t * scale - 3.0);
-        Some((h, dh * scale))
+        let x = t * scale - 3.0;
+        let dh = value_f32(&self.slope[k as usize], x as f32) as f64;
+        Some((value(c, x), dh * scale))
     }
 }
 
 /// [`fused_with_friction`] from per-scale tables: for every reading the
-/// same weight to within 1e-9 relative (typically 1e-13), at a cost of a
-/// few hundred floating-point operations (issue 6: under 50,000
-/// instructions on a Cortex-M4F with its software double arithmetic, see
-/// BENCHMARKS.md). Build once per configuration (about 900 exact arm
-/// solutions; 1.2 ms on a desktop) and keep: the tables take about 9.5 KiB.
+/// same weight to within 1e-9 relative (2e-11 by construction of the
+/// stopping rule, plus eps times the condition number, which bounds the
+/// exact fit itself), at a cost of a few hundred floating-point operations:
+/// 27,000-38,000 instructions on a Cortex-M4F with its software double
+/// arithmetic against 3.55 million for the exact fit (BENCHMARKS.md).
+/// Build once per configuration (about 1,200 exact arm solutions: 1-2 ms
+/// on a desktop, 72 million instructions on the M4F) and keep: the tables
+/// take about 14 KiB.
 ///
 /// ```
 /// # fn main() -> Result<(), elastica_core::Error> {
@@ -178,7 +210,7 @@ impl Right {
 /// let o = |v, sd| Some(Observation { value: v, sigma: sd });
 /// let r = Readings { psi0_rad: o(x.psi0_rad + 2e-4, 1e-3), psie_rad: o(x.psie_rad, 1e-3), a_eq_m: o(0.268, 1e-4) };
 /// let (f, exact) = (fast.fit(&r)?, fused_with_friction(&s, &r)?);
-/// assert!((f.p2_n / exact.p2_n - 1.0).abs() < 1e-12);
+/// assert!((f.p2_n / exact.p2_n - 1.0).abs() < 1e-9);
 /// # Ok(())
 /// # }
 /// ```
@@ -204,7 +236,7 @@ impl FrictionInverter {
         } else if !(u_total.is_finite() && u_total > 1e-150) {
             LeftArm::Missing
         } else {
-            Left::new(s, u_total).map_or(LeftArm::Missing, LeftArm::Table)
+            Left::new(s, u_per_m, u_total).map_or(LeftArm::Missing, LeftArm::Table)
         };
         FrictionInverter {
             scale: *s,
@@ -227,23 +259,32 @@ impl FrictionInverter {
 
     /// The fit; errors as [`fused_with_friction`].
     pub fn fit(&self, r: &Readings) -> Result<FrictionFit> {
-        match self.from_tables(r) {
+        self.fit_near(r, None)
+    }
+
+    /// The fit, with the Newton iteration on the sliding length started
+    /// at `a_start_m` (m), typically the previous sample's fitted length:
+    /// the same minimum, usually in one table evaluation instead of two.
+    /// A start more than 10 sigma from the a_eq reading is ignored.
+    pub fn fit_near(&self, r: &Readings, a_start_m: Option<f64>) -> Result<FrictionFit> {
+        match self.tables_from(r, a_start_m) {
             Ok(Some(f)) => Ok(f),
             Ok(None) => fused_with_friction(&self.scale, r),
             Err(e) => Err(e),
         }
     }
 
-    /// psi0 (rad), dpsi0/da (rad/m), d2psi0/da2 (rad/m^2) at length `a`.
-    fn left_at(&self, a: f64) -> Option<(f64, f64, f64)> {
+    /// psi0 (rad) and its first three derivatives in a (per m^k) at `a`.
+    fn left_at(&self, a: f64) -> Option<LeftPoint> {
         match &self.left {
-            LeftArm::Flat => Some((0.0, 0.0, 0.0)),
+            LeftArm::Flat => Some(LeftPoint {
+                psi0: 0.0,
+                d1: 0.0,
+                d2: 0.0,
+                d3: 0.0,
+            }),
             LeftArm::Missing => None,
-            LeftArm::Table(t) => {
-                let p = t.at(a * self.u_per_m)?;
-                let c = self.u_per_m;
-                Some((p.psi0, p.d1 * c, p.d2 * c * c))
-            }
+            LeftArm::Table(t) => t.at(a),
         }
     }
 
@@ -251,6 +292,10 @@ impl FrictionInverter {
     /// (psie below pi/2 or within 7e-10 rad of pi, u beyond the left
     /// table), where [`FrictionInverter::fit`] calls the exact fit.
     pub fn from_tables(&self, r: &Readings) -> Result<Option<FrictionFit>> {
+        self.tables_from(r, None)
+    }
+
+    fn tables_from(&self, r: &Readings, a_start: Option<f64>) -> Result<Option<FrictionFit>> {
         let s = &self.scale;
         let e = need(r.psie_rad, Quantity::Psie)?;
         let am = need(r.a_eq_m, Quantity::AEq)?;
@@ -272,7 +317,11 @@ impl FrictionInverter {
         let a_top = lbar * (1.0 - 1e-12);
         let wa = 1.0 / (am.sigma * am.sigma);
         // The sliding length: Newton on the left arm's half chi-square.
-        let mut a = am.value.clamp(0.0, a_top);
+        let start = match a_start {
+            Some(x) if (x - am.value).abs() <= 10.0 * am.sigma => x,
+            _ => am.value,
+        };
+        let mut a = start.clamp(0.0, a_top);
         let mut iterations = 0u8;
         let Some(mut left) = self.left_at(a) else {
             return Ok(None);
@@ -282,10 +331,16 @@ impl FrictionInverter {
             let half_chi2 = |a: f64, p: f64| {
                 0.5 * (wa * (am.value - a) * (am.value - a) + w0 * (l.value - p) * (l.value - p))
             };
-            let mut phi = half_chi2(a, left.0);
+            // Half chi-square at `a`, formed only when a long step needs it.
+            let mut phi = None;
             loop {
                 iterations += 1;
-                let (p, d1, d2) = left;
+                let LeftPoint {
+                    psi0: p,
+                    d1,
+                    d2,
+                    d3,
+                } = left;
                 let res = l.value - p;
                 let grad = wa * (am.value - a) + w0 * res * d1;
                 // Newton where the curvature is safely positive, else
@@ -294,18 +349,45 @@ impl FrictionInverter {
                 let newton = gn - w0 * res * d2;
                 let quadratic = newton > 1e-3 * gn;
                 let mut step = grad / if quadratic { newton } else { gn };
+                // Newton's error after this step is (phi'''/(2 phi'')) step^2
+                // with phi''' = w0 (3 psi0' psi0'' - res psi0'''). When that
+                // is below 1e-11 of the right arm (2e-11 of P2) and the step is short on
+                // the table's scale, take the step without evaluating the
+                // table again: psi0 and its slope carried to first order.
+                let short = (step * self.u_per_m).abs() <= 1e-3;
+                if quadratic && short {
+                    let third = w0 * (3.0 * d1 * d2 - res * d3);
+                    if (third * step * step).abs() <= 2e-11 * newton * (lbar - a) {
+                        let next = (a + step).clamp(0.0, a_top);
+                        let dx = next - a;
+                        a = next;
+                        left = LeftPoint {
+                            psi0: p + d1 * dx,
+                            d1: d1 + d2 * dx,
+                            d2,
+                            d3,
+                        };
+                        break;
+                    }
+                }
                 let mut accepted = None;
                 for _ in 0..40 {
                     let next = (a + step).clamp(0.0, a_top);
                     let Some(p) = self.left_at(next) else {
                         return Ok(None);
                     };
-                    let f = half_chi2(next, p.0);
-                    // Steps below 1e-8 lbar are in Newton's quadratic regime,
-                    // where chi-square differences are rounding and cannot
-                    // rank them: taken as they are.
-                    if f <= phi || (next - a).abs() <= 1e-8 * lbar {
-                        accepted = Some((next, p, f));
+                    // Short Newton steps (a thousandth of the table's scale)
+                    // stay where the quadratic model holds, and steps below
+                    // 1e-8 lbar are where chi-square differences are rounding
+                    // and cannot rank them: both taken as they are.
+                    if (quadratic && short) || (next - a).abs() <= 1e-8 * lbar {
+                        accepted = Some((next, p, None));
+                        break;
+                    }
+                    let here = *phi.get_or_insert_with(|| half_chi2(a, left.psi0));
+                    let f = half_chi2(next, p.psi0);
+                    if f <= here {
+                        accepted = Some((next, p, Some(f)));
                         break;
                     }
                     step *= 0.5;
@@ -321,64 +403,81 @@ impl FrictionInverter {
                 }
             }
         } else {
+            // Two readings: the fit is exact at the measured length.
             iterations = 1;
+            let measured = am.value.clamp(0.0, a_top);
+            if a != measured {
+                a = measured;
+                left = match self.left_at(a) {
+                    Some(p) => p,
+                    None => return Ok(None),
+                };
+            }
         }
         // A fit at an end of the travel (an end stop) is the exact fit's.
-        if a <= 0.0 || a >= a_top {
+        if a <= 1e-12 * lbar || a >= a_top {
             return Ok(None);
         }
-        let (psi0, dpsi0_da, _) = left;
+        let LeftPoint {
+            psi0, d1: dpsi0_da, ..
+        } = left;
         // The right arm at the fitted length: P2 = B d h^2 / (lbar - a)^2.
         let d = (psie - FRAC_PI_2) + s.comp_alpha;
         let arm = lbar - a;
-        let p2 = s.b_nm2() * d * h * h / (arm * arm);
+        let per_arm = 1.0 / arm;
+        let p2 = s.b_nm2() * d * h * h * (per_arm * per_arm);
         // g = Lambda_R'/Lambda_R (per rad of psie) = 1/(2d) - h'/h.
         let g = 0.5 / d - dh / h;
-        if !(p2.is_finite() && p2 > 0.0 && g.is_finite() && g > 0.0) {
+        // Information on the sliding length from a_eq and psi0 (1/m^2);
+        // psie carries none once P2 is free.
+        let (mut info_a, mut chi2) = (wa, wa * (am.value - a) * (am.value - a));
+        let mut from_l = 0.0;
+        if let Some(l) = l {
+            let w0 = 1.0 / (l.sigma * l.sigma);
+            let w0d1 = w0 * dpsi0_da;
+            info_a += w0d1 * dpsi0_da;
+            chi2 += w0 * (l.value - psi0) * (l.value - psi0);
+            from_l = (l.value * w0d1).abs();
+        }
+        let var_a = 1.0 / info_a;
+        if !(p2.is_finite() && p2 > 0.0 && g.is_finite() && g > 0.0 && var_a.is_finite()) {
             return Ok(None);
         }
-        let dpsie_dp2 = 1.0 / (2.0 * p2 * g);
-        let dpsie_da = -1.0 / (arm * g);
-        // The Gauss-Newton normal matrix of (P2, a), as the exact fit forms it.
-        let (j1, j2) = (dpsie_dp2 / e.sigma, dpsie_da / e.sigma);
-        let mut h22 = j2 * j2 + wa;
-        let mut chi2 = (am.value - a) * (am.value - a) * wa;
-        if let Some(l) = l {
-            let j = dpsi0_da / l.sigma;
-            h22 += j * j;
-            let res = (l.value - psi0) / l.sigma;
-            chi2 += res * res;
-        }
-        let (h11, h12) = (j1 * j1, j1 * j2);
-        let det = h11 * h22 - h12 * h12;
+        // The covariance of (P2, a) in closed form (the inverse of the
+        // exact fit's normal matrix): with dP2/dpsie = 2 P2 g and
+        // dP2/da = 2 P2 / (lbar - a),
+        // var P2 = (2 P2 g sigma_e)^2 + (2 P2/(lbar - a))^2 var a,
+        // cov(P2, a) = (2 P2/(lbar - a)) var a.
+        let (dp_de, dp_da) = (2.0 * p2 * g, 2.0 * p2 * per_arm);
+        let from_e = dp_de * e.sigma;
+        let var_p2 = from_e * from_e + dp_da * dp_da * var_a;
+        // The exact fit's normal matrix has determinant info_a / from_e^2;
+        // where that over- or underflows the exact fit decides.
+        let det = info_a / (from_e * from_e);
         if !(det.is_finite() && det > 0.0) {
             return Ok(None);
         }
-        let (c11, c12, c22) = (h22 / det, -h12 / det, h11 / det);
-        // dP2/dr_i = (c11 J1_i + c12 J2_i) / sigma_i.
-        let mut k = (psie * (c11 * j1 + c12 * j2) / e.sigma).abs()
-            + (am.value * (c12 / am.sigma) / am.sigma).abs();
-        if let Some(l) = l {
-            k += (l.value * c12 * dpsi0_da / (l.sigma * l.sigma)).abs();
-        }
+        let condition =
+            (psie * 2.0 * g).abs() + 2.0 * per_arm * ((am.value * wa).abs() + from_l) * var_a;
         // The held force and its gradient in (P2, a).
-        let (sin_q, cos_q) = libm::sincos(psie - FRAC_PI_2);
-        let (sin_psie, cos_psie) = (cos_q, -sin_q);
-        let (sin0, cos0) = libm::sincos(psi0);
         let p1 = s.p1_n();
+        let (cos0, cos_psie) = (libm::cos(psi0), -libm::sin(psie - FRAC_PI_2));
+        let sin0 = libm::sqrt((1.0 - cos0) * (1.0 + cos0));
+        let sin_psie = libm::sqrt((1.0 - cos_psie) * (1.0 + cos_psie));
         let force = p1 * cos0 + p2 * cos_psie;
-        let gp = cos_psie - p2 * sin_psie * dpsie_dp2;
-        let ga = -p1 * sin0 * dpsi0_da - p2 * sin_psie * dpsie_da;
-        let var_f = gp * gp * c11 + 2.0 * gp * ga * c12 + ga * ga * c22;
+        let gp = cos_psie - sin_psie / (2.0 * g);
+        let ga = -p1 * sin0 * dpsi0_da + p2 * sin_psie * per_arm / g;
+        let along = gp * dp_da + ga;
+        let var_f = gp * gp * from_e * from_e + along * along * var_a;
         let fit = FrictionFit {
             p2_n: p2,
-            sigma_n: libm::sqrt(c11),
+            sigma_n: libm::sqrt(var_p2),
             friction_n: force,
             friction_sigma_n: libm::sqrt(var_f.max(0.0)),
             a_eq_m: a,
             chi2,
             dof: l.is_some() as u8,
-            condition: k / p2,
+            condition,
             iterations,
         };
         let all = [
@@ -405,9 +504,9 @@ mod tests {
         let mut worst_l = 0.0f64;
         if let LeftArm::Table(left) = &inv.left {
             for i in 0..=4000 {
-                let u = left.u_hi * i as f64 / 4000.0;
-                let exact = solve_left_arm(s, u).unwrap().psi0;
-                let got = left.at(u).unwrap().psi0;
+                let a = left.a_hi * i as f64 / 4000.0;
+                let exact = solve_left_arm(s, a * inv.u_per_m).unwrap().psi0;
+                let got = left.at(a).unwrap().psi0;
                 worst_l = worst_l.max((got - exact).abs());
             }
         }

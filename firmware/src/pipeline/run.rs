@@ -5,7 +5,7 @@ use super::convert;
 use super::stability::Stability;
 use super::status::Status;
 use super::zero::ZeroTare;
-use elastica_core::invert::{Observation, Readings, angles, fused_with_friction, length_p2};
+use elastica_core::invert::{FrictionInverter, Observation, Readings, angles, length_p2};
 use elastica_core::{Error, Result, Scale};
 
 /// One new angle sample.
@@ -146,6 +146,15 @@ impl AngleTrack {
 pub struct Pipeline {
     cfg: Config,
     scale: Scale,
+    /// The friction-aware fit from per-scale tables (built with the
+    /// configuration; the same weights as core's exact fit).
+    fit: FrictionInverter,
+    /// The last fitted sliding length (m): the next fit starts there.
+    last_a_fit: Option<f64>,
+    /// Gain of the angle filters, `2 / (filter_samples + 1)`.
+    gain: f64,
+    /// sigma of a filtered angle over sigma of one sample.
+    shrink: f64,
     psi0: AngleTrack,
     psie: AngleTrack,
     invalid_rate: f64,
@@ -163,8 +172,13 @@ impl Pipeline {
     /// A pipeline for this configuration (validated through core's `Scale`).
     pub fn new(cfg: Config) -> Result<Self> {
         let scale = Scale::new(cfg.alpha_rad, cfg.p1_n, cfg.b_nm2, cfg.lbar_m, cfg.l_star_m)?;
+        let gain = 2.0 / (cfg.filter_samples.max(1) as f64 + 1.0);
         Ok(Pipeline {
             cfg,
+            fit: FrictionInverter::new(&scale),
+            last_a_fit: None,
+            gain,
+            shrink: libm::sqrt(gain / (2.0 - gain)),
             scale,
             psi0: AngleTrack::new(),
             psie: AngleTrack::new(),
@@ -188,7 +202,7 @@ impl Pipeline {
     /// Processes one tick.
     pub fn on_sample(&mut self, t_ms: u32, raw: RawSample) -> Measurement {
         let c = self.cfg;
-        let k = 2.0 / (c.filter_samples.max(1) as f64 + 1.0);
+        let k = self.gain;
         let tol = 0.1;
         if let Some(s) = raw.psi0 {
             self.psi0
@@ -243,7 +257,7 @@ impl Pipeline {
             status.set(Status::FAULT_PSI0);
         }
         // Effective sigma of an exponentially filtered angle.
-        let shrink = libm::sqrt(k / (2.0 - k));
+        let shrink = self.shrink;
         let r0 = self.psi0.reading(c.psi0.sigma_rad * shrink);
         let re = self.psie.reading(c.psie.sigma_rad * shrink);
         let ra = (!a_fault).then_some(Observation {
@@ -300,7 +314,7 @@ impl Pipeline {
     /// The weight from whatever works: the friction-aware fit with psie and
     /// a_eq; otherwise the frictionless modes, which friction biases.
     fn weigh(
-        &self,
+        &mut self,
         r0: Option<Observation>,
         re: Option<Observation>,
         ra: Option<Observation>,
@@ -309,14 +323,14 @@ impl Pipeline {
         let c = &self.cfg;
         match (r0, re, ra) {
             (_, Some(_), Some(_)) => {
-                let f = fused_with_friction(
-                    &self.scale,
-                    &Readings {
-                        psi0_rad: r0,
-                        psie_rad: re,
-                        a_eq_m: ra,
-                    },
-                )?;
+                let readings = Readings {
+                    psi0_rad: r0,
+                    psie_rad: re,
+                    a_eq_m: ra,
+                };
+                let f = self.fit.fit_near(&readings, self.last_a_fit.take());
+                self.last_a_fit = f.as_ref().ok().map(|f| f.a_eq_m);
+                let f = f?;
                 if (f.dof > 0 && f.chi2 / f.dof as f64 > c.max_chi2)
                     || f.friction_n.abs() > c.max_friction_n
                 {

@@ -1,5 +1,9 @@
 //! Motion detection as weighing instruments do it: stable when every
 //! reading of a window lies within a band (in scale intervals e).
+//!
+//! The ring holds single-precision copies: the band is a few scale
+//! intervals, far above f32's 1e-7 relative resolution, and the hardware
+//! FPU compares f32 in one instruction where f64 takes a library call.
 
 /// Capacity of the window.
 pub const MAX_WINDOW: usize = 64;
@@ -7,7 +11,7 @@ pub const MAX_WINDOW: usize = 64;
 /// A ring of the last readings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stability {
-    values: [f64; MAX_WINDOW],
+    values: [f32; MAX_WINDOW],
     len: usize,
     next: usize,
     window: usize,
@@ -26,7 +30,7 @@ impl Stability {
 
     /// Adds a reading (N).
     pub fn push(&mut self, v: f64) {
-        self.values[self.next] = v;
+        self.values[self.next] = v as f32;
         self.next = (self.next + 1) % self.window;
         self.len = (self.len + 1).min(self.window);
     }
@@ -45,9 +49,9 @@ impl Stability {
         let w = &self.values[..self.window];
         let (lo, hi) = w
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), &v| {
                 (l.min(v), h.max(v))
             });
-        hi - lo <= band
+        ((hi - lo) as f64) <= band
     }
 }

@@ -13,7 +13,10 @@ use core::fmt::Write;
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
-use elastica_core::{Scale, equilibrium, invert::length_p2};
+use elastica_core::invert::{
+    FrictionInverter, Observation, Readings, fused_with_friction, length_p2,
+};
+use elastica_core::{Scale, axial_state, equilibrium};
 use elastica_firmware::pipeline::{Config, Pipeline};
 use elastica_firmware::sim_source::{now_ms, raw_sample};
 use elastica_sim::{Simulator, scenario};
@@ -89,6 +92,68 @@ fn main() -> ! {
     let _ = writeln!(out, "naive_bisection_forward {n} p2={p}");
     let (n, e) = cost(|| equilibrium(&s, 8.0));
     let _ = writeln!(out, "core_equilibrium {n} a={:?}", e.ok().map(|e| e.a_eq_m));
+
+    // The friction-aware fit: exact, and from the per-scale tables.
+    let (n, fast) = cost(|| FrictionInverter::new(&s));
+    let _ = writeln!(out, "friction_tables_build {n}");
+    let Ok(x) = axial_state(&s, 8.0, 0.27) else {
+        exit(1)
+    };
+    let o = |v, sd| {
+        Some(Observation {
+            value: v,
+            sigma: sd,
+        })
+    };
+    let r = Readings {
+        psi0_rad: o(x.psi0_rad + 3e-4, 1e-3),
+        psie_rad: o(x.psie_rad - 2e-4, 1e-3),
+        a_eq_m: o(0.27 + 5e-5, 1e-4),
+    };
+    let (n, f) = cost(|| fused_with_friction(&s, &r));
+    let _ = writeln!(
+        out,
+        "friction_fit_exact {n} p2={:?}",
+        f.ok().map(|f| f.p2_n)
+    );
+    let (n, f) = cost(|| fast.fit(&r));
+    let _ = writeln!(
+        out,
+        "friction_fit_tables {n} p2={:?}",
+        f.as_ref().ok().map(|f| (f.p2_n, f.iterations))
+    );
+    // As the pipeline calls it: started at the previous sample's length.
+    let hint = f.ok().map(|f| f.a_eq_m + 2e-6);
+    let (n, f) = cost(|| fast.fit_near(&r, hint));
+    let _ = writeln!(
+        out,
+        "friction_fit_tables_warm {n} p2={:?}",
+        f.as_ref().ok().map(|f| (f.p2_n, f.iterations))
+    );
+    let hint = f.as_ref().ok().map(|f| f.a_eq_m + 1e-4);
+    let (n, f) = cost(|| fast.fit_near(&r, hint));
+    let _ = writeln!(
+        out,
+        "friction_fit_tables_jump {n} p2={:?}",
+        f.ok().map(|f| (f.p2_n, f.iterations))
+    );
+    let (n, _) = cost(|| libm::cos(core::hint::black_box(0.7f64)));
+    let _ = writeln!(out, "libm_cos_f64 {n}");
+    let (n, _) = cost(|| core::hint::black_box(0.7f64) / core::hint::black_box(0.3f64));
+    let _ = writeln!(out, "f64_divide {n}");
+    let v = core::hint::black_box(0.7f64);
+    let (n, _) = cost(|| libm::sincos(core::hint::black_box(v)));
+    let _ = writeln!(out, "libm_sincos_f64 {n}");
+    let (n, _) = cost(|| libm::sqrt(core::hint::black_box(v)));
+    let _ = writeln!(out, "libm_sqrt_f64 {n}");
+    let (n, _) = cost(|| {
+        let mut p = core::hint::black_box(1.0f64);
+        for _ in 0..100 {
+            p = p * v + 0.3;
+        }
+        p
+    });
+    let _ = writeln!(out, "f64_multiply_add_x100 {n}");
 
     // The pipeline at 1 kHz on a settled plateau of the step-load scenario.
     let Some(sc) = scenario("step-load") else {
