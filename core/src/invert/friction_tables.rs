@@ -198,7 +198,7 @@ impl Right {
 /// arithmetic against 3.55 million for the exact fit (BENCHMARKS.md).
 /// Build once per configuration (about 1,200 exact arm solutions: 1-2 ms
 /// on a desktop, 72 million instructions on the M4F) and keep: the tables
-/// take about 14 KiB.
+/// take about 16 KiB (9.2 KiB left, 6.4 KiB right).
 ///
 /// ```
 /// # fn main() -> Result<(), elastica_core::Error> {
