@@ -1,0 +1,203 @@
+//! The elastica scale firmware on an STM32F411CEU6 "Black Pill": the
+//! unchanged application with the real sensors. Board code only: clocks,
+//! pins and peripherals wired to `elastica_firmware::app::App`; no
+//! measurement logic. Pinout and flashing: README.md in this folder.
+//!
+//! * Angles: two AS5048A on SPI1 (PA5 SCK, PA6 MISO, PA7 MOSI; chip
+//!   selects PB0 for psi0, PB1 for psie), SPI mode 1 at 1 MHz, one read of
+//!   each per millisecond.
+//! * Sliding length: the quadrature encoder on TIM2 in encoder mode (PA15
+//!   channel 1, PB3 channel 2), a 32-bit hardware counter: no edge is
+//!   missed at any speed the rod can move. (The hardware counts x4 and has
+//!   no invalid-transition flag: `quad_invalid` stays 0.)
+//! * Host link: USART1 (PA9 TX, PA10 RX), 115,200 baud 8N1, the protocol
+//!   of PROTOCOL.md.
+//! * Store: flash sectors 6 and 7 (two power-fail-safe slots).
+//! * Log: defmt over RTT (`probe-rs run` prints it).
+//! * Watchdog: the IWDG, fed every pass of the main loop, 8 s period (a
+//!   flash sector erase stalls the CPU for up to 2 s; the per-scale tables
+//!   take 0.7 s to build at start and on a configuration change).
+//! * Clock: 25 MHz crystal, 100 MHz core; SysTick counts milliseconds.
+#![no_std]
+#![no_main]
+
+mod flash;
+mod tx_queue;
+
+use core::cell::RefCell;
+use core::sync::atomic::{AtomicU32, Ordering};
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::{entry, exception};
+use defmt_rtt as _;
+use elastica_firmware::app::App;
+use elastica_firmware::drivers::as5048a::As5048a;
+use elastica_firmware::pipeline::config::CONFIG_FORMAT;
+use elastica_firmware::pipeline::{AngleSample, RawSample};
+use elastica_firmware::storage::Store;
+use embedded_hal::spi::SpiDevice;
+use embedded_hal_bus::spi::RefCellDevice;
+use embedded_hal_nb::serial::Read as _;
+use embedded_hal_nb::serial::Write as _;
+use flash::BoardFlash;
+use panic_probe as _;
+use stm32f4xx_hal::flash::LockedFlash;
+use stm32f4xx_hal::gpio::PinState;
+use stm32f4xx_hal::hal_02::Qei as _;
+use stm32f4xx_hal::qei::Qei;
+use stm32f4xx_hal::serial::config::Config as SerialConfig;
+use stm32f4xx_hal::signature::Uid;
+use stm32f4xx_hal::spi::{Mode, Phase, Polarity, Spi};
+use stm32f4xx_hal::watchdog::IndependentWatchdog;
+use stm32f4xx_hal::{pac, prelude::*};
+use tx_queue::TxQueue;
+
+/// Host link speed (baud).
+const BAUD: u32 = 115_200;
+/// Sensor sampling period (ms): 1 kHz.
+const SAMPLE_PERIOD_MS: u32 = 1;
+/// The store: sector 6 (offset from 0x08000000) and sector 7, one slot each.
+const STORE_BASE: u32 = 0x0004_0000;
+const STORE_SLOT: u32 = 0x0002_0000;
+/// Watchdog period (ms).
+const WATCHDOG_MS: u32 = 8_000;
+
+static MILLIS: AtomicU32 = AtomicU32::new(0);
+
+#[exception]
+fn SysTick() {
+    MILLIS.fetch_add(1, Ordering::Relaxed);
+}
+
+/// One angle encoder's sample: the code, or invalid when the read failed
+/// (bus error, parity, the device's error flag).
+fn sample<S: SpiDevice>(enc: &mut As5048a<S>, last: &mut u16) -> AngleSample {
+    match enc.angle() {
+        Ok(code) => {
+            *last = code;
+            AngleSample { code, valid: true }
+        }
+        Err(_) => AngleSample {
+            code: *last,
+            valid: false,
+        },
+    }
+}
+
+/// A 64-bit device id from the chip's 96-bit unique id (FNV-1a).
+fn device_id() -> u64 {
+    let uid = Uid::get();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let bytes = uid
+        .x()
+        .to_le_bytes()
+        .into_iter()
+        .chain(uid.y().to_le_bytes())
+        .chain([uid.waf_num()]);
+    for b in bytes.chain(uid.lot_num().bytes()) {
+        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+#[entry]
+fn main() -> ! {
+    let (Some(dp), Some(mut cp)) = (pac::Peripherals::take(), cortex_m::Peripherals::take()) else {
+        halt()
+    };
+    let mut watchdog = IndependentWatchdog::new(dp.IWDG);
+    watchdog.start(WATCHDOG_MS.millis());
+
+    let rcc = dp.RCC.constrain();
+    let clocks = rcc.cfgr.use_hse(25.MHz()).sysclk(100.MHz()).freeze();
+    cp.SYST.set_clock_source(SystClkSource::Core);
+    cp.SYST.set_reload(clocks.hclk().raw() / 1000 - 1);
+    cp.SYST.clear_current();
+    cp.SYST.enable_counter();
+    cp.SYST.enable_interrupt();
+
+    let gpioa = dp.GPIOA.split();
+    let gpiob = dp.GPIOB.split();
+
+    let Ok(serial) = dp.USART1.serial(
+        (gpioa.pa9, gpioa.pa10),
+        SerialConfig::default().baudrate(BAUD.bps()),
+        &clocks,
+    ) else {
+        halt()
+    };
+    let (mut tx, mut rx) = serial.split();
+
+    let mode = Mode {
+        polarity: Polarity::IdleLow,
+        phase: Phase::CaptureOnSecondTransition,
+    };
+    let spi = Spi::new(
+        dp.SPI1,
+        (gpioa.pa5, gpioa.pa6, gpioa.pa7),
+        mode,
+        1.MHz(),
+        &clocks,
+    );
+    let bus = RefCell::new(spi);
+    let cs_psi0 = gpiob.pb0.into_push_pull_output_in_state(PinState::High);
+    let cs_psie = gpiob.pb1.into_push_pull_output_in_state(PinState::High);
+    // Chip select pins cannot fail to switch (the error type is Infallible).
+    let Ok(d0) = RefCellDevice::new_no_delay(&bus, cs_psi0);
+    let Ok(de) = RefCellDevice::new_no_delay(&bus, cs_psie);
+    let (mut enc_psi0, mut enc_psie) = (As5048a::new(d0), As5048a::new(de));
+
+    // PA15 and PB3 leave reset as JTAG pins (SWD needs only PA13/PA14):
+    // inputs with pull-ups first, for open-collector encoder outputs.
+    let qei = Qei::new(
+        dp.TIM2,
+        (
+            gpioa.pa15.into_pull_up_input(),
+            gpiob.pb3.into_pull_up_input(),
+        ),
+    );
+
+    let flash = BoardFlash::new(LockedFlash::new(dp.FLASH));
+    let Ok(store) = Store::new(flash, STORE_BASE, STORE_SLOT, CONFIG_FORMAT) else {
+        halt()
+    };
+    // The application (its per-scale tables are 16 KiB) lives in a static,
+    // not on the stack.
+    let Some(app) = cortex_m::singleton!(: App<BoardFlash> = App::new(store, device_id())) else {
+        halt()
+    };
+    defmt::info!("elastica scale on STM32F411: running");
+
+    let mut out = [0u8; 1024];
+    let mut queue = TxQueue::<4096>::new();
+    let (mut code0, mut code_e) = (0u16, 0u16);
+    let mut last_sample = MILLIS.load(Ordering::Relaxed);
+    loop {
+        watchdog.feed();
+        // Host bytes as they come (the USART holds one at a time).
+        while let Ok(b) = rx.read() {
+            let n = app.on_bytes(last_sample, &[b], &mut out);
+            queue.push(&out[..n]);
+        }
+        queue.drain(|b| tx.write(b).is_ok());
+        let now = MILLIS.load(Ordering::Relaxed);
+        if now.wrapping_sub(last_sample) >= SAMPLE_PERIOD_MS {
+            last_sample = now;
+            let raw = RawSample {
+                psi0: Some(sample(&mut enc_psi0, &mut code0)),
+                psie: Some(sample(&mut enc_psie, &mut code_e)),
+                // TIM2 counts in 32 bits: the count read as signed.
+                quad_count: qei.count() as i32,
+                quad_invalid: 0,
+            };
+            let n = app.on_sample(now, raw, &mut out);
+            queue.push(&out[..n]);
+        }
+    }
+}
+
+/// Stops: the watchdog then restarts the board.
+fn halt() -> ! {
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
