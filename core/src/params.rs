@@ -30,6 +30,22 @@ pub struct Scale {
 }
 
 impl Scale {
+    /// All zero bits: not a valid scale, only a placeholder in storage
+    /// that is filled before use (see `FrictionInverter::EMPTY`).
+    pub(crate) const ZERO: Scale = Scale {
+        alpha: 0.0,
+        p1: 0.0,
+        b: 0.0,
+        lbar: 0.0,
+        l_star: 0.0,
+        sa: 0.0,
+        ca: 0.0,
+        cos_alpha: 0.0,
+        comp_alpha: 0.0,
+        half_comp: (0.0, 0.0),
+        far_comp: (0.0, 0.0),
+    };
+
     /// Validates and builds a scale.
     ///
     /// Errors name the first offending field: non-finite values, zero or

@@ -4,8 +4,10 @@
 
 use crate::pipeline::config::CONFIG_BYTES;
 use crate::pipeline::zero::ZERO_TARE_BYTES;
-use crate::pipeline::{Config, Measurement, Pipeline, RawSample, Status, ZeroTare};
+use crate::pipeline::{Config, Measurement, Pipeline, RawSample, Status, ZeroTare, scale_of};
 use crate::storage::{MAX_PAYLOAD, Store};
+use core::borrow::BorrowMut;
+use elastica_core::invert::FrictionInverter;
 use elastica_proto::{Calibration, Decoder, Frame, MAX_ENCODED, Message, encode};
 use embedded_storage::nor_flash::NorFlash;
 
@@ -53,8 +55,12 @@ impl Out<'_> {
 }
 
 /// The application.
-pub struct App<F> {
-    pipeline: Pipeline,
+///
+/// `T` is the storage of the pipeline's per-scale tables (see
+/// [`Pipeline`]): by value by default, a `&'static mut FrictionInverter`
+/// on a board ([`App::with_tables`]).
+pub struct App<F, T = FrictionInverter> {
+    pipeline: Pipeline<T>,
     store: Store<F>,
     decoder: Decoder,
     device_id: u64,
@@ -96,10 +102,21 @@ fn set(c: &mut Config, k: u8, v: f64) -> bool {
 }
 
 impl<F: NorFlash> App<F> {
+    /// Starts, with the tables held by value (desktop and tests): see
+    /// [`App::with_tables`].
+    pub fn new(store: Store<F>, device_id: u64) -> Self {
+        App::with_tables(store, device_id, FrictionInverter::EMPTY)
+    }
+}
+
+impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// Starts: the stored configuration if there is a valid one, else the
     /// defaults. The store is made with format
-    /// [`crate::pipeline::config::CONFIG_FORMAT`].
-    pub fn new(mut store: Store<F>, device_id: u64) -> Self {
+    /// [`crate::pipeline::config::CONFIG_FORMAT`]. `tables` is where the
+    /// pipeline keeps its per-scale tables (what it holds does not matter:
+    /// the first sample builds them there), e.g. a board's
+    /// `ConstStaticCell<FrictionInverter>` of [`FrictionInverter::EMPTY`].
+    pub fn with_tables(mut store: Store<F>, device_id: u64, tables: T) -> Self {
         let mut buf = [0u8; MAX_PAYLOAD];
         let loaded = store.load(&mut buf);
         let storage_ok = loaded.is_ok();
@@ -118,20 +135,17 @@ impl<F: NorFlash> App<F> {
         );
         // A stored configuration that core rejects falls back to the
         // defaults, which are a valid scale (tested).
-        let pipeline = match Pipeline::new(cfg) {
-            Ok(mut p) => {
-                if let Some(z) = zero {
-                    p.restore_zero_tare(z);
-                }
-                p
-            }
-            Err(_) => match Pipeline::new(Config::default()) {
-                Ok(p) => p,
+        let (cfg, scale, zero) = match scale_of(&cfg) {
+            Ok(s) => (cfg, s, zero),
+            Err(_) => match scale_of(&Config::default()) {
+                Ok(s) => (Config::default(), s, None),
                 Err(_) => unreachable_defaults(),
             },
         };
-        App {
-            pipeline,
+        // The pipeline's tables (16 KiB) are built in place by the first
+        // sample, once the App stands where the caller keeps it.
+        let mut app = App {
+            pipeline: Pipeline::with_tables(cfg, scale, tables),
             store,
             decoder: Decoder::new(),
             device_id,
@@ -141,7 +155,11 @@ impl<F: NorFlash> App<F> {
             last: None,
             held_codes: (0, 0),
             storage_ok,
+        };
+        if let Some(z) = zero {
+            app.pipeline.restore_zero_tare(z);
         }
+        app
     }
 
     /// The store, back (e.g. to simulate a reboot).
@@ -150,7 +168,7 @@ impl<F: NorFlash> App<F> {
     }
 
     /// The pipeline.
-    pub fn pipeline(&self) -> &Pipeline {
+    pub fn pipeline(&self) -> &Pipeline<T> {
         &self.pipeline
     }
 
@@ -253,9 +271,8 @@ impl<F: NorFlash> App<F> {
     }
 
     fn reconfigure(&mut self, c: Config, of: u8) -> Result<(), Message> {
-        match Pipeline::new(c) {
-            Ok(p) => {
-                self.pipeline = p;
+        match self.pipeline.reconfigure(c) {
+            Ok(()) => {
                 if self.persist() {
                     Ok(())
                 } else {
@@ -385,7 +402,7 @@ impl<F: NorFlash> App<F> {
 
 /// Unreachable in practice: `Config::default()` is a valid scale (tested
 /// in `default_configuration_is_valid`); halts rather than panics.
-fn unreachable_defaults() -> Pipeline {
+fn unreachable_defaults() -> ! {
     loop {
         core::hint::spin_loop();
     }

@@ -10,12 +10,14 @@ mod uart;
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
+use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
 use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::ram_flash::RamFlash;
 use elastica_firmware::sim_source::{now_ms, raw_sample};
 use elastica_firmware::storage::Store;
 use elastica_sim::{Simulator, scenario};
+use static_cell::ConstStaticCell;
 
 /// The MPS2 system clock (Hz).
 const SYSCLK_HZ: u32 = 25_000_000;
@@ -29,6 +31,8 @@ const SAMPLE_RATE_HZ: f64 = 50.0;
 const DEVICE_ID: u64 = 0x0E1A_5386;
 
 static MILLIS: AtomicU32 = AtomicU32::new(0);
+/// Storage of the pipeline's per-scale tables.
+static TABLES: ConstStaticCell<FrictionInverter> = ConstStaticCell::new(FrictionInverter::EMPTY);
 
 #[exception]
 fn SysTick() {
@@ -56,7 +60,12 @@ fn main() -> ! {
     ) else {
         halt()
     };
-    let mut app = App::new(store, DEVICE_ID);
+    // The per-scale tables (16 KiB) in a zero-initialised static, as on a
+    // real board.
+    let Some(tables) = TABLES.try_take() else {
+        halt()
+    };
+    let mut app = App::with_tables(store, DEVICE_ID, tables);
     let Some(sc) = scenario(SCENARIO) else { halt() };
     // The pipeline's software double arithmetic costs more per update than
     // the emulated CPU gives at 1 kHz: sample at SAMPLE_RATE_HZ (the

@@ -29,6 +29,7 @@ use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use defmt_rtt as _;
+use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
 use elastica_firmware::drivers::as5048a::As5048a;
 use elastica_firmware::pipeline::config::CONFIG_FORMAT;
@@ -40,6 +41,7 @@ use embedded_hal_nb::serial::Read as _;
 use embedded_hal_nb::serial::Write as _;
 use flash::BoardFlash;
 use panic_probe as _;
+use static_cell::ConstStaticCell;
 use stm32f4xx_hal::flash::LockedFlash;
 use stm32f4xx_hal::gpio::PinState;
 use stm32f4xx_hal::hal_02::Qei as _;
@@ -62,6 +64,8 @@ const STORE_SLOT: u32 = 0x0002_0000;
 const WATCHDOG_MS: u32 = 8_000;
 
 static MILLIS: AtomicU32 = AtomicU32::new(0);
+/// Storage of the pipeline's per-scale tables.
+static TABLES: ConstStaticCell<FrictionInverter> = ConstStaticCell::new(FrictionInverter::EMPTY);
 
 #[exception]
 fn SysTick() {
@@ -160,9 +164,14 @@ fn main() -> ! {
     let Ok(store) = Store::new(flash, STORE_BASE, STORE_SLOT, CONFIG_FORMAT) else {
         halt()
     };
-    // The application (its per-scale tables are 16 KiB) lives in a static,
-    // not on the stack.
-    let Some(app) = cortex_m::singleton!(: App<BoardFlash> = App::new(store, device_id())) else {
+    // The per-scale tables (16 KiB) live in a zero-initialised static
+    // (.bss), never on the stack; the application (1.5 KiB) in another.
+    let Some(tables) = TABLES.try_take() else {
+        halt()
+    };
+    let Some(app) = cortex_m::singleton!(
+        : App<BoardFlash, &'static mut FrictionInverter> = App::with_tables(store, device_id(), tables)
+    ) else {
         halt()
     };
     defmt::info!("elastica scale on STM32F411: running");

@@ -53,17 +53,17 @@ const RIGHT_SEGMENTS: usize = 31;
 /// Newton steps on the sliding length, at most.
 const MAX_STEPS: u8 = 20;
 
-/// The left arm's table (inline: no allocation in this crate).
-#[derive(Debug, Clone, PartialEq)]
-#[allow(clippy::large_enum_variant)]
+/// What the left table holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum LeftArm {
+    /// Not built, or a scale whose table could not be built (a rod so
+    /// short that its arm solutions fail): every fit is the exact one.
+    /// First, so that [`FrictionInverter::EMPTY`] is all zero bits.
+    Missing,
     /// alpha = 0: psi0 is 0 for every length.
     Flat,
     /// psi0(u) from the table.
-    Table(Left),
-    /// A scale whose table could not be built (a rod so short that its
-    /// arm solutions fail): every fit is the exact one.
-    Missing,
+    Table,
 }
 
 /// `psi0(u)` on equal segments of `[0, u_hi]`, evaluated at a length `a`
@@ -93,34 +93,38 @@ struct LeftPoint {
 }
 
 impl Left {
-    fn new(s: &Scale, u_per_m: f64, u_total: f64) -> Result<Self> {
+    /// All zero (no segment).
+    const EMPTY: Left = Left {
+        segments: 0,
+        per_m: 0.0,
+        per_m_f32: 0.0,
+        a_hi: 0.0,
+        coeffs: [[0.0; LEFT_N]; LEFT_SEGMENTS],
+        second: [[0.0; LEFT_N - 2]; LEFT_SEGMENTS],
+        third: [[0.0; LEFT_N - 3]; LEFT_SEGMENTS],
+    };
+
+    /// Fills the table in place (no 9 KiB temporaries on the stack).
+    fn fill(&mut self, s: &Scale, u_per_m: f64, u_total: f64) -> Result<()> {
+        self.segments = 0;
         let u_hi = u_total.min(U_MAX);
         let segments = (libm::ceil(u_hi / LEFT_WIDTH) as usize).clamp(1, LEFT_SEGMENTS);
         let width = u_hi / segments as f64;
-        let mut coeffs = [[0.0; LEFT_N]; LEFT_SEGMENTS];
-        let mut second = [[0.0; LEFT_N - 2]; LEFT_SEGMENTS];
-        let mut third = [[0.0; LEFT_N - 3]; LEFT_SEGMENTS];
         for j in 0..segments {
             let lo = width * j as f64;
-            let c = interpolate(|u| Ok(solve_left_arm(s, u)?.psi0), lo, lo + width)?;
-            second[j] = derivative_f32(&c, 2);
-            third[j] = derivative_f32(&c, 3);
-            coeffs[j] = c;
+            self.coeffs[j] = interpolate(|u| Ok(solve_left_arm(s, u)?.psi0), lo, lo + width)?;
+            self.second[j] = derivative_f32(&self.coeffs[j], 2);
+            self.third[j] = derivative_f32(&self.coeffs[j], 3);
         }
-        let per_m = 2.0 / width * u_per_m;
-        Ok(Left {
-            segments,
-            per_m,
-            per_m_f32: per_m as f32,
-            a_hi: u_hi / u_per_m,
-            coeffs,
-            second,
-            third,
-        })
+        self.per_m = 2.0 / width * u_per_m;
+        self.per_m_f32 = self.per_m as f32;
+        self.a_hi = u_hi / u_per_m;
+        self.segments = segments;
+        Ok(())
     }
 
     fn at(&self, a: f64) -> Option<LeftPoint> {
-        if !(0.0..=self.a_hi).contains(&a) {
+        if self.segments == 0 || !(0.0..=self.a_hi).contains(&a) {
             return None;
         }
         // x = (u - lo) 2/width - 1 on segment j = floor(u / width).
@@ -154,11 +158,21 @@ fn pow2(k: i32) -> f64 {
 }
 
 impl Right {
-    fn new(s: &Scale) -> Result<Self> {
-        let mut coeffs = [[0.0; RIGHT_N]; RIGHT_SEGMENTS];
-        let mut slope = [[0.0; RIGHT_N - 1]; RIGHT_SEGMENTS];
+    /// All zero.
+    const EMPTY: Right = Right {
+        coeffs: [[0.0; RIGHT_N]; RIGHT_SEGMENTS],
+        slope: [[0.0; RIGHT_N - 1]; RIGHT_SEGMENTS],
+    };
+
+    /// Fills the table in place.
+    fn fill(&mut self, s: &Scale) -> Result<()> {
         let comp = s.comp_alpha;
-        for (k, (c, c1)) in coeffs.iter_mut().zip(slope.iter_mut()).enumerate() {
+        for (k, (c, c1)) in self
+            .coeffs
+            .iter_mut()
+            .zip(self.slope.iter_mut())
+            .enumerate()
+        {
             let lo = FRAC_PI_2 * pow2(-(k as i32) - 1);
             *c = interpolate(
                 |t| {
@@ -170,7 +184,7 @@ impl Right {
             )?;
             *c1 = derivative_f32(c, 1);
         }
-        Ok(Right { coeffs, slope })
+        Ok(())
     }
 
     /// `(h, dh/dt)` at `t` in `(0, pi/2]`, or `None` below the last octave.
@@ -219,9 +233,11 @@ pub struct FrictionInverter {
     scale: Scale,
     /// sqrt(P1 / B) (1/m): u per metre of left arm.
     u_per_m: f64,
-    left: LeftArm,
-    /// `None` when it could not be built (every fit is then the exact one).
-    right: Option<Right>,
+    left_arm: LeftArm,
+    left: Left,
+    /// False when it could not be built (every fit is then the exact one).
+    right_ok: bool,
+    right: Right,
 }
 
 impl FrictionInverter {
@@ -229,27 +245,54 @@ impl FrictionInverter {
     /// fail (degenerate scales, such as a rod of 1e-200 m) is left out and
     /// every fit is then the exact one.
     pub fn new(s: &Scale) -> Self {
-        let u_per_m = libm::sqrt(s.p1_n() / s.b_nm2());
-        let u_total = s.lbar_m() * u_per_m;
-        let left = if s.alpha_rad() == 0.0 {
+        let mut f = Self::without_tables(s);
+        f.rebuild(s);
+        f
+    }
+
+    /// Storage for tables, all zero bits (so a `static` of it lies in .bss
+    /// and is never built on a stack): no tables and no scale. Fill it
+    /// with [`FrictionInverter::rebuild`] before use; until then every fit
+    /// is refused by the exact fit's checks of its zero scale.
+    pub const EMPTY: FrictionInverter = FrictionInverter::without_tables(&Scale::ZERO);
+
+    /// No tables yet (every fit is the exact one) until
+    /// [`FrictionInverter::rebuild`].
+    pub const fn without_tables(s: &Scale) -> Self {
+        FrictionInverter {
+            scale: *s,
+            u_per_m: 0.0,
+            left_arm: LeftArm::Missing,
+            left: Left::EMPTY,
+            right_ok: false,
+            right: Right::EMPTY,
+        }
+    }
+
+    /// Rebuilds the tables in place for another scale: what an instrument
+    /// calls on a configuration change, so that the 16 KiB of tables are
+    /// never a temporary on its stack.
+    pub fn rebuild(&mut self, s: &Scale) {
+        self.scale = *s;
+        self.u_per_m = libm::sqrt(s.p1_n() / s.b_nm2());
+        let u_total = s.lbar_m() * self.u_per_m;
+        self.left_arm = if s.alpha_rad() == 0.0 {
             LeftArm::Flat
         } else if !(u_total.is_finite() && u_total > 1e-150) {
             LeftArm::Missing
         } else {
-            Left::new(s, u_per_m, u_total).map_or(LeftArm::Missing, LeftArm::Table)
+            match self.left.fill(s, self.u_per_m, u_total) {
+                Ok(()) => LeftArm::Table,
+                Err(_) => LeftArm::Missing,
+            }
         };
-        FrictionInverter {
-            scale: *s,
-            u_per_m,
-            left,
-            right: Right::new(s).ok(),
-        }
+        self.right_ok = self.right.fill(s).is_ok();
     }
 
     /// Whether both tables were built (else [`FrictionInverter::fit`] is
     /// always the exact fit).
     pub fn has_tables(&self) -> bool {
-        self.right.is_some() && self.left != LeftArm::Missing
+        self.right_ok && self.left_arm != LeftArm::Missing
     }
 
     /// The scale the tables were built for.
@@ -276,7 +319,7 @@ impl FrictionInverter {
 
     /// psi0 (rad) and its first three derivatives in a (per m^k) at `a`.
     fn left_at(&self, a: f64) -> Option<LeftPoint> {
-        match &self.left {
+        match self.left_arm {
             LeftArm::Flat => Some(LeftPoint {
                 psi0: 0.0,
                 d1: 0.0,
@@ -284,7 +327,7 @@ impl FrictionInverter {
                 d3: 0.0,
             }),
             LeftArm::Missing => None,
-            LeftArm::Table(t) => t.at(a),
+            LeftArm::Table => self.left.at(a),
         }
     }
 
@@ -311,7 +354,7 @@ impl FrictionInverter {
             return Ok(None);
         }
         let t = PI - psie;
-        let Some((h, dh)) = self.right.as_ref().and_then(|r| r.at(t)) else {
+        let Some((h, dh)) = self.right.at(t).filter(|_| self.right_ok) else {
             return Ok(None);
         };
         let a_top = lbar * (1.0 - 1e-12);
@@ -502,7 +545,8 @@ mod tests {
     fn table_errors(s: &Scale) -> (f64, f64) {
         let inv = FrictionInverter::new(s);
         let mut worst_l = 0.0f64;
-        if let LeftArm::Table(left) = &inv.left {
+        if inv.left_arm == LeftArm::Table {
+            let left = &inv.left;
             for i in 0..=4000 {
                 let a = left.a_hi * i as f64 / 4000.0;
                 let exact = solve_left_arm(s, a * inv.u_per_m).unwrap().psi0;
@@ -515,7 +559,7 @@ mod tests {
             let t = FRAC_PI_2 * libm::pow(2.0, -31.0 * i as f64 / 4000.0);
             let d = (FRAC_PI_2 - t) + s.comp_alpha;
             let exact = right_at(s, Side::Far, t).arm.length() / libm::sqrt(d);
-            let (got, _) = inv.right.as_ref().unwrap().at(t).unwrap();
+            let (got, _) = inv.right.at(t).unwrap();
             worst_r = worst_r.max((got / exact - 1.0).abs());
         }
         (worst_l, worst_r)

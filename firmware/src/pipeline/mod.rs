@@ -47,6 +47,6 @@ pub mod status;
 pub mod zero;
 
 pub use config::Config;
-pub use run::{AngleSample, CommandError, Measurement, Pipeline, RawSample};
+pub use run::{AngleSample, CommandError, Measurement, Pipeline, RawSample, scale_of};
 pub use status::Status;
 pub use zero::ZeroTare;

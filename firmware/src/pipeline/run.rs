@@ -5,6 +5,7 @@ use super::convert;
 use super::stability::Stability;
 use super::status::Status;
 use super::zero::ZeroTare;
+use core::borrow::BorrowMut;
 use elastica_core::invert::{FrictionInverter, Observation, Readings, angles, length_p2};
 use elastica_core::{Error, Result, Scale};
 
@@ -142,13 +143,21 @@ impl AngleTrack {
 }
 
 /// The measurement pipeline.
+///
+/// `T` holds the per-scale tables of the friction fit (16 KiB): by value
+/// by default, or a `&'static mut FrictionInverter` that a board keeps in
+/// a zero-initialised static, so that the tables are never a temporary on
+/// its stack.
 #[derive(Debug, Clone)]
-pub struct Pipeline {
+pub struct Pipeline<T = FrictionInverter> {
     cfg: Config,
     scale: Scale,
     /// The friction-aware fit from per-scale tables (built with the
     /// configuration; the same weights as core's exact fit).
-    fit: FrictionInverter,
+    fit: T,
+    /// Whether `fit` holds this configuration's tables (else the next
+    /// sample builds them in place).
+    tables_ready: bool,
     /// The last fitted sliding length (m): the next fit starts there.
     last_a_fit: Option<f64>,
     /// Gain of the angle filters, `2 / (filter_samples + 1)`.
@@ -168,17 +177,35 @@ pub struct Pipeline {
     last_gross: Option<f64>,
 }
 
+/// The validated scale of a configuration (what [`Pipeline::new`] checks).
+pub fn scale_of(cfg: &Config) -> Result<Scale> {
+    Scale::new(cfg.alpha_rad, cfg.p1_n, cfg.b_nm2, cfg.lbar_m, cfg.l_star_m)
+}
+
 impl Pipeline {
-    /// A pipeline for this configuration (validated through core's `Scale`).
+    /// A pipeline for this configuration (validated through core's
+    /// `Scale`), its tables built and held by value.
     pub fn new(cfg: Config) -> Result<Self> {
-        let scale = Scale::new(cfg.alpha_rad, cfg.p1_n, cfg.b_nm2, cfg.lbar_m, cfg.l_star_m)?;
-        let gain = 2.0 / (cfg.filter_samples.max(1) as f64 + 1.0);
-        Ok(Pipeline {
+        let scale = scale_of(&cfg)?;
+        let mut p = Pipeline::with_tables(cfg, scale, FrictionInverter::EMPTY);
+        p.build_tables();
+        Ok(p)
+    }
+}
+
+impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
+    /// A pipeline for a configuration already validated as `scale`, with
+    /// `tables` as the storage of its per-scale tables (their content does
+    /// not matter): the first sample builds them in place (0.7 s on a
+    /// 100 MHz Cortex-M4F).
+    pub fn with_tables(cfg: Config, scale: Scale, tables: T) -> Self {
+        let mut p = Pipeline {
             cfg,
-            fit: FrictionInverter::new(&scale),
+            fit: tables,
+            tables_ready: false,
             last_a_fit: None,
-            gain,
-            shrink: libm::sqrt(gain / (2.0 - gain)),
+            gain: 1.0,
+            shrink: 1.0,
             scale,
             psi0: AngleTrack::new(),
             psie: AngleTrack::new(),
@@ -191,7 +218,47 @@ impl Pipeline {
             zeroed: false,
             stability: Stability::new(cfg.stable_window),
             last_gross: None,
-        })
+        };
+        p.restart(cfg, scale);
+        p
+    }
+
+    /// Takes a new configuration in place: the same as a new pipeline
+    /// (filters, zero and tare start over) but with the per-scale tables
+    /// rebuilt where they are, so that no 16 KiB pipeline is a temporary on
+    /// the instrument's stack. An invalid configuration changes nothing.
+    pub fn reconfigure(&mut self, cfg: Config) -> Result<()> {
+        let scale = scale_of(&cfg)?;
+        self.restart(cfg, scale);
+        self.build_tables();
+        Ok(())
+    }
+
+    /// Builds the per-scale tables in place for the configuration in force.
+    fn build_tables(&mut self) {
+        self.fit.borrow_mut().rebuild(&self.scale);
+        self.tables_ready = true;
+    }
+
+    /// Every field but the tables, as a new pipeline has them.
+    fn restart(&mut self, cfg: Config, scale: Scale) {
+        let gain = 2.0 / (cfg.filter_samples.max(1) as f64 + 1.0);
+        self.cfg = cfg;
+        self.scale = scale;
+        self.last_a_fit = None;
+        self.gain = gain;
+        self.shrink = libm::sqrt(gain / (2.0 - gain));
+        self.psi0 = AngleTrack::new();
+        self.psie = AngleTrack::new();
+        self.invalid_rate = 0.0;
+        self.last_invalid = 0;
+        self.last_t_ms = None;
+        self.zero_n = 0.0;
+        self.tare_n = 0.0;
+        self.tared = false;
+        self.zeroed = false;
+        self.stability = Stability::new(cfg.stable_window);
+        self.last_gross = None;
     }
 
     /// The configuration in force.
@@ -201,6 +268,9 @@ impl Pipeline {
 
     /// Processes one tick.
     pub fn on_sample(&mut self, t_ms: u32, raw: RawSample) -> Measurement {
+        if !self.tables_ready {
+            self.build_tables();
+        }
         let c = self.cfg;
         let k = self.gain;
         let tol = 0.1;
@@ -328,7 +398,10 @@ impl Pipeline {
                     psie_rad: re,
                     a_eq_m: ra,
                 };
-                let f = self.fit.fit_near(&readings, self.last_a_fit.take());
+                let f = self
+                    .fit
+                    .borrow()
+                    .fit_near(&readings, self.last_a_fit.take());
                 self.last_a_fit = f.as_ref().ok().map(|f| f.a_eq_m);
                 let f = f?;
                 if (f.dof > 0 && f.chi2 / f.dof as f64 > c.max_chi2)

@@ -44,6 +44,100 @@ fn cost<R>(f: impl FnOnce() -> R) -> (u64, R) {
     )
 }
 
+/// Table storage for the two application runs, as a board keeps it.
+static TABLES_A: static_cell::ConstStaticCell<FrictionInverter> =
+    static_cell::ConstStaticCell::new(FrictionInverter::EMPTY);
+static TABLES_B: static_cell::ConstStaticCell<FrictionInverter> =
+    static_cell::ConstStaticCell::new(FrictionInverter::EMPTY);
+
+/// Stack painting: a word pattern below the stack pointer, and how deep
+/// a run overwrote it.
+const MARK: u32 = 0xA5A5_A5A5;
+/// How far below the present stack pointer to paint (bytes).
+const PAINT: usize = 256 * 1024;
+
+/// Paints `[sp - PAINT, sp - 512)` with MARK (512 bytes spare for this
+/// function's own frame).
+#[inline(never)]
+fn paint_stack() -> usize {
+    let sp = cortex_m::register::msp::read() as usize;
+    for a in (sp - PAINT..sp - 512).step_by(4) {
+        // SAFETY: free stack below the live frames, inside QEMU's 4 MiB RAM.
+        unsafe { (a as *mut u32).write_volatile(MARK) };
+    }
+    sp
+}
+
+/// Bytes of stack below `sp` that a run overwrote.
+fn stack_used(sp: usize) -> usize {
+    let mut a = sp - PAINT;
+    // SAFETY: the same painted range.
+    while a < sp && unsafe { (a as *const u32).read_volatile() } == MARK {
+        a += 4;
+    }
+    sp - a
+}
+
+/// The application as a board runs it: made in a static, 200 samples,
+/// a configuration change (the per-scale tables rebuilt), 200 samples.
+#[inline(never)]
+fn run_app(made: &mut usize) -> Option<u32> {
+    use elastica_firmware::app::{App, key};
+    use elastica_firmware::pipeline::config::CONFIG_FORMAT;
+    use elastica_firmware::ram_flash::RamFlash;
+    use elastica_firmware::storage::Store;
+    use elastica_proto::{Frame, Message, encode};
+    let store = Store::new(RamFlash::<2048, 1024>::new(), 0, 1024, CONFIG_FORMAT).ok()?;
+    let sp = paint_stack();
+    let tables = TABLES_A.try_take()?;
+    let app = cortex_m::singleton!(
+        : App<RamFlash<2048, 1024>, &'static mut FrictionInverter> = App::with_tables(store, 1, tables)
+    )?;
+    *made = stack_used(sp);
+    let sp = paint_stack();
+    let sc = scenario("step-load")?;
+    let mut sim = Simulator::new(sc.params, sc.timeline, 1).ok()?;
+    let mut tx = [0u8; 1024];
+    let mut frames = 0u32;
+    for i in 0..400 {
+        let s = sim.next_sample().ok()?;
+        if i == 200 {
+            let mut req = [0u8; 64];
+            let f = Frame {
+                seq: 7,
+                msg: Message::SetConfig {
+                    key: key::B_NM2,
+                    value: 0.101,
+                },
+            };
+            let n = encode(&f, &mut req).ok()?;
+            frames += (app.on_bytes(now_ms(&s), &req[..n], &mut tx) > 0) as u32;
+        }
+        let _ = app.on_sample(now_ms(&s), raw_sample(&s), &mut tx);
+    }
+    *made = (*made).max(stack_used(sp));
+    Some(frames)
+}
+
+/// Only the board's start: the App made into a static.
+#[inline(never)]
+fn make_app() -> bool {
+    use elastica_firmware::app::App;
+    use elastica_firmware::pipeline::config::CONFIG_FORMAT;
+    use elastica_firmware::ram_flash::RamFlash;
+    use elastica_firmware::storage::Store;
+    let Ok(store) = Store::new(RamFlash::<2048, 1024>::new(), 0, 1024, CONFIG_FORMAT) else {
+        return false;
+    };
+    let Some(tables) = TABLES_B.try_take() else {
+        return false;
+    };
+    cortex_m::singleton!(
+        : App<RamFlash<2048, 1024>, &'static mut FrictionInverter> = App::with_tables(store, 2, tables)
+    )
+    .is_some()
+}
+
 /// The plain baseline: bisection on core's forward model for a_eq(P2) = a.
 fn bisect_p2(s: &Scale, a: f64) -> f64 {
     let (mut lo, mut hi) = (4.5, 60.0);
@@ -92,6 +186,42 @@ fn main() -> ! {
     let _ = writeln!(out, "naive_bisection_forward {n} p2={p}");
     let (n, e) = cost(|| equilibrium(&s, 8.0));
     let _ = writeln!(out, "core_equilibrium {n} a={:?}", e.ok().map(|e| e.a_eq_m));
+
+    // Peak stack of the application, made and reconfigured as on a board.
+    let sp = paint_stack();
+    let mut made = 0;
+    let replied = run_app(&mut made);
+    let _ = writeln!(
+        out,
+        "app_stack_peak_bytes {} (reconfigured: {:?}; App::new alone {made})",
+        stack_used(sp),
+        replied
+    );
+    let sp = paint_stack();
+    let ok = make_app();
+    let _ = writeln!(out, "app_start_stack_bytes {} {ok}", stack_used(sp));
+    let sp = paint_stack();
+    let ok = Scale::new(0.5, 5.0, 0.1, 0.5, 0.1)
+        .map(|s| core::hint::black_box(FrictionInverter::new(&s)).has_tables());
+    let _ = writeln!(
+        out,
+        "friction_inverter_new_stack_bytes {} {:?}",
+        stack_used(sp),
+        ok
+    );
+    let sp = paint_stack();
+    let ok = Pipeline::new(Config::default()).map(|p| core::hint::black_box(p).config().p1_n);
+    let _ = writeln!(
+        out,
+        "pipeline_new_stack_bytes {} {:?}",
+        stack_used(sp),
+        ok.ok()
+    );
+    let sp = paint_stack();
+    let ok = scenario("step-load")
+        .and_then(|sc| Simulator::new(sc.params, sc.timeline, 1).ok())
+        .map(|mut sim| sim.next_sample().is_ok());
+    let _ = writeln!(out, "simulator_stack_bytes {} {:?}", stack_used(sp), ok);
 
     // The friction-aware fit: exact, and from the per-scale tables.
     let (n, fast) = cost(|| FrictionInverter::new(&s));
