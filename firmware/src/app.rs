@@ -255,6 +255,25 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         }
     }
 
+    /// The last measurement's status with what a command may have changed
+    /// since (zero, tare and the stability they restart) as it is now: a
+    /// Status right after a tare's Ack says tared, not the sample before.
+    fn status_now(&self) -> Status {
+        let moved = Status::STABLE | Status::ZEROED | Status::TARED;
+        let mut s = Status(self.last.map_or(0, |m| m.status.0) & !moved);
+        let z = self.pipeline.zero_tare();
+        if self.pipeline.is_stable() {
+            s.set(Status::STABLE);
+        }
+        if z.zeroed {
+            s.set(Status::ZEROED);
+        }
+        if z.tared {
+            s.set(Status::TARED);
+        }
+        s
+    }
+
     /// Acknowledges a zero or tare that took, once it is stored.
     fn zero_or_tare(&mut self, done: Result<(), crate::pipeline::CommandError>, of: u8) -> Message {
         match done {
@@ -335,7 +354,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 ack
             }
             Message::Status => Message::StatusReply {
-                flags: self.last.map_or(0, |m| m.status.0),
+                flags: self.status_now().0,
                 uptime_ms: now_ms,
                 rate_hz: self.stream.map_or(0, |s| s.0),
             },

@@ -345,3 +345,37 @@ fn a_tare_of_the_zeroed_load_still_counts_as_tared() {
         m => panic!("{m:?}"),
     }
 }
+
+/// A Status asked right after a tare's Ack, before any new sample, reports
+/// the tare (and no stability: the tare restarts the window). The QEMU
+/// end-to-end test saw the sample before the tare here.
+#[test]
+fn status_right_after_a_tare_reports_it() {
+    let sc = scenario("step-load").unwrap();
+    let mut sim = Simulator::new(sc.params, sc.timeline, 4).unwrap();
+    let mut app = App::new(store(SimFlash::new()), 1);
+    let mut host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+    run(&mut app, &mut sim, &mut host, 1000);
+    let flags =
+        |host: &mut Host, app: &mut App<SimFlash>| match host.reply(app, 1000, Message::Status) {
+            Message::StatusReply { flags, .. } => flags,
+            m => panic!("{m:?}"),
+        };
+    assert_eq!(
+        flags(&mut host, &mut app) & 0x181,
+        0x001,
+        "stable, neither zeroed nor tared"
+    );
+    assert_eq!(
+        host.reply(&mut app, 1000, Message::Tare),
+        Message::Ack { of: 0x05 }
+    );
+    assert_eq!(
+        flags(&mut host, &mut app) & 0x181,
+        0x100,
+        "tared, not yet stable again"
+    );
+}

@@ -61,11 +61,7 @@ PY
 # window (1 simulated s, several wall seconds here): a few tries.
 retry() { for _ in 1 2 3 4 5 6 7 8 9 10; do "$@" >/dev/null 2>&1 && return 0; sleep 1; done; "$@"; }
 retry "$elastica" zero --port "$port" || fail "zero"
-# A zero that waited for stability may leave repeats of its request queued
-# in the pty; let them drain before the tare (a late zero clears the tare).
-sleep 3
 retry "$elastica" tare --port "$port" || fail "tare"
-sleep 1
 st="$("$elastica" status --port "$port" --json)"
 grep -q 'zeroed' <<<"$st" && grep -q 'tared' <<<"$st" || fail "status after zero and tare: $st"
 "$elastica" config set --port "$port" scale_interval_n 0.02 >/dev/null || fail "config set"

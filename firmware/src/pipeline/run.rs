@@ -479,6 +479,12 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         self.stability.clear();
     }
 
+    /// Whether the weight is stable now (a zero or tare restarts the
+    /// window, so this can differ from the last measurement's status).
+    pub fn is_stable(&self) -> bool {
+        self.stable_gross().is_ok()
+    }
+
     fn stable_gross(&self) -> core::result::Result<f64, CommandError> {
         let band = self.cfg.stable_band_e * self.cfg.scale_interval_n;
         match self.last_gross {
