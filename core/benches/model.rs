@@ -161,6 +161,47 @@ fn bench(c: &mut Criterion) {
                 .sum::<f64>()
         })
     });
+    // The friction-aware fit: exact, and from per-scale tables (one
+    // inverter per scale of the cases, built outside the timing).
+    let held = |s: &Scale, e: &Equilibrium| {
+        let x = elastica_core::axial_state(s, e.p2_n, e.a_eq_m * 0.98).unwrap();
+        let o = |v: f64, sd: f64| {
+            Some(Observation {
+                value: v,
+                sigma: sd,
+            })
+        };
+        Readings {
+            psi0_rad: o(x.psi0_rad + 3e-4, 1e-3),
+            psie_rad: o(x.psie_rad - 2e-4, 1e-3),
+            a_eq_m: o(e.a_eq_m * 0.98 + 5e-5, 1e-4),
+        }
+    };
+    let fast: Vec<_> = cs
+        .iter()
+        .map(|(s, e)| (invert::FrictionInverter::new(s), held(s, e)))
+        .collect();
+    g.bench_function("fused_with_friction (exact, 3 readings)", |b| {
+        b.iter(|| {
+            fast.iter()
+                .map(|(f, r)| {
+                    invert::fused_with_friction(f.scale(), black_box(r))
+                        .unwrap()
+                        .p2_n
+                })
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("FrictionInverter::fit (tables, 3 readings)", |b| {
+        b.iter(|| {
+            fast.iter()
+                .map(|(f, r)| f.fit(black_box(r)).unwrap().p2_n)
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("FrictionInverter::new (once per scale)", |b| {
+        b.iter(|| invert::FrictionInverter::new(black_box(&cs[0].0)))
+    });
     g.finish();
     // Accuracy of the baseline, for the record.
     let worst = cs

@@ -45,6 +45,23 @@ pub struct FrictionFit {
     pub iterations: u8,
 }
 
+impl FrictionFit {
+    /// Whether every value is finite (a fit is returned only then).
+    pub(super) fn is_finite(&self) -> bool {
+        [
+            self.p2_n,
+            self.sigma_n,
+            self.friction_n,
+            self.friction_sigma_n,
+            self.a_eq_m,
+            self.chi2,
+            self.condition,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+}
+
 pub(super) fn need(o: Option<Observation>, q: Quantity) -> Result<Observation> {
     let o = o.ok_or(Error::NoReadings)?;
     if !(o.value.is_finite() && o.sigma.is_finite()) {
@@ -182,15 +199,7 @@ pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
         condition: k / p2,
         iterations,
     };
-    let all = [
-        fit.p2_n,
-        fit.sigma_n,
-        fit.friction_n,
-        fit.friction_sigma_n,
-        fit.a_eq_m,
-        fit.chi2,
-    ];
-    if all.iter().all(|v| v.is_finite()) {
+    if fit.is_finite() {
         Ok(fit)
     } else {
         Err(Error::NoConvergence)

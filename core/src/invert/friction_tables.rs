@@ -210,7 +210,7 @@ impl Right {
 /// exact fit itself), at a cost of a few hundred floating-point operations:
 /// 27,000-38,000 instructions on a Cortex-M4F with its software double
 /// arithmetic against 3.55 million for the exact fit (BENCHMARKS.md).
-/// Build once per configuration (about 1,200 exact arm solutions: 1-2 ms
+/// Build once per configuration (about 1,200 exact arm solutions: 0.3 ms
 /// on a desktop, 72 million instructions on the M4F) and keep: the tables
 /// take about 16 KiB (9.2 KiB left, 6.4 KiB right).
 ///
@@ -523,15 +523,7 @@ impl FrictionInverter {
             condition,
             iterations,
         };
-        let all = [
-            fit.p2_n,
-            fit.sigma_n,
-            fit.friction_n,
-            fit.friction_sigma_n,
-            fit.chi2,
-            fit.condition,
-        ];
-        Ok(all.iter().all(|v| v.is_finite()).then_some(fit))
+        Ok(fit.is_finite().then_some(fit))
     }
 }
 
