@@ -58,7 +58,7 @@ fn rel(a: f64, b: f64) -> f64 {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(1000))]
     /// Same weight as the exact fit to 1e-9 relative, the same held force,
-    /// chi-square and sigma to 1e-6.
+    /// chi-square to 1e-5, the sigmas to 1e-5 relative.
     #[test]
     fn matches_the_exact_fit(c in case()) {
         let Some(c) = c else { return Ok(()) };
@@ -76,12 +76,13 @@ proptest! {
                 // condition number (1e8 with psie within 1e-8 of pi).
                 let tol = 1e-9 + 8.0 * f64::EPSILON * x.condition;
                 prop_assert!(rel(f.p2_n, x.p2_n) < tol, "P2 {} vs {} (true {})", f.p2_n, x.p2_n, c.p2);
-                prop_assert!(rel(f.sigma_n, x.sigma_n) < 1e-6, "sigma {} vs {}", f.sigma_n, x.sigma_n);
+                // Sigmas use single-precision slopes: 1e-5 relative (they go out as f32).
+                prop_assert!(rel(f.sigma_n, x.sigma_n) < 1e-5, "sigma {} vs {}", f.sigma_n, x.sigma_n);
                 let scale = c.s.p1_n() + x.p2_n;
                 // The held force agrees far inside its own uncertainty.
                 prop_assert!((f.friction_n - x.friction_n).abs() < 1e-8 * scale + 1e-6 * x.friction_sigma_n, "F {} vs {}", f.friction_n, x.friction_n);
                 prop_assert!((f.chi2 - x.chi2).abs() < 1e-5 * (1.0 + x.chi2), "chi2 {} vs {}", f.chi2, x.chi2);
-                prop_assert!(rel(f.friction_sigma_n, x.friction_sigma_n) < 1e-6 || (f.friction_sigma_n - x.friction_sigma_n).abs() < 1e-9 * scale);
+                prop_assert!(rel(f.friction_sigma_n, x.friction_sigma_n) < 1e-5 || (f.friction_sigma_n - x.friction_sigma_n).abs() < 1e-9 * scale);
                 prop_assert_eq!(f.dof, x.dof);
                 // Started from a nearby length (the previous sample's fit),
                 // the same minimum.

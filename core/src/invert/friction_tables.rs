@@ -207,7 +207,9 @@ impl Right {
 /// [`fused_with_friction`] from per-scale tables: for every reading the
 /// same weight to within 1e-9 relative (2e-11 by construction of the
 /// stopping rule, plus eps times the condition number, which bounds the
-/// exact fit itself), at a cost of a few hundred floating-point operations:
+/// exact fit itself), the standard deviations to 1e-5 relative (their
+/// slopes are single precision), at a cost of a few hundred floating-point
+/// operations:
 /// 27,000-38,000 instructions on a Cortex-M4F with its software double
 /// arithmetic against 3.55 million for the exact fit (BENCHMARKS.md).
 /// Build once per configuration (about 1,200 exact arm solutions: 0.3 ms
