@@ -21,3 +21,4 @@ pub mod ram_flash;
 #[cfg(feature = "sim")]
 pub mod sim_source;
 pub mod storage;
+pub mod tx_queue;

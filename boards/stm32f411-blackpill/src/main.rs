@@ -22,7 +22,6 @@
 #![no_main]
 
 mod flash;
-mod tx_queue;
 
 use core::cell::RefCell;
 use core::sync::atomic::{AtomicU32, Ordering};
@@ -35,6 +34,7 @@ use elastica_firmware::drivers::as5048a::As5048a;
 use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::pipeline::{AngleSample, RawSample};
 use elastica_firmware::storage::Store;
+use elastica_firmware::tx_queue::TxQueue;
 use embedded_hal::spi::SpiDevice;
 use embedded_hal_bus::spi::RefCellDevice;
 use embedded_hal_nb::serial::Read as _;
@@ -51,7 +51,6 @@ use stm32f4xx_hal::signature::Uid;
 use stm32f4xx_hal::spi::{Mode, Phase, Polarity, Spi};
 use stm32f4xx_hal::watchdog::IndependentWatchdog;
 use stm32f4xx_hal::{pac, prelude::*};
-use tx_queue::TxQueue;
 
 /// Host link speed (baud).
 const BAUD: u32 = 115_200;

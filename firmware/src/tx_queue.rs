@@ -1,0 +1,105 @@
+//! Bytes for the host, queued and handed to a UART one at a time as it
+//! takes them, so that a board's 1 kHz sensor loop never waits for the
+//! line (a 40-byte frame takes 3.5 ms at 115,200 baud). Sans-IO: the board
+//! passes a closure that offers one byte to its UART.
+
+/// A byte ring of `N` bytes.
+pub struct TxQueue<const N: usize> {
+    buf: [u8; N],
+    head: usize,
+    len: usize,
+    /// Bytes dropped because the queue was full.
+    pub dropped: u32,
+}
+
+impl<const N: usize> TxQueue<N> {
+    /// An empty queue.
+    pub const fn new() -> Self {
+        TxQueue {
+            buf: [0; N],
+            head: 0,
+            len: 0,
+            dropped: 0,
+        }
+    }
+
+    /// Queues `bytes`; what does not fit is dropped and counted (the host
+    /// sees a frame fail its check and resynchronises).
+    pub fn push(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            if self.len == N {
+                self.dropped = self.dropped.wrapping_add(1);
+                continue;
+            }
+            self.buf[(self.head + self.len) % N] = b;
+            self.len += 1;
+        }
+    }
+
+    /// Hands queued bytes to `send` until it refuses one (returns false).
+    pub fn drain(&mut self, mut send: impl FnMut(u8) -> bool) {
+        while self.len > 0 && send(self.buf[self.head]) {
+            self.head = (self.head + 1) % N;
+            self.len -= 1;
+        }
+    }
+
+    /// Bytes waiting.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether nothing waits.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+impl<const N: usize> Default for TxQueue<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::TxQueue;
+    use proptest::prelude::*;
+    use std::vec::Vec;
+
+    proptest! {
+        /// Whatever the pushes and however slowly the line takes bytes,
+        /// they come out in order, and only overflow drops any (counted).
+        #[test]
+        fn bytes_come_out_in_order_and_overflow_is_counted(
+            chunks in prop::collection::vec(prop::collection::vec(any::<u8>(), 0..40), 0..30),
+            takes in prop::collection::vec(0usize..50, 30),
+        ) {
+            let mut q = TxQueue::<64>::new();
+            let (mut sent, mut expected) = (Vec::new(), Vec::new());
+            for (chunk, take) in chunks.iter().zip(takes.iter().cycle()) {
+                let room = 64 - q.len();
+                expected.extend_from_slice(&chunk[..chunk.len().min(room)]);
+                q.push(chunk);
+                let mut budget = *take;
+                q.drain(|b| {
+                    if budget == 0 {
+                        return false;
+                    }
+                    budget -= 1;
+                    sent.push(b);
+                    true
+                });
+            }
+            q.drain(|b| {
+                sent.push(b);
+                true
+            });
+            prop_assert!(q.is_empty());
+            prop_assert_eq!(&sent, &expected);
+            let pushed: usize = chunks.iter().map(Vec::len).sum();
+            prop_assert_eq!(q.dropped as usize, pushed - expected.len());
+        }
+    }
+}
