@@ -33,7 +33,12 @@ fn report_estimate(
     key: (&'static str, &'static str),
     e: &Estimate,
     sigma: Option<f64>,
-) {
+) -> Result<(), CliError> {
+    if sigma.is_some_and(|sd| !sd.is_finite()) {
+        return Err(CliError::invalid(
+            "the standard deviation of the result overflows: the reading sigmas are too large",
+        ));
+    }
     r.text("mode", mode).num(key.0, e.value, key.1);
     if let Some(sd) = sigma {
         r.num(
@@ -47,6 +52,7 @@ fn report_estimate(
         );
     }
     r.num("condition", e.condition, "");
+    Ok(())
 }
 
 /// Runs the chosen inversion.
@@ -75,13 +81,13 @@ pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
                 need(psie, "--psie-deg", "angles")?,
             )?;
             let sd = sigma_given(a, true, false).then(|| e.sigma(&sg));
-            report_estimate(&mut r, "angles", ("p2_n", "N"), &e, sd);
+            report_estimate(&mut r, "angles", ("p2_n", "N"), &e, sd)?;
         }
         Mode::Length => {
             let s = super::scale(&a.scale, "mode length")?;
             let e = invert::length(&s, need(a.a_eq, "--a-eq", "length")?)?;
             let sd = sigma_given(a, false, true).then(|| e.sigma(&sg));
-            report_estimate(&mut r, "length", ("p2_n", "N"), &e, sd);
+            report_estimate(&mut r, "length", ("p2_n", "N"), &e, sd)?;
         }
         Mode::RightArm => {
             let s = super::scale(&a.scale, "mode right-arm")?;
@@ -91,7 +97,7 @@ pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
                 need(psie, "--psie-deg", "right-arm")?,
             )?;
             let sd = sigma_given(a, true, true).then(|| e.sigma(&sg));
-            report_estimate(&mut r, "right-arm", ("p2_n", "N"), &e, sd);
+            report_estimate(&mut r, "right-arm", ("p2_n", "N"), &e, sd)?;
         }
         Mode::Stiffness => {
             // B is what this mode measures; the scale needs a placeholder.
@@ -106,7 +112,7 @@ pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
                 need(psi0, "--psi0-deg", "stiffness")?,
             )?;
             let sd = sigma_given(a, true, true).then(|| e.sigma(&sg));
-            report_estimate(&mut r, "stiffness", ("b_nm2", "N m^2"), &e, sd);
+            report_estimate(&mut r, "stiffness", ("b_nm2", "N m^2"), &e, sd)?;
         }
         Mode::Fused => fused(a, psi0, psie, &mut r)?,
         Mode::Friction => friction(a, psi0, psie, &mut r)?,
