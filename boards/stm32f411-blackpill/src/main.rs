@@ -176,7 +176,7 @@ fn main() -> ! {
     defmt::info!("elastica scale on STM32F411: running");
 
     let mut out = [0u8; 1024];
-    let mut queue = TxQueue::<4096>::new();
+    let mut queue = TxQueue::<2048>::new();
     let (mut code0, mut code_e) = (0u16, 0u16);
     let mut last_sample = MILLIS.load(Ordering::Relaxed);
     loop {
