@@ -43,6 +43,18 @@ impl Host {
     }
 }
 
+/// A fresh instrument (device id 1) on the step-load scenario, and a host.
+fn step_load_session(seed: u64) -> (App<SimFlash>, Simulator, Host) {
+    let sc = scenario("step-load").unwrap();
+    let sim = Simulator::new(sc.params, sc.timeline, seed).unwrap();
+    let app = App::new(store(SimFlash::new()), 1);
+    let host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+    (app, sim, host)
+}
+
 fn store(flash: SimFlash) -> Store<SimFlash> {
     Store::new(flash, 0, 2 * SECTOR as u32, CONFIG_FORMAT).unwrap()
 }
@@ -246,13 +258,7 @@ fn garbage_on_the_link_is_rejected_and_the_session_goes_on() {
 
 #[test]
 fn zero_and_tare_survive_a_reboot_and_a_new_calibration_clears_them() {
-    let sc = scenario("step-load").unwrap();
-    let mut sim = Simulator::new(sc.params, sc.timeline, 9).unwrap();
-    let mut app = App::new(store(SimFlash::new()), 1);
-    let mut host = Host {
-        seq: 0,
-        dec: Decoder::new(),
-    };
+    let (mut app, mut sim, mut host) = step_load_session(9);
     run(&mut app, &mut sim, &mut host, 1500);
     assert_eq!(
         host.reply(&mut app, 1500, Message::Zero),
@@ -319,13 +325,7 @@ fn a_record_of_the_configuration_alone_still_loads() {
 
 #[test]
 fn a_tare_of_the_zeroed_load_still_counts_as_tared() {
-    let sc = scenario("step-load").unwrap();
-    let mut sim = Simulator::new(sc.params, sc.timeline, 4).unwrap();
-    let mut app = App::new(store(SimFlash::new()), 1);
-    let mut host = Host {
-        seq: 0,
-        dec: Decoder::new(),
-    };
+    let (mut app, mut sim, mut host) = step_load_session(4);
     run(&mut app, &mut sim, &mut host, 1000);
     assert_eq!(
         host.reply(&mut app, 1000, Message::Zero),
@@ -351,13 +351,7 @@ fn a_tare_of_the_zeroed_load_still_counts_as_tared() {
 /// end-to-end test saw the sample before the tare here.
 #[test]
 fn status_right_after_a_tare_reports_it() {
-    let sc = scenario("step-load").unwrap();
-    let mut sim = Simulator::new(sc.params, sc.timeline, 4).unwrap();
-    let mut app = App::new(store(SimFlash::new()), 1);
-    let mut host = Host {
-        seq: 0,
-        dec: Decoder::new(),
-    };
+    let (mut app, mut sim, mut host) = step_load_session(4);
     run(&mut app, &mut sim, &mut host, 1000);
     let flags =
         |host: &mut Host, app: &mut App<SimFlash>| match host.reply(app, 1000, Message::Status) {
