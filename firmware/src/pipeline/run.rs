@@ -150,14 +150,22 @@ impl AngleTrack {
 /// its stack.
 #[derive(Debug, Clone)]
 pub struct Pipeline<T = FrictionInverter> {
-    cfg: Config,
-    scale: Scale,
     /// The friction-aware fit from per-scale tables (built with the
     /// configuration; the same weights as core's exact fit).
     fit: T,
     /// Whether `fit` holds this configuration's tables (else the next
     /// sample builds them in place).
     tables_ready: bool,
+    /// Everything else, as a configuration starts it.
+    st: State,
+}
+
+/// The pipeline's state apart from its tables: what a configuration
+/// change starts over.
+#[derive(Debug, Clone)]
+struct State {
+    cfg: Config,
+    scale: Scale,
     /// The last fitted sliding length (m): the next fit starts there.
     last_a_fit: Option<f64>,
     /// Gain of the angle filters, `2 / (filter_samples + 1)`.
@@ -175,6 +183,30 @@ pub struct Pipeline<T = FrictionInverter> {
     zeroed: bool,
     stability: Stability,
     last_gross: Option<f64>,
+}
+
+impl State {
+    fn new(cfg: Config, scale: Scale) -> Self {
+        let gain = 2.0 / (cfg.filter_samples.max(1) as f64 + 1.0);
+        State {
+            cfg,
+            scale,
+            last_a_fit: None,
+            gain,
+            shrink: libm::sqrt(gain / (2.0 - gain)),
+            psi0: AngleTrack::new(),
+            psie: AngleTrack::new(),
+            invalid_rate: 0.0,
+            last_invalid: 0,
+            last_t_ms: None,
+            zero_n: 0.0,
+            tare_n: 0.0,
+            tared: false,
+            zeroed: false,
+            stability: Stability::new(cfg.stable_window),
+            last_gross: None,
+        }
+    }
 }
 
 /// The validated scale of a configuration (what [`Pipeline::new`] checks).
@@ -199,28 +231,11 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// not matter): the first sample builds them in place (0.7 s on a
     /// 100 MHz Cortex-M4F).
     pub fn with_tables(cfg: Config, scale: Scale, tables: T) -> Self {
-        let mut p = Pipeline {
-            cfg,
+        Pipeline {
             fit: tables,
             tables_ready: false,
-            last_a_fit: None,
-            gain: 1.0,
-            shrink: 1.0,
-            scale,
-            psi0: AngleTrack::new(),
-            psie: AngleTrack::new(),
-            invalid_rate: 0.0,
-            last_invalid: 0,
-            last_t_ms: None,
-            zero_n: 0.0,
-            tare_n: 0.0,
-            tared: false,
-            zeroed: false,
-            stability: Stability::new(cfg.stable_window),
-            last_gross: None,
-        };
-        p.restart(cfg, scale);
-        p
+            st: State::new(cfg, scale),
+        }
     }
 
     /// Takes a new configuration in place: the same as a new pipeline
@@ -228,42 +243,20 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// rebuilt where they are, so that no 16 KiB pipeline is a temporary on
     /// the instrument's stack. An invalid configuration changes nothing.
     pub fn reconfigure(&mut self, cfg: Config) -> Result<()> {
-        let scale = scale_of(&cfg)?;
-        self.restart(cfg, scale);
+        self.st = State::new(cfg, scale_of(&cfg)?);
         self.build_tables();
         Ok(())
     }
 
     /// Builds the per-scale tables in place for the configuration in force.
     fn build_tables(&mut self) {
-        self.fit.borrow_mut().rebuild(&self.scale);
+        self.fit.borrow_mut().rebuild(&self.st.scale);
         self.tables_ready = true;
-    }
-
-    /// Every field but the tables, as a new pipeline has them.
-    fn restart(&mut self, cfg: Config, scale: Scale) {
-        let gain = 2.0 / (cfg.filter_samples.max(1) as f64 + 1.0);
-        self.cfg = cfg;
-        self.scale = scale;
-        self.last_a_fit = None;
-        self.gain = gain;
-        self.shrink = libm::sqrt(gain / (2.0 - gain));
-        self.psi0 = AngleTrack::new();
-        self.psie = AngleTrack::new();
-        self.invalid_rate = 0.0;
-        self.last_invalid = 0;
-        self.last_t_ms = None;
-        self.zero_n = 0.0;
-        self.tare_n = 0.0;
-        self.tared = false;
-        self.zeroed = false;
-        self.stability = Stability::new(cfg.stable_window);
-        self.last_gross = None;
     }
 
     /// The configuration in force.
     pub fn config(&self) -> &Config {
-        &self.cfg
+        &self.st.cfg
     }
 
     /// Processes one tick.
@@ -271,16 +264,17 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         if !self.tables_ready {
             self.build_tables();
         }
-        let c = self.cfg;
-        let k = self.gain;
+        let c = self.st.cfg;
+        let k = self.st.gain;
         let tol = 0.1;
         if let Some(s) = raw.psi0 {
-            self.psi0
+            self.st
+                .psi0
                 .update(s, &c.psi0, -tol, c.alpha_rad + tol, k, c.stuck_samples);
         }
         if let Some(s) = raw.psie {
             let lo = core::f64::consts::FRAC_PI_2.max(c.alpha_rad) - tol;
-            self.psie.update(
+            self.st.psie.update(
                 s,
                 &c.psie,
                 lo,
@@ -291,24 +285,25 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         }
         // Invalid quadrature transitions per second, smoothed over ~1 s.
         let dt = self
+            .st
             .last_t_ms
             .map_or(0.0, |t| t_ms.wrapping_sub(t) as f64 * 1e-3);
-        self.last_t_ms = Some(t_ms);
-        let new_invalid = raw.quad_invalid.wrapping_sub(self.last_invalid) as f64;
-        self.last_invalid = raw.quad_invalid;
+        self.st.last_t_ms = Some(t_ms);
+        let new_invalid = raw.quad_invalid.wrapping_sub(self.st.last_invalid) as f64;
+        self.st.last_invalid = raw.quad_invalid;
         if dt > 0.0 {
             let w = dt.min(1.0);
-            self.invalid_rate += w * (new_invalid / dt - self.invalid_rate);
+            self.st.invalid_rate += w * (new_invalid / dt - self.st.invalid_rate);
         }
         let a = convert::length(raw.quad_count, &c.quad);
-        let a_fault = self.invalid_rate > c.max_invalid_per_s
+        let a_fault = self.st.invalid_rate > c.max_invalid_per_s
             || !(-c.end_margin_m..=c.lbar_m + c.end_margin_m).contains(&a);
 
         let mut status = Status::default();
-        if self.psi0.fault {
+        if self.st.psi0.fault {
             status.set(Status::FAULT_PSI0);
         }
-        if self.psie.fault {
+        if self.st.psie.fault {
             status.set(Status::FAULT_PSIE);
         }
         if a_fault {
@@ -317,19 +312,19 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         // End stops: the weight has pulled the rod out (a -> 0, the left arm
         // gone) or the counterweight has (a -> lbar, the right tip at the
         // sleeve angle, below any balancing psie).
-        if (!a_fault && a <= c.end_margin_m) || self.psie.above {
+        if (!a_fault && a <= c.end_margin_m) || self.st.psie.above {
             status.set(Status::OVER_RANGE);
         }
-        if (!a_fault && a >= c.lbar_m - c.end_margin_m) || self.psie.below {
+        if (!a_fault && a >= c.lbar_m - c.end_margin_m) || self.st.psie.below {
             status.set(Status::UNDER_RANGE);
         }
-        if self.psi0.below || self.psi0.above {
+        if self.st.psi0.below || self.st.psi0.above {
             status.set(Status::FAULT_PSI0);
         }
         // Effective sigma of an exponentially filtered angle.
-        let shrink = self.shrink;
-        let r0 = self.psi0.reading(c.psi0.sigma_rad * shrink);
-        let re = self.psie.reading(c.psie.sigma_rad * shrink);
+        let shrink = self.st.shrink;
+        let r0 = self.st.psi0.reading(c.psi0.sigma_rad * shrink);
+        let re = self.st.psie.reading(c.psie.sigma_rad * shrink);
         let ra = (!a_fault).then_some(Observation {
             value: a.clamp(0.0, c.lbar_m),
             sigma: c.quad.sigma_m,
@@ -348,27 +343,27 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         };
         let range = status.has(Status::UNDER_RANGE) || status.has(Status::OVER_RANGE);
         let (gross, sigma) = if range { (None, None) } else { (gross, sigma) };
-        self.last_gross = gross;
-        let net = gross.map(|g| g - self.zero_n - self.tare_n);
+        self.st.last_gross = gross;
+        let net = gross.map(|g| g - self.st.zero_n - self.st.tare_n);
         match net {
-            Some(n) => self.stability.push(n),
-            None => self.stability.clear(),
+            Some(n) => self.st.stability.push(n),
+            None => self.st.stability.clear(),
         }
         let band = c.stable_band_e * c.scale_interval_n;
-        if net.is_some() && self.stability.is_stable(band) {
+        if net.is_some() && self.st.stability.is_stable(band) {
             status.set(Status::STABLE);
             if let Some(g) = gross {
-                if (g - self.zero_n).abs() <= c.zero_tracking_band_e * c.scale_interval_n
-                    && !self.tared
+                if (g - self.st.zero_n).abs() <= c.zero_tracking_band_e * c.scale_interval_n
+                    && !self.st.tared
                 {
-                    self.zero_n += c.zero_tracking_gain * (g - self.zero_n);
+                    self.st.zero_n += c.zero_tracking_gain * (g - self.st.zero_n);
                 }
             }
         }
-        if self.zeroed {
+        if self.st.zeroed {
             status.set(Status::ZEROED);
         }
-        if self.tared {
+        if self.st.tared {
             status.set(Status::TARED);
         }
         Measurement {
@@ -390,7 +385,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         ra: Option<Observation>,
         status: &mut Status,
     ) -> Result<(Option<f64>, Option<f64>, Option<f64>)> {
-        let c = &self.cfg;
+        let c = &self.st.cfg;
         match (r0, re, ra) {
             (_, Some(_), Some(_)) => {
                 let readings = Readings {
@@ -401,8 +396,8 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
                 let f = self
                     .fit
                     .borrow()
-                    .fit_near(&readings, self.last_a_fit.take());
-                self.last_a_fit = f.as_ref().ok().map(|f| f.a_eq_m);
+                    .fit_near(&readings, self.st.last_a_fit.take());
+                self.st.last_a_fit = f.as_ref().ok().map(|f| f.a_eq_m);
                 let f = f?;
                 if (f.dof > 0 && f.chi2 / f.dof as f64 > c.max_chi2)
                     || f.friction_n.abs() > c.max_friction_n
@@ -422,7 +417,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
                 Ok((Some(e.value), Some(e.sigma(&sd)), None))
             }
             (_, None, Some(a)) => {
-                let p = length_p2(&self.scale, a.value)?;
+                let p = length_p2(&self.st.scale, a.value)?;
                 Ok((Some(p), None, None))
             }
             _ => Ok((None, None, None)),
@@ -432,31 +427,31 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// Sets zero at the present gross weight (needs a stable reading).
     pub fn zero(&mut self) -> core::result::Result<(), CommandError> {
         let g = self.stable_gross()?;
-        self.zero_n = g;
-        self.tare_n = 0.0;
-        self.tared = false;
-        self.zeroed = true;
-        self.stability.clear();
+        self.st.zero_n = g;
+        self.st.tare_n = 0.0;
+        self.st.tared = false;
+        self.st.zeroed = true;
+        self.st.stability.clear();
         Ok(())
     }
 
     /// Tares the present load (needs a stable reading).
     pub fn tare(&mut self) -> core::result::Result<(), CommandError> {
         let g = self.stable_gross()?;
-        self.tare_n = g - self.zero_n;
+        self.st.tare_n = g - self.st.zero_n;
         // Tared even when the load is the zero itself (tare_n 0).
-        self.tared = true;
-        self.stability.clear();
+        self.st.tared = true;
+        self.st.stability.clear();
         Ok(())
     }
 
     /// The zero and tare in force (zero tracking included).
     pub fn zero_tare(&self) -> ZeroTare {
         ZeroTare {
-            zero_n: self.zero_n,
-            tare_n: self.tare_n,
-            zeroed: self.zeroed,
-            tared: self.tared,
+            zero_n: self.st.zero_n,
+            tare_n: self.st.tare_n,
+            zeroed: self.st.zeroed,
+            tared: self.st.tared,
         }
     }
 
@@ -464,19 +459,19 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// ignored, leaving the scale unzeroed).
     pub fn restore_zero_tare(&mut self, z: ZeroTare) {
         if z.zero_n.is_finite() && z.tare_n.is_finite() {
-            self.zero_n = z.zero_n;
-            self.tare_n = z.tare_n;
-            self.zeroed = z.zeroed;
-            self.tared = z.tared;
-            self.stability.clear();
+            self.st.zero_n = z.zero_n;
+            self.st.tare_n = z.tare_n;
+            self.st.zeroed = z.zeroed;
+            self.st.tared = z.tared;
+            self.st.stability.clear();
         }
     }
 
     /// Removes the tare.
     pub fn clear_tare(&mut self) {
-        self.tare_n = 0.0;
-        self.tared = false;
-        self.stability.clear();
+        self.st.tare_n = 0.0;
+        self.st.tared = false;
+        self.st.stability.clear();
     }
 
     /// Whether the weight is stable now (a zero or tare restarts the
@@ -486,9 +481,9 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     }
 
     fn stable_gross(&self) -> core::result::Result<f64, CommandError> {
-        let band = self.cfg.stable_band_e * self.cfg.scale_interval_n;
-        match self.last_gross {
-            Some(g) if self.stability.is_stable(band) => Ok(g),
+        let band = self.st.cfg.stable_band_e * self.st.cfg.scale_interval_n;
+        match self.st.last_gross {
+            Some(g) if self.st.stability.is_stable(band) => Ok(g),
             _ => Err(CommandError::NotStable),
         }
     }
