@@ -30,7 +30,7 @@
 //! to [`fused_with_friction`] itself, so the result is always core's.
 
 use super::friction::{FrictionFit, fused_with_friction, need};
-use super::fused::Readings;
+use super::fused::{Observation, Readings};
 use super::length::solve_left_arm;
 use crate::error::{Quantity, Result};
 use crate::forward::{Side, right_at};
@@ -150,6 +150,11 @@ struct Right {
     coeffs: [Coeffs<RIGHT_N>; RIGHT_SEGMENTS],
     /// dh/dx (it only enters the standard deviations).
     slope: [[f32; RIGHT_N - 1]; RIGHT_SEGMENTS],
+}
+
+/// The longest left arm a fit may take (m): just short of the whole rod.
+fn travel_top(lbar: f64) -> f64 {
+    lbar * (1.0 - 1e-12)
 }
 
 /// `2^k` for small integer k, exactly.
@@ -335,44 +340,33 @@ impl FrictionInverter {
 
     /// The fit from the tables alone: `Ok(None)` where they do not reach
     /// (psie below pi/2 or within 7e-10 rad of pi, u beyond the left
-    /// table), where [`FrictionInverter::fit`] calls the exact fit.
+    /// table, a_eq off the travel, a fit at an end stop, a covariance that
+    /// overflows), where [`FrictionInverter::fit`] calls the exact fit.
     pub fn from_tables(&self, r: &Readings) -> Result<Option<FrictionFit>> {
         self.tables_from(r, None)
     }
 
-    fn tables_from(&self, r: &Readings, a_start: Option<f64>) -> Result<Option<FrictionFit>> {
-        let s = &self.scale;
-        let e = need(r.psie_rad, Quantity::Psie)?;
-        let am = need(r.a_eq_m, Quantity::AEq)?;
-        let l = match r.psi0_rad {
-            Some(_) => Some(need(r.psi0_rad, Quantity::Psi0)?),
-            None => None,
-        };
-        let psie = e.value;
-        let lbar = s.lbar_m();
-        // Readings far off the rod's travel are left to the exact fit.
-        let on_travel = (0.0..=lbar).contains(&am.value);
-        if !(psie >= FRAC_PI_2.max(s.alpha_rad()) && psie < PI && on_travel) {
-            return Ok(None);
-        }
-        let t = PI - psie;
-        let Some((h, dh)) = self.right.at(t).filter(|_| self.right_ok) else {
-            return Ok(None);
-        };
-        let a_top = lbar * (1.0 - 1e-12);
-        let wa = 1.0 / (am.sigma * am.sigma);
-        // The sliding length: Newton on the left arm's half chi-square.
+    /// The fitted sliding length (m), the left arm there and the Newton
+    /// steps taken: Newton on the half chi-square of the a_eq reading (its
+    /// weight `wa` = 1/sigma^2) and, when given with its weight, the psi0
+    /// reading, started at `a_start` (else at the a_eq reading). `None`
+    /// where the left table does not reach.
+    fn sliding_length(
+        &self,
+        (am, wa): (Observation, f64),
+        with_psi0: Option<(Observation, f64)>,
+        a_start: Option<f64>,
+    ) -> Option<(f64, LeftPoint, u8)> {
+        let lbar = self.scale.lbar_m();
+        let a_top = travel_top(lbar);
         let start = match a_start {
             Some(x) if (x - am.value).abs() <= 10.0 * am.sigma => x,
             _ => am.value,
         };
         let mut a = start.clamp(0.0, a_top);
         let mut iterations = 0u8;
-        let Some(mut left) = self.left_at(a) else {
-            return Ok(None);
-        };
-        if let Some(l) = l {
-            let w0 = 1.0 / (l.sigma * l.sigma);
+        let mut left = self.left_at(a)?;
+        if let Some((l, w0)) = with_psi0 {
             let half_chi2 = |a: f64, p: f64| {
                 0.5 * (wa * (am.value - a) * (am.value - a) + w0 * (l.value - p) * (l.value - p))
             };
@@ -418,9 +412,7 @@ impl FrictionInverter {
                 let mut accepted = None;
                 for _ in 0..40 {
                     let next = (a + step).clamp(0.0, a_top);
-                    let Some(p) = self.left_at(next) else {
-                        return Ok(None);
-                    };
+                    let p = self.left_at(next)?;
                     // Short Newton steps (a thousandth of the table's scale)
                     // stay where the quadratic model holds, and steps below
                     // 1e-8 lbar are where chi-square differences are rounding
@@ -453,12 +445,37 @@ impl FrictionInverter {
             let measured = am.value.clamp(0.0, a_top);
             if a != measured {
                 a = measured;
-                left = match self.left_at(a) {
-                    Some(p) => p,
-                    None => return Ok(None),
-                };
+                left = self.left_at(a)?;
             }
         }
+        Some((a, left, iterations))
+    }
+
+    fn tables_from(&self, r: &Readings, a_start: Option<f64>) -> Result<Option<FrictionFit>> {
+        let s = &self.scale;
+        let e = need(r.psie_rad, Quantity::Psie)?;
+        let am = need(r.a_eq_m, Quantity::AEq)?;
+        let l = match r.psi0_rad {
+            Some(_) => Some(need(r.psi0_rad, Quantity::Psi0)?),
+            None => None,
+        };
+        let psie = e.value;
+        let lbar = s.lbar_m();
+        // Readings far off the rod's travel are left to the exact fit.
+        let on_travel = (0.0..=lbar).contains(&am.value);
+        if !(psie >= FRAC_PI_2.max(s.alpha_rad()) && psie < PI && on_travel) {
+            return Ok(None);
+        }
+        let t = PI - psie;
+        let Some((h, dh)) = self.right.at(t).filter(|_| self.right_ok) else {
+            return Ok(None);
+        };
+        let a_top = travel_top(lbar);
+        let wa = 1.0 / (am.sigma * am.sigma);
+        let with_psi0 = l.map(|l| (l, 1.0 / (l.sigma * l.sigma)));
+        let Some((a, left, iterations)) = self.sliding_length((am, wa), with_psi0, a_start) else {
+            return Ok(None);
+        };
         // A fit at an end of the travel (an end stop) is the exact fit's.
         if a <= 1e-12 * lbar || a >= a_top {
             return Ok(None);
@@ -477,8 +494,7 @@ impl FrictionInverter {
         // psie carries none once P2 is free.
         let (mut info_a, mut chi2) = (wa, wa * (am.value - a) * (am.value - a));
         let mut from_l = 0.0;
-        if let Some(l) = l {
-            let w0 = 1.0 / (l.sigma * l.sigma);
+        if let Some((l, w0)) = with_psi0 {
             let w0d1 = w0 * dpsi0_da;
             info_a += w0d1 * dpsi0_da;
             chi2 += w0 * (l.value - psi0) * (l.value - psi0);
