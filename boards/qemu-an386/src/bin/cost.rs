@@ -81,20 +81,17 @@ fn stack_used(sp: usize) -> usize {
 /// The application as a board runs it: made in a static, 200 samples,
 /// a configuration change (the per-scale tables rebuilt), 200 samples.
 #[inline(never)]
-fn run_app(made: &mut usize) -> Option<u32> {
+fn run_app() -> Option<u32> {
     use elastica_firmware::app::{App, key};
     use elastica_firmware::pipeline::config::CONFIG_FORMAT;
     use elastica_firmware::ram_flash::RamFlash;
     use elastica_firmware::storage::Store;
     use elastica_proto::{Frame, Message, encode};
     let store = Store::new(RamFlash::<2048, 1024>::new(), 0, 1024, CONFIG_FORMAT).ok()?;
-    let sp = paint_stack();
     let tables = TABLES_A.try_take()?;
     let app = cortex_m::singleton!(
         : App<RamFlash<2048, 1024>, &'static mut FrictionInverter> = App::with_tables(store, 1, tables)
     )?;
-    *made = stack_used(sp);
-    let sp = paint_stack();
     let sc = scenario("step-load")?;
     let mut sim = Simulator::new(sc.params, sc.timeline, 1).ok()?;
     let mut tx = [0u8; 1024];
@@ -115,7 +112,6 @@ fn run_app(made: &mut usize) -> Option<u32> {
         }
         let _ = app.on_sample(now_ms(&s), raw_sample(&s), &mut tx);
     }
-    *made = (*made).max(stack_used(sp));
     Some(frames)
 }
 
@@ -189,11 +185,10 @@ fn main() -> ! {
 
     // Peak stack of the application, made and reconfigured as on a board.
     let sp = paint_stack();
-    let mut made = 0;
-    let replied = run_app(&mut made);
+    let replied = run_app();
     let _ = writeln!(
         out,
-        "app_stack_peak_bytes {} (reconfigured: {:?}; App::new alone {made})",
+        "app_stack_peak_bytes {} (reconfigured: {:?})",
         stack_used(sp),
         replied
     );
