@@ -169,3 +169,25 @@ proptest! {
         prop_assert!(FrictionInverter::new(&s).has_tables());
     }
 }
+
+/// The zero storage value has no tables and answers every reading without
+/// a panic or a NaN weight (it is only ever filled before use).
+#[test]
+fn empty_storage_has_no_tables_and_never_panics() {
+    let empty = FrictionInverter::EMPTY;
+    assert!(!empty.has_tables());
+    let r = Readings {
+        psi0_rad: obs(0.3, 1e-3),
+        psie_rad: obs(2.2, 1e-3),
+        a_eq_m: obs(0.2, 1e-4),
+    };
+    assert_eq!(empty.from_tables(&r), Ok(None));
+    if let Ok(f) = empty.fit(&r) {
+        assert!(f.p2_n.is_finite());
+    }
+    let mut filled = FrictionInverter::EMPTY;
+    let s = Scale::new(0.5, 5.0, 0.1, 0.5, 0.1).unwrap();
+    filled.rebuild(&s);
+    assert!(filled.has_tables());
+    assert_eq!(filled, FrictionInverter::new(&s));
+}
