@@ -17,6 +17,8 @@ use crate::error::{CliError, EXIT_OTHER};
 use crate::link::Link;
 use crate::output::Report;
 use elastica_core::{Scale, axial_state};
+use elastica_firmware::pipeline::config::LengthCal;
+use elastica_firmware::pipeline::convert::length_of_mean;
 use elastica_proto::{Calibration, Message};
 use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
@@ -134,7 +136,17 @@ fn summarise(run: &[(f64, f64, f64, f64)], q: f64, cpm: f64, zero: i64) -> Plate
         psi0: c0 * q,
         psie: ce * q,
         sigma,
-        a_m: (cnt - zero as f64) / cpm,
+        // The firmware's conversion, with the reference at a = 0.
+        a_m: length_of_mean(
+            cnt,
+            &LengthCal {
+                counts_per_m: cpm,
+                zero_count: zero as i32,
+                a_at_zero_m: 0.0,
+                direction: 1,
+                sigma_m: 0.0,
+            },
+        ),
     }
 }
 
