@@ -18,7 +18,8 @@ pub struct AngleCal {
 pub struct LengthCal {
     /// Counts per metre.
     pub counts_per_m: f64,
-    /// The count at the reference position.
+    /// The count at the reference position (whose cell centre, half a
+    /// count above its edge, is `a_at_zero_m`; see `convert::length`).
     pub zero_count: i32,
     /// a at the reference position (m).
     pub a_at_zero_m: f64,
