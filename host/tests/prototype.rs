@@ -113,3 +113,49 @@ fn a_refused_zero_says_what_to_do() {
         "{t}"
     );
 }
+
+/// A spring-stabilised rod (the `spring` scenario: 150 N/m, an almost
+/// frictionless sleeve) through the weight sequence, over the pty: the rod
+/// settles by itself at every weight, every stable reading lies within 3
+/// sigma of the weight on the pan, the sleeve holds almost nothing, and the
+/// balance is stable (the spring beats dF/da).
+#[test]
+fn a_spring_stabilised_rod_weighs_the_sequence_by_itself() {
+    // The simulator's timeline: 6.0 N, then 6.2, 6.4, 6.2, 6.0, 6.3 N every 2 s.
+    let truth = |t: f64| match (t / 2.0) as usize {
+        0 => 6.0,
+        1 => 6.2,
+        2 => 6.4,
+        3 => 6.2,
+        4 => 6.0,
+        _ => 6.3,
+    };
+    let (child, port) = device(&["--scenario", "spring", "--speed", "4"]);
+    let _g = Kill(child);
+    let o = run(&[
+        "monitor", "--port", &port, "--count", "180", "--rate", "20", "--json", "--unit", "N",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    let mut plateaus_stable = [false; 6];
+    for line in out.lines().filter(|l| l.starts_with('{')) {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let t = v["t_s"].as_f64().unwrap();
+        if !v["stable"].as_bool().unwrap() {
+            continue;
+        }
+        let (p2, s) = (v["p2_n"].as_f64().unwrap(), v["sigma_n"].as_f64().unwrap());
+        let z = (p2 - truth(t)) / s;
+        assert!(z.abs() < 3.0, "z {z:.2} at {t} s: {line}");
+        let held = v["held_n"].as_f64().unwrap();
+        assert!(held.abs() < 0.05, "the spring carries the load: {line}");
+        let k = v["balance_stiffness_n_per_m"].as_f64().unwrap();
+        assert!(
+            (-150.0..-100.0).contains(&k),
+            "dF/da - k near 20 - 150 N/m: {line}"
+        );
+        plateaus_stable[((t / 2.0) as usize).min(5)] = true;
+    }
+    let seen = plateaus_stable.iter().filter(|s| **s).count();
+    assert!(seen >= 4, "stable on {seen} of the plateaus: {out}");
+}
