@@ -52,6 +52,14 @@ pub enum EventKind {
         /// How fast (m/s, > 0).
         speed_m_per_s: f64,
     },
+    /// A hand slides the rod to the balance of the loads on it at that
+    /// moment (where the net axial force, spring included, is zero; the
+    /// one nearest the rod if there are several) at this speed (m/s, > 0)
+    /// and lets go there: what a user guided by `monitor` does, on any rod.
+    Recentre {
+        /// How fast (m/s, > 0).
+        speed_m_per_s: f64,
+    },
 }
 
 /// An event at a time (s).

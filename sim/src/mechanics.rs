@@ -78,6 +78,44 @@ pub fn force_at(r: &RodParams, s: &Scale, p2: f64, a: f64) -> Result<AxialState>
     Ok(x)
 }
 
+/// The balance nearest `a_m` (m): a length where the net axial force
+/// ([`force_at`], spring included) is zero, found by scanning the rod in
+/// 200 steps for a change of sign and bisecting it to 1e-12 m. `None` when
+/// the force keeps one sign over the whole rod (the rod rests on a stop).
+pub fn balance_near(r: &RodParams, l: &Loads, a_m: f64) -> Option<f64> {
+    let s = scale_for(r, l).ok()?;
+    let f = |a: f64| force_at(r, &s, l.p2_n, a).ok().map(|x| x.force_n);
+    const STEPS: usize = 200;
+    let lbar = r.lbar_m;
+    let mut best: Option<f64> = None;
+    let mut lo = f(0.0).map(|f0| (0.0, f0));
+    for i in 1..=STEPS {
+        let a = lbar * i as f64 / STEPS as f64;
+        let hi = f(a).map(|fa| (a, fa));
+        if let (Some((mut x0, mut f0)), Some((mut x1, f1))) = (lo, hi) {
+            if f0 == 0.0 || f0.signum() != f1.signum() {
+                while x1 - x0 > 1e-12 {
+                    let m = 0.5 * (x0 + x1);
+                    let Some(fm) = f(m) else { break };
+                    if fm == 0.0 {
+                        (x0, x1) = (m, m);
+                    } else if fm.signum() == f0.signum() {
+                        (x0, f0) = (m, fm);
+                    } else {
+                        x1 = m;
+                    }
+                }
+                let root = 0.5 * (x0 + x1);
+                if best.is_none_or(|b| (root - a_m).abs() < (b - a_m).abs()) {
+                    best = Some(root);
+                }
+            }
+        }
+        lo = hi;
+    }
+    best
+}
+
 fn sign(x: f64) -> f64 {
     if x > 0.0 {
         1.0

@@ -177,11 +177,18 @@ pub fn scenario(name: &str) -> Option<Scenario> {
                 speed_m_per_s: 0.05,
             };
             t.push(1.0, home(0.0));
-            t.push(8.0, home(balance_of(&q, 6.0)));
-            t.push(13.0, EventKind::SetWeight(6.2));
+            t.push(
+                8.0,
+                EventKind::Recentre {
+                    speed_m_per_s: 0.05,
+                },
+            );
+            // The most flexible rod's balance is 0.26 m from the stop: the
+            // hand is back by 13.3 s.
+            t.push(15.0, EventKind::SetWeight(6.2));
             (
-                "power-up mid-travel (an incremental counter at 0), pushed to the weight's end stop at 1 s, back to the balance at 8 s, 0.2 N placed at 13 s",
-                16.0,
+                "power-up mid-travel (an incremental counter at 0), pushed to the weight's end stop at 1 s, slid back to its balance from 8 s, 0.2 N placed at 15 s",
+                18.0,
                 q,
             )
         }
@@ -196,8 +203,7 @@ pub fn scenario(name: &str) -> Option<Scenario> {
             t.push(3.0, EventKind::SetWeight(6.5));
             t.push(
                 5.0,
-                EventKind::MoveRod {
-                    to_m: balance_of(&q, 6.5),
+                EventKind::Recentre {
                     speed_m_per_s: 0.05,
                 },
             );

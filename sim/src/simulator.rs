@@ -3,7 +3,7 @@
 //! samples and decides where they go).
 
 use crate::events::{EventKind, Fault, SensorId, Timeline};
-use crate::mechanics::{Loads, Motion, Rod, moving_mass, scale_for, step};
+use crate::mechanics::{Loads, Motion, Rod, balance_near, moving_mass, scale_for, step};
 use crate::params::SimParams;
 use crate::rng::Rng;
 use crate::sensors::{AngleEncoder, AngleReading, QuadEncoder};
@@ -249,6 +249,14 @@ impl Simulator {
                 } => {
                     if to_m.is_finite() && speed_m_per_s.is_finite() && speed_m_per_s > 0.0 {
                         self.hand = Some((to_m.clamp(0.0, self.params.rod.lbar_m), speed_m_per_s));
+                    }
+                }
+                EventKind::Recentre { speed_m_per_s } => {
+                    let to = balance_near(&self.params.rod, &self.loads, self.rod.a_m);
+                    if let Some(to_m) =
+                        to.filter(|_| speed_m_per_s.is_finite() && speed_m_per_s > 0.0)
+                    {
+                        self.hand = Some((to_m, speed_m_per_s));
                     }
                 }
             }

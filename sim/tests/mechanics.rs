@@ -371,3 +371,64 @@ fn a_hand_an_incremental_counter_and_the_end_stop_switch() {
         "the count runs down toward the weight's end"
     );
 }
+
+/// A rod that broke free and ran to a stop is slid back by hand
+/// (`Recentre`) to the balance of the load on it then, on rods other than
+/// the default, and friction holds it there: the forward model's a_eq for
+/// the new weight (core's `equilibrium`, found independently of the scan).
+#[test]
+fn recentre_slides_the_rod_back_to_the_balance_of_its_load() {
+    for b_factor in [0.6, 1.0, 2.0] {
+        let mut p = SimParams::default();
+        p.rod.b_nm2 *= b_factor;
+        p.rod.friction_static_n = 0.6;
+        p.rod.friction_kinetic_n = 0.4;
+        let mut t = Timeline::default();
+        t.push(0.5, elastica_sim::EventKind::SetWeight(6.5));
+        t.push(
+            4.0,
+            elastica_sim::EventKind::Recentre {
+                speed_m_per_s: 0.05,
+            },
+        );
+        let mut sim = Simulator::new(p, t, 1).unwrap();
+        let mut ran_out = false;
+        let mut last = sim.next_sample().unwrap();
+        while last.t_s < 14.0 {
+            last = sim.next_sample().unwrap();
+            if (3.9..4.0).contains(&last.t_s) {
+                ran_out |= last.truth.motion == Motion::EndStop;
+            }
+        }
+        assert!(ran_out, "B x{b_factor}: 0.5 N breaks the rod free");
+        let mut q = p;
+        q.rod.p1_n = last.truth.p1_n;
+        let a_eq = equilibrium(&scale(&q), 6.5).unwrap().a_eq_m;
+        assert_eq!(last.truth.motion, Motion::Stuck, "B x{b_factor}");
+        assert!(
+            (last.truth.a_m - a_eq).abs() < 1e-9,
+            "B x{b_factor}: at {} m, a_eq {a_eq} m",
+            last.truth.a_m
+        );
+        assert!(last.truth.axial_force_n.abs() < 1e-6, "B x{b_factor}");
+    }
+}
+
+/// With a centring spring the hand's target is the spring's balance,
+/// F(a) = k (a - a_rest), not the free one.
+#[test]
+fn recentre_on_a_spring_rod_finds_the_spring_balance() {
+    let mut p = SimParams::default();
+    p.rod.spring_n_per_m = 150.0;
+    p.rod.spring_rest_m = 0.15;
+    let l = Loads {
+        p1_n: p.rod.p1_n,
+        p2_n: 6.3,
+        b_nm2: p.rod.b_nm2,
+    };
+    let a = elastica_sim::mechanics::balance_near(&p.rod, &l, 0.4).unwrap();
+    let f = axial_state(&scale(&p), 6.3, a).unwrap().force_n;
+    assert!((f - 150.0 * (a - 0.15)).abs() < 1e-9, "F {f} at {a}");
+    let free = equilibrium(&scale(&p), 6.3).unwrap().a_eq_m;
+    assert!((a - free).abs() > 1e-3, "the spring moves the balance");
+}

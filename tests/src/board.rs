@@ -41,6 +41,16 @@ fn opt_s(v: Option<f64>) -> String {
     v.map_or("-".into(), |t| format!("{t:.2}"))
 }
 
+/// The count of plateaus never stable, and which ones ("20 (plateau 0)").
+fn never(sc: &Score) -> String {
+    if sc.never_stable_at.is_empty() {
+        return sc.never_stable.to_string();
+    }
+    let which: Vec<String> = sc.never_stable_at.iter().map(|i| i.to_string()).collect();
+    let s = if which.len() > 1 { "s" } else { "" };
+    format!("{} (plateau{s} {})", sc.never_stable, which.join(", "))
+}
+
 impl Board {
     /// Every status word the pipeline emitted (zeroed and tared aside),
     /// with its flags' names and the most urgent action, in Markdown.
@@ -90,7 +100,7 @@ impl Board {
                 sc.worst_z,
                 opt_s(sc.time_to_stable_quantile(0.5)),
                 opt_s(sc.time_to_stable_quantile(0.95)),
-                sc.never_stable,
+                never(sc),
                 sc.violations,
                 if sc.passes() { "pass" } else { "FAIL" }
             );

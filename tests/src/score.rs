@@ -26,6 +26,20 @@ pub const STEADY: [&str; 5] = [
     "spring",
 ];
 
+/// The plateaus (0 from t = 0, then one per load change, knock or hand)
+/// that are right never to become stable, and why. Every other plateau of
+/// every scenario must become stable before it ends.
+pub const NEVER_STABLE_BY_DESIGN: [(&str, usize, &str); 4] = [
+    (
+        "stuck-sensor",
+        1,
+        "the weight arrives on a frozen right-tip encoder: no weight without it",
+    ),
+    ("below-range", 1, "under range"),
+    ("overload", 1, "over range"),
+    ("homing", 0, "not homed yet: no sliding length"),
+];
+
 /// What a run (or several) scored.
 #[derive(Debug, Clone, Default)]
 pub struct Score {
@@ -43,8 +57,13 @@ pub struct Score {
     pub time_to_stable_s: Vec<f64>,
     /// Plateaus that never became stable.
     pub never_stable: u32,
+    /// Which plateaus (0 from t = 0, then one per load change, knock or
+    /// hand) never became stable, in any run.
+    pub never_stable_at: BTreeSet<usize>,
     /// Plateaus of a steady load stable later than [`TIME_TO_STABLE_S`] or never.
     pub late: u32,
+    /// Plateaus never stable that [`NEVER_STABLE_BY_DESIGN`] does not name.
+    pub missing: u32,
     /// Broken rules, counted.
     pub violations: u64,
     /// The first few broken rules, described.
@@ -65,7 +84,9 @@ impl Score {
         self.worst_z = self.worst_z.max(o.worst_z);
         self.time_to_stable_s.extend(&o.time_to_stable_s);
         self.never_stable += o.never_stable;
+        self.never_stable_at.extend(&o.never_stable_at);
         self.late += o.late;
+        self.missing += o.missing;
         self.violations += o.violations;
         for e in &o.examples {
             if self.examples.len() < 8 {
@@ -99,7 +120,10 @@ impl Score {
 
     /// Whether every criterion holds.
     pub fn passes(&self) -> bool {
-        self.violations == 0 && self.late == 0 && self.within_3_fraction() >= WITHIN_3_SIGMA
+        self.violations == 0
+            && self.late == 0
+            && self.missing == 0
+            && self.within_3_fraction() >= WITHIN_3_SIGMA
     }
 
     fn violate(&mut self, what: String) {
@@ -140,7 +164,8 @@ pub fn run_case(name: &str, rod: &RodSet, seed: u64) -> Score {
         EventKind::SetWeight(_)
         | EventKind::SetCounterweight(_)
         | EventKind::Bump(_)
-        | EventKind::MoveRod { .. } => Some(e.t_s),
+        | EventKind::MoveRod { .. }
+        | EventKind::Recentre { .. } => Some(e.t_s),
         _ => None,
     }));
     starts.dedup();
@@ -215,7 +240,7 @@ pub fn run_case(name: &str, rod: &RodSet, seed: u64) -> Score {
         }
     }
     let steady = STEADY.contains(&name);
-    for p in &plateaus {
+    for (i, p) in plateaus.iter().enumerate() {
         match p.first_stable_s {
             Some(t) => {
                 score.time_to_stable_s.push(t);
@@ -225,6 +250,13 @@ pub fn run_case(name: &str, rod: &RodSet, seed: u64) -> Score {
             }
             None => {
                 score.never_stable += 1;
+                score.never_stable_at.insert(i);
+                if !NEVER_STABLE_BY_DESIGN
+                    .iter()
+                    .any(|(n, at, _)| *n == name && *at == i)
+                {
+                    score.missing += 1;
+                }
                 if steady {
                     score.late += 1;
                 }

@@ -29,10 +29,12 @@ fn conforms(name: &str) {
         );
         if !s.passes() {
             failures.push(format!(
-                "{name} on {}: {} broken rules, {} plateaus late, {:.4} within 3 sigma (at least {WITHIN_3_SIGMA}); {:#?}",
+                "{name} on {}: {} broken rules, {} plateaus late, {} never stable unexpectedly (plateaus {:?}), {:.4} within 3 sigma (at least {WITHIN_3_SIGMA}); {:#?}",
                 rod.name,
                 s.violations,
                 s.late,
+                s.missing,
+                s.never_stable_at,
                 s.within_3_fraction(),
                 s.examples
             ));

@@ -7,7 +7,9 @@
 
 use elastica_tests::board::run_board;
 use elastica_tests::rods::{Counter, RODS};
-use elastica_tests::score::{MAX_Z, SETTLE_S, STEADY, TIME_TO_STABLE_S, WITHIN_3_SIGMA};
+use elastica_tests::score::{
+    MAX_Z, NEVER_STABLE_BY_DESIGN, SETTLE_S, STEADY, TIME_TO_STABLE_S, WITHIN_3_SIGMA,
+};
 use std::fmt::Write;
 
 /// The scoreboard of the pipeline before the metrology rework.
@@ -95,7 +97,10 @@ unchanged for {settle} ms:
   and none is stable without a weight, a sigma and a sliding length;
 * at least {within} % of the judged stable readings lie within 3 sigma;
 * on the steady loads ({steady}) every plateau (from t = 0 and from every
-  load change or knock) has a stable reading within {tts} s of its start;
+  load change, knock or hand) has a stable reading within {tts} s of its start;
+* on every other scenario every plateau has a stable reading before it
+  ends, except those that are right never to be stable:
+{by_design}
 * no stable reading while a sensor has a fault that shows in its output
   (a reading off the truth by more than 6 noise sigma and 1.5 codes, an
   invalid one, invalid quadrature transitions) unless the status flags
@@ -124,6 +129,11 @@ unchanged for {settle} ms:
         within = WITHIN_3_SIGMA * 100.0,
         steady = STEADY.join(", "),
         tts = TIME_TO_STABLE_S,
+        by_design = NEVER_STABLE_BY_DESIGN
+            .iter()
+            .map(|(n, i, why)| format!("  {n} plateau {i} ({why})"))
+            .collect::<Vec<_>>()
+            .join(";\n"),
     );
     for r in RODS {
         let _ = writeln!(d, "| {} | {} |", r.name, r.about);
@@ -143,8 +153,8 @@ its minute). {polled}
 The time to stable is from the load's arrival (or the knock) to the first
 stable reading; the scenarios that are not steady loads (friction,
 faults, out of range, calibration) report it but are not held to it, and
-their plateaus that never become stable are out of range or on a sensor
-without which there is no weight.
+the column of plateaus never stable says which plateaus of the runs never
+were.
 
 Every status word the pipeline emitted over the run (zeroed and tared
 aside), with what to do about it:
