@@ -115,6 +115,12 @@ pub const FLAGS: [Flag; 15] = [
         action: "home it: push the rod against its home stop and run elastica home (or let it rest against the weight's end stop)",
     },
     Flag {
+        bit: SLIDING,
+        name: "sliding",
+        meaning: "the rod is sliding in the sleeve",
+        action: "wait for it to stop",
+    },
+    Flag {
         bit: INCONSISTENT,
         name: "inconsistent",
         meaning: "the readings disagree beyond their uncertainty: weight not trusted",
@@ -137,12 +143,6 @@ pub const FLAGS: [Flag; 15] = [
         name: "near_breakaway",
         meaning: "the sleeve holds the rod with over 80 % of its breakaway friction: it may run to an end stop",
         action: "slide the rod toward its balance (elastica monitor shows where) before it runs",
-    },
-    Flag {
-        bit: SLIDING,
-        name: "sliding",
-        meaning: "the rod is sliding in the sleeve",
-        action: "wait for it to stop",
     },
     Flag {
         bit: END_STOP,
@@ -242,6 +242,11 @@ mod tests {
         assert!(is_consistent(STABLE | NEAR_BREAKAWAY));
         assert_eq!(action(STABLE | OVER_RANGE | NO_WEIGHT), "remove weight");
         assert_eq!(action(0), "wait: the reading is settling");
+        assert_eq!(
+            action(INCONSISTENT | SLIDING),
+            "wait for it to stop",
+            "a running rod is off the static model; the encoders are not to blame"
+        );
         assert_eq!(action(STABLE | ZEROED), "read it");
         assert_eq!(
             names(STABLE | TARED | SLIDING)
