@@ -93,37 +93,47 @@ fn home_checks_that_the_rod_is_at_the_stop() {
 /// model's a_eq for the true weight.
 #[test]
 fn guidance_is_the_true_held_force_and_distance_to_balance() {
-    let sc = scenario("weight-sequence").unwrap();
-    let s0 = scale(&sc.params);
-    let mut rig = Rig::new(sc.params, sc.timeline, 11);
-    let mut checked = 0;
-    for k in 0..10 {
-        let (s, m) = rig.run_until(1.8 + k as f64);
-        if !m.status.has(Status::STABLE) {
-            continue;
+    for rod in &elastica_tests::rods::RODS {
+        let sc = scenario("weight-sequence").unwrap();
+        let params = rod.apply(&sc.params);
+        let s0 = scale(&params);
+        let mut rig = Rig::with_counter(params, sc.timeline, 11, rod.counter);
+        let mut checked = 0;
+        for k in 0..10 {
+            let (s, m) = rig.run_until(1.8 + k as f64);
+            if !m.status.has(Status::STABLE) {
+                continue;
+            }
+            let g = rig.pipe.guidance().expect("guidance with a weight");
+            let truth = s.truth.axial_force_n;
+            assert!(
+                (g.held_n - truth).abs() <= 3.0 * g.held_sigma_n + 1e-3,
+                "{} t {}: held {} +- {} vs {truth}",
+                rod.name,
+                s.t_s,
+                g.held_n,
+                g.held_sigma_n
+            );
+            let a_bal = equilibrium(&s0, s.truth.p2_n).unwrap().a_eq_m;
+            let want = a_bal - s.truth.a_m;
+            let got = g.to_balance_m.unwrap();
+            // The weight's sigma moves the balance by S sigma, the length
+            // one count.
+            assert!(
+                (got - want).abs() < 5e-4,
+                "{} t {}: {got} vs {want}",
+                rod.name,
+                s.t_s
+            );
+            assert_eq!(g.limit_n, params.rod.friction_static_n);
+            assert!(
+                g.stiffness_n_per_m.unwrap() > 0.0,
+                "unstable without a spring"
+            );
+            checked += 1;
         }
-        let g = rig.pipe.guidance().expect("guidance with a weight");
-        let truth = s.truth.axial_force_n;
-        assert!(
-            (g.held_n - truth).abs() <= 3.0 * g.held_sigma_n + 1e-3,
-            "t {}: held {} +- {} vs {truth}",
-            s.t_s,
-            g.held_n,
-            g.held_sigma_n
-        );
-        let a_bal = equilibrium(&s0, s.truth.p2_n).unwrap().a_eq_m;
-        let want = a_bal - s.truth.a_m;
-        let got = g.to_balance_m.unwrap();
-        // The weight's sigma moves the balance by S sigma, the length one count.
-        assert!((got - want).abs() < 2e-3, "t {}: {got} vs {want}", s.t_s);
-        assert_eq!(g.limit_n, sc.params.rod.friction_static_n);
-        assert!(
-            g.stiffness_n_per_m.unwrap() > 0.0,
-            "unstable without a spring"
-        );
-        checked += 1;
+        assert!(checked >= 6, "{}: {checked}", rod.name);
     }
-    assert!(checked >= 6, "{checked}");
 }
 
 /// After a run-out the rod rests at the end stop, and the guidance points
