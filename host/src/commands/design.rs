@@ -81,13 +81,13 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
         return Ok(Report::default());
     }
     println!(
-        "{:>9}  {:>9}  {:>10}  {:>22}  {:>11}  {:>11}",
+        "{:>9}  {:>9}  {:>10}  {:>22}  {:>11}  {:>15}",
         "P2 (N)",
         "a_eq (mm)",
         "dF/da (N/m)",
         format!("rests in (mm, {} N)", a.friction_n),
         "S (mm/N)",
-        "S spring"
+        "S spring (mm/N)"
     );
     for p in &pts {
         let spring = match (a.spring_n_per_m, p.spring_sensitivity_m_per_n) {
@@ -96,7 +96,7 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
             (Some(_), Some(v)) => format!("{:+.3}", v * 1e3),
         };
         println!(
-            "{:>9.4}  {:>9.2}  {:>10.2}  {:>22}  {:>11.3}  {:>11}",
+            "{:>9.4}  {:>9.2}  {:>10.2}  {:>22}  {:>11.3}  {:>15}",
             p.p2_n,
             p.a_eq_m * 1e3,
             p.stiffness_n_per_m,
@@ -122,6 +122,14 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
         worst.stiffness_n_per_m, worst.p2_n
     );
     println!("balance stable everywhere here; the spring's own force shifts the balance.");
+    if a.spring_n_per_m.is_some() && unstable.len() < pts.len() {
+        println!(
+            "S spring is how far the spring-held rod moves per newton: negative, because a heavier weight"
+        );
+        println!(
+            "moves the stable balance toward the weight's stop (shorter a), the unstable one away from it."
+        );
+    }
     if !unstable.is_empty() {
         println!(
             "The spring asked for ({} N/m) is too soft from {:.3} N up: the rod would still run away there.",
