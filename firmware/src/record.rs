@@ -2,7 +2,9 @@
 //! in each format the firmware has written (older ones are read to
 //! migrate them; a record of the configuration alone still loads).
 
-use crate::pipeline::config::{CONFIG_BYTES, CONFIG_FORMAT, CONFIG_V1_BYTES, CONFIG_V2_BYTES};
+use crate::pipeline::config::{
+    CONFIG_BYTES, CONFIG_FORMAT, CONFIG_V1_BYTES, CONFIG_V2_BYTES, CONFIG_V3_BYTES,
+};
 use crate::pipeline::zero::ZERO_TARE_BYTES;
 use crate::pipeline::{Config, ZeroTare};
 
@@ -31,6 +33,10 @@ pub fn decode(format: u16, b: &[u8]) -> Option<(Config, Option<ZeroTare>)> {
             CONFIG_V2_BYTES,
             Config::decode_v2 as fn(&[u8]) -> Option<Config>,
         ),
+        3 => (
+            v3_config_bytes(b.len())?,
+            Config::decode_v3 as fn(&[u8]) -> Option<Config>,
+        ),
         CONFIG_FORMAT => (CONFIG_BYTES, Config::decode as fn(&[u8]) -> Option<Config>),
         _ => return None,
     };
@@ -42,6 +48,20 @@ pub fn decode(format: u16, b: &[u8]) -> Option<(Config, Option<ZeroTare>)> {
         Some(ZeroTare::decode(rest)?)
     };
     Some((c, z))
+}
+
+/// The configuration's share of a format-3 record of `len` bytes. Every
+/// firmware that wrote format 3 wrote the zero and tare after it, so a
+/// length that fits a layout with them is read so (firmware 0.3's 239
+/// bytes are its configuration and the zero and tare, not today's
+/// configuration alone).
+fn v3_config_bytes(len: usize) -> Option<usize> {
+    let layouts = [CONFIG_V3_BYTES, CONFIG_V3_BYTES + 1, CONFIG_BYTES];
+    layouts
+        .iter()
+        .find(|&&n| n + ZERO_TARE_BYTES == len)
+        .or_else(|| layouts.iter().find(|&&n| n == len))
+        .copied()
 }
 
 #[cfg(test)]
@@ -72,5 +92,42 @@ mod tests {
         assert_eq!(decode(9, &b), None);
         assert_eq!(decode(1, &b), None, "not a format-1 layout");
         assert_eq!(encode(&c, &z, &mut b[..10]), None);
+    }
+
+    /// Format 3's later layouts: today's (written as format 3 before the
+    /// number was bumped) and the one with the homing but no spring; a
+    /// length of none of them is refused.
+    #[test]
+    fn format_3_in_every_layout_main_wrote() {
+        let c = Config {
+            b_nm2: 0.0987,
+            homing: 1,
+            spring_n_per_m: 150.0,
+            ..Config::default()
+        };
+        let z = ZeroTare {
+            zero_n: 6.01,
+            tare_n: 0.5,
+            zeroed: true,
+            tared: true,
+        };
+        let mut b = [0u8; RECORD_BYTES];
+        encode(&c, &z, &mut b).unwrap();
+        assert_eq!(decode(3, &b), Some((c, Some(z))), "today's layout");
+        // 26 floats and the homing: the spring's two floats cut out.
+        let mut wip = [0u8; RECORD_BYTES];
+        let n26 = 8 * 26;
+        wip[..n26].copy_from_slice(&b[..n26]);
+        wip[n26..CONFIG_V3_BYTES + 1].copy_from_slice(&b[n26 + 16..CONFIG_BYTES]);
+        wip[CONFIG_V3_BYTES + 1..CONFIG_V3_BYTES + 1 + ZERO_TARE_BYTES]
+            .copy_from_slice(&b[CONFIG_BYTES..]);
+        let want = Config {
+            spring_n_per_m: 0.0,
+            ..c
+        };
+        let len = CONFIG_V3_BYTES + 1 + ZERO_TARE_BYTES;
+        assert_eq!(decode(3, &wip[..len]), Some((want, Some(z))));
+        assert_eq!(decode(3, &b[..CONFIG_BYTES + 3]), None, "a torn zero");
+        assert_eq!(decode(3, &b[..100]), None);
     }
 }

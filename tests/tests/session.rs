@@ -457,3 +457,63 @@ fn a_newest_record_that_does_not_decode_falls_back_to_the_older() {
     let app = App::new(store(s.release()), 1);
     assert_eq!(app.pipeline().config(), &good);
 }
+
+/// A firmware update keeps the calibration of firmware 0.3 (issue 12):
+/// its format-3 record, bytes as that firmware wrote them (`record::encode`
+/// at commit a16f68b: 26 floats, no homing or spring, then the zero and
+/// tare; 239 bytes, the length of today's configuration alone), is read
+/// with every value, and the next save writes today's format beside it.
+#[test]
+fn a_record_of_firmware_0_3_keeps_its_calibration() {
+    use elastica_firmware::pipeline::ZeroTare;
+    use elastica_proto::unit::Unit;
+    const V3: &str = "65732d3852c1e03f0000000000001440bf7d1d386744b93f000000000000e03f9a9999999999b93ffca9f1d24d62403ffa7e6abc7493883f2d431cebe2362a3f0000000000000000b81e85eb51b88ebf2d431cebe2362a3f0000000000000000000000000088e340000000000000000000000000000000007b14ae47e17a843f0000000000002e40000000000000f03f333333333333d33f000000000000e03f00000000000039400000000000000040fca9f1d24d62503f000000000000e03f7b14ae47e17a843fe4141dc9e59f23400e1001010103d2040000802500000ad7a3703d0a1840000000000000e03f03";
+    let b: Vec<u8> = (0..V3.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&V3[i..i + 2], 16).unwrap())
+        .collect();
+    assert_eq!(b.len(), 239);
+    let mut old = Store::new(SimFlash::new(), 0, 2 * SECTOR as u32, 3).unwrap();
+    old.save(&b).unwrap();
+    let app = App::new(store(old.release()), 1);
+    let c = *app.pipeline().config();
+    assert_eq!(
+        (c.b_nm2, c.capacity_n, c.gravity_mps2),
+        (0.0987, 15.0, 9.8123)
+    );
+    assert_eq!((c.psi0.offset_rad, c.psie.offset_rad), (0.012, -0.015));
+    assert_eq!((c.psie.bits, c.quad.zero_count), (16, 1234));
+    assert_eq!(c.quad.counts_per_m, 40_000.0);
+    assert_eq!((c.baud, c.display_unit), (9600, Unit::Newton));
+    assert_eq!(
+        (c.homing, c.spring_n_per_m),
+        (0, 0.0),
+        "the new keys' defaults"
+    );
+    let z = ZeroTare {
+        zero_n: 6.01,
+        tare_n: 0.5,
+        zeroed: true,
+        tared: true,
+    };
+    assert_eq!(app.pipeline().zero_tare(), z);
+    // The next save writes today's format; it loads with the same values
+    // (a configuration change clears the zero and tare, as always).
+    let mut app = app;
+    let mut host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+    host.reply(
+        &mut app,
+        0,
+        Message::SetConfig {
+            key: 5,
+            value: 0.05,
+        },
+    );
+    let app = App::new(store(app.into_store().release()), 1);
+    let d = app.pipeline().config();
+    assert_eq!((d.b_nm2, d.baud, d.quad.zero_count), (0.0987, 9600, 1234));
+    assert_eq!(d.scale_interval_n, 0.05);
+}

@@ -180,7 +180,17 @@ impl Default for Config {
 
 /// Format version of [`Config::encode`] (the store's record format);
 /// bump when the layout changes and keep reading the older ones.
-pub const CONFIG_FORMAT: u16 = 3;
+///
+/// * 4: the [`Config::floats`] (28) and the six bytes, the zero count, the
+///   baud rate and the homing: [`CONFIG_BYTES`].
+/// * 3 (firmware 0.3, issue 12): 26 floats (no spring), the six bytes,
+///   the zero count and the baud rate: [`CONFIG_V3_BYTES`]. Main then
+///   wrote two more layouts under the same number while the homing and the
+///   spring came in (26 floats and the homing, then today's layout); they
+///   are read too ([`Config::decode_v3`]).
+/// * 2 (firmware 0.2): 25 floats, the six bytes, the zero count.
+/// * 1 (firmware 0.1): see [`Config::decode_v1`].
+pub const CONFIG_FORMAT: u16 = 4;
 
 /// Number of f64 fields in the encoding.
 const FLOATS: usize = 28;
@@ -189,6 +199,10 @@ const FLOATS: usize = 28;
 /// directions, the display unit), the zero count, the baud rate and the
 /// homing.
 pub const CONFIG_BYTES: usize = 8 * FLOATS + 6 + 4 + 4 + 1;
+
+/// Encoded size of a format-3 configuration as firmware 0.3 wrote it:
+/// 26 floats, the six bytes, the zero count, the baud rate.
+pub const CONFIG_V3_BYTES: usize = 8 * 26 + 6 + 4 + 4;
 
 /// Encoded size of a format-2 configuration (firmware 0.2): 25 floats,
 /// no gravity, unit or baud rate.
@@ -432,6 +446,19 @@ impl Config {
         Config::decode_floats(b, FLOATS)
     }
 
+    /// Reads a format-3 configuration in any of its layouts, told apart by
+    /// length: [`CONFIG_V3_BYTES`] (firmware 0.3: no homing, no spring),
+    /// one byte more (the homing, no spring) or [`CONFIG_BYTES`] (today's
+    /// layout, written as format 3 before the number was bumped). The
+    /// missing fields take their defaults.
+    pub fn decode_v3(b: &[u8]) -> Option<Config> {
+        match b.len() {
+            n if n == CONFIG_V3_BYTES || n == CONFIG_V3_BYTES + 1 => Config::decode_floats(b, 26),
+            CONFIG_BYTES => Config::decode_floats(b, FLOATS),
+            _ => None,
+        }
+    }
+
     /// Reads a format-2 configuration (firmware 0.2): everything kept, the
     /// local gravity, display unit and baud rate at their defaults.
     pub fn decode_v2(b: &[u8]) -> Option<Config> {
@@ -441,9 +468,10 @@ impl Config {
         Config::decode_floats(b, 25)
     }
 
-    /// The layout of formats 2 and 3: `floats` f64 fields in
+    /// The layout of formats 2 to 4: `floats` f64 fields in
     /// [`Config::floats`]' order (the missing ones at their defaults), the
-    /// six bytes, the zero count and (format 3) the baud rate.
+    /// six bytes, the zero count, then (from 26 floats on, format 3) the
+    /// baud rate and (where `b` holds it) the homing.
     fn decode_floats(b: &[u8], floats: usize) -> Option<Config> {
         let mut c = Config::default();
         for (chunk, v) in b.chunks_exact(8).take(floats).zip(c.floats()) {
@@ -457,10 +485,12 @@ impl Config {
         c.psie.direction = bytes[3] as i8;
         c.quad.direction = bytes[4] as i8;
         c.quad.zero_count = i32::from_le_bytes(bytes[6..10].try_into().ok()?);
-        if floats == FLOATS {
+        if floats >= 26 {
             c.display_unit = Unit::from_code(bytes[5])?;
             c.baud = u32::from_le_bytes(b.get(o + 10..o + 14)?.try_into().ok()?);
-            c.homing = *b.get(o + 14)?;
+            if let Some(h) = b.get(o + 14) {
+                c.homing = *h;
+            }
         }
         c.validate().ok().map(|_| c)
     }
