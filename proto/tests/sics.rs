@@ -62,10 +62,26 @@ proptest! {
                 let back: f64 = field.trim().parse().unwrap();
                 let shown = sh.shown_value(v).unwrap();
                 prop_assert!((back - shown).abs() <= 1e-9 * shown.abs().max(1.0));
-                // Within half a display interval of the value.
+                // Within half a display interval of the value, up to the
+                // double-precision rounding of the value itself (a value of
+                // 1e18 is known to 128 only: the quotient by the interval
+                // that decides the rounding carries that error).
                 let d = sh.interval.value();
-                prop_assert!((shown - unit.from_newtons(v, g)).abs() <= 0.5 * d * (1.0 + 1e-9));
+                let x = unit.from_newtons(v, g);
+                prop_assert!((shown - x).abs() <= 0.5 * d * (1.0 + 1e-9) + 8.0 * f64::EPSILON * x.abs());
             }
         }
     }
+}
+
+/// The case proptest found (1.7e18 kg at 5,000 kg intervals): shown within
+/// half an interval, up to the value's own double-precision rounding.
+#[test]
+fn a_huge_weight_is_shown_to_its_precision() {
+    let (e, v, g) = (7379.681326679954, 1.7434855599783224e18, 1.0);
+    let sh = Shown::new(e, Unit::Kilogram, g).unwrap();
+    let shown = sh.shown_value(v).unwrap();
+    let x = Unit::Kilogram.from_newtons(v, g);
+    assert_eq!(sh.interval.value(), 5000.0);
+    assert!((shown - x).abs() <= 2500.0 + 8.0 * f64::EPSILON * x.abs());
 }
