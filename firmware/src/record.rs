@@ -4,12 +4,16 @@
 
 use crate::pipeline::config::{
     CONFIG_BYTES, CONFIG_FORMAT, CONFIG_V1_BYTES, CONFIG_V2_BYTES, CONFIG_V3_BYTES,
+    CONFIG_V3_LATE_BYTES,
 };
 use crate::pipeline::zero::ZERO_TARE_BYTES;
 use crate::pipeline::{Config, ZeroTare};
 
 /// Largest record (bytes).
 pub const RECORD_BYTES: usize = CONFIG_BYTES + ZERO_TARE_BYTES;
+
+// The store must hold the largest record.
+const _: () = assert!(RECORD_BYTES <= crate::storage::MAX_PAYLOAD);
 
 /// Writes the record in the current format ([`CONFIG_FORMAT`]) into
 /// `out`; its length, or `None` if `out` is too short.
@@ -56,7 +60,7 @@ pub fn decode(format: u16, b: &[u8]) -> Option<(Config, Option<ZeroTare>)> {
 /// bytes are its configuration and the zero and tare, not today's
 /// configuration alone).
 fn v3_config_bytes(len: usize) -> Option<usize> {
-    let layouts = [CONFIG_V3_BYTES, CONFIG_V3_BYTES + 1, CONFIG_BYTES];
+    let layouts = [CONFIG_V3_BYTES, CONFIG_V3_BYTES + 1, CONFIG_V3_LATE_BYTES];
     layouts
         .iter()
         .find(|&&n| n + ZERO_TARE_BYTES == len)
@@ -66,6 +70,7 @@ fn v3_config_bytes(len: usize) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     #[test]
@@ -94,8 +99,8 @@ mod tests {
         assert_eq!(encode(&c, &z, &mut b[..10]), None);
     }
 
-    /// Format 3's later layouts: today's (written as format 3 before the
-    /// number was bumped) and the one with the homing but no spring; a
+    /// Format 3's later layouts: with the spring (written as format 3
+    /// before the number was bumped) and with the homing but no spring; a
     /// length of none of them is refused.
     #[test]
     fn format_3_in_every_layout_main_wrote() {
@@ -113,20 +118,25 @@ mod tests {
         };
         let mut b = [0u8; RECORD_BYTES];
         encode(&c, &z, &mut b).unwrap();
-        assert_eq!(decode(3, &b), Some((c, Some(z))), "today's layout");
-        // 26 floats and the homing: the spring's two floats cut out.
-        let mut wip = [0u8; RECORD_BYTES];
-        let n26 = 8 * 26;
-        wip[..n26].copy_from_slice(&b[..n26]);
-        wip[n26..CONFIG_V3_BYTES + 1].copy_from_slice(&b[n26 + 16..CONFIG_BYTES]);
-        wip[CONFIG_V3_BYTES + 1..CONFIG_V3_BYTES + 1 + ZERO_TARE_BYTES]
-            .copy_from_slice(&b[CONFIG_BYTES..]);
+        // Today's record with its last `cut` floats (from float 26 on) cut.
+        let layout = |floats: usize| {
+            let mut v = std::vec::Vec::new();
+            v.extend_from_slice(&b[..8 * floats]);
+            v.extend_from_slice(&b[8 * 29..CONFIG_BYTES]);
+            v.extend_from_slice(&b[CONFIG_BYTES..]);
+            v
+        };
+        let late = layout(28);
+        assert_eq!(late.len(), CONFIG_V3_LATE_BYTES + ZERO_TARE_BYTES);
+        assert_eq!(decode(3, &late), Some((c, Some(z))), "with the spring");
+        let homing = layout(26);
+        assert_eq!(homing.len(), CONFIG_V3_BYTES + 1 + ZERO_TARE_BYTES);
         let want = Config {
             spring_n_per_m: 0.0,
             ..c
         };
-        let len = CONFIG_V3_BYTES + 1 + ZERO_TARE_BYTES;
-        assert_eq!(decode(3, &wip[..len]), Some((want, Some(z))));
+        assert_eq!(decode(3, &homing), Some((want, Some(z))));
+        assert_eq!(decode(3, &b), None, "today's layout is format 4");
         assert_eq!(decode(3, &b[..CONFIG_BYTES + 3]), None, "a torn zero");
         assert_eq!(decode(3, &b[..100]), None);
     }

@@ -5,7 +5,8 @@
 //! The sliding length is taken as a hardware timer in encoder mode would
 //! count the A/B lines without faults (from 0 at power-up for an
 //! incremental encoder, the simulator's `quad_counter`), with the
-//! end-stop switch at the weight's end; angle readings keep their own
+//! end-stop switch at the weight's end and the count latched at the index
+//! mark (if the simulated encoder has one); angle readings keep their own
 //! rate, noise and faults.
 
 use crate::pipeline::{AngleSample, RawSample};
@@ -27,6 +28,7 @@ pub fn raw_sample(s: &Sample) -> RawSample {
         quad_count: s.quad_counter as i32,
         quad_invalid: 0,
         home_switch: s.home_switch,
+        quad_index: s.quad_index.map(|c| c as i32),
     }
 }
 
@@ -66,5 +68,11 @@ pub fn config_for(p: &elastica_sim::SimParams) -> crate::pipeline::Config {
     c.homing = if p.quad.incremental { 1 } else { 0 };
     c.spring_n_per_m = r.spring_n_per_m;
     c.spring_rest_m = r.spring_rest_m;
+    // An index mark learned before (the simulated one's true length).
+    if p.quad.index_at_m >= 0.0 {
+        let q = &p.quad;
+        c.index_a_m =
+            ((libm::floor(q.index_at_m * q.counts_per_m) + 0.5) / q.counts_per_m).min(r.lbar_m);
+    }
     c
 }

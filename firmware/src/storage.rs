@@ -15,7 +15,7 @@ use embedded_storage::nor_flash::NorFlash;
 const MAGIC: u32 = 0xE1A5_71CA;
 const UNIT: usize = 16;
 /// Largest payload (bytes).
-pub const MAX_PAYLOAD: usize = 256;
+pub const MAX_PAYLOAD: usize = 384;
 
 /// Storage errors.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

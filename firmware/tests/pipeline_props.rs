@@ -37,7 +37,7 @@ proptest! {
             count = count.wrapping_add(dc);
             invalid = invalid.wrapping_add(inv as u32);
             let angle = |a: Option<(u16, bool)>| a.map(|(code, valid)| AngleSample { code: code & 0x3FFF, valid });
-            let m = p.on_sample(t, RawSample { psi0: angle(psi0), psie: angle(psie), quad_count: count, quad_invalid: invalid, home_switch: dt % 7 == 0 });
+            let m = p.on_sample(t, RawSample { psi0: angle(psi0), psie: angle(psie), quad_count: count, quad_invalid: invalid, home_switch: dt % 7 == 0, quad_index: (dt % 11 == 0).then_some(count) });
             if let Some(g) = p.guidance() {
                 prop_assert!(g.held_n.is_finite() && g.limit_n > 0.0, "{g:?}");
                 prop_assert!(g.to_balance_m.is_none_or(|d| d.is_finite() && d.abs() <= 0.5), "{g:?}");

@@ -57,6 +57,7 @@ fuzz_target!(|data: &[u8]| {
                 quad_count: 3000,
                 quad_invalid: 0,
                 home_switch: false,
+                quad_index: (i % 64 == 0).then_some(3000),
             };
             let n = app.on_sample(t, raw, &mut tx);
             check(&tx[..n]);

@@ -96,6 +96,19 @@ impl Client {
     }
 }
 
+/// SI until the device's reading is stable (a loaded machine runs the
+/// virtual device behind its clock), at most 10 s; the stable line.
+fn stable_si(c: &mut Client) -> String {
+    let t0 = std::time::Instant::now();
+    loop {
+        let l = c.one("SI");
+        if l.starts_with("S S ") || t0.elapsed() > Duration::from_secs(10) {
+            return l;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 /// `<id> <status> <value right-aligned in 10> <unit>`: the value.
 fn weight(line: &str, id: &str, status: char, unit: &str) -> f64 {
     let head = format!("{id} {status} ");
@@ -232,7 +245,7 @@ fn text_and_the_host_tool_take_turns_on_one_running_device() {
     std::thread::sleep(Duration::from_millis(300));
     {
         let mut c = Client::open(&port);
-        weight(&c.one("SI"), "S", 'S', "g");
+        weight(&stable_si(&mut c), "S", 'S', "g");
         assert!(c.one("I4").starts_with("I4 A"));
     }
     let st = run_ok(&["status", "--port", &port, "--json"]);
@@ -250,7 +263,7 @@ fn text_and_the_host_tool_take_turns_on_one_running_device() {
     assert_eq!(json_num(&cfg, "value"), 0.1);
     let mut c = Client::open(&port);
     c.drain();
-    weight(&c.one("SI"), "S", 'S', "g");
+    weight(&stable_si(&mut c), "S", 'S', "g");
 }
 
 #[test]

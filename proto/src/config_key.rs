@@ -87,6 +87,11 @@ pub const HOMING: u8 = 18;
 pub const SPRING_N_PER_M: u8 = 19;
 /// The centring spring's rest length (m).
 pub const SPRING_REST_M: u8 = 20;
+/// The sliding length at the length encoder's index mark (m): learned at
+/// the first pass over the mark after homing at a stop, and stored, so
+/// that after a start one pass over the mark homes the instrument (no
+/// push to the stop); negative: none known (no mark, or not learned yet).
+pub const INDEX_A_M: u8 = 21;
 
 /// The baud rates a board offers.
 pub const BAUD_RATES: [f64; 8] = [
@@ -94,7 +99,7 @@ pub const BAUD_RATES: [f64; 8] = [
 ];
 
 /// Every key, in number order.
-pub const KEYS: [ConfigKey; 20] = [
+pub const KEYS: [ConfigKey; 21] = [
     ConfigKey {
         id: ALPHA_RAD,
         name: "alpha_rad",
@@ -271,6 +276,15 @@ pub const KEYS: [ConfigKey; 20] = [
         name: "spring_rest_m",
         about: "centring spring's rest length, from 0 to lbar (m)",
         min: 0.0,
+        max: 100.0,
+        values: &[],
+        integer: false,
+    },
+    ConfigKey {
+        id: INDEX_A_M,
+        name: "index_a_m",
+        about: "sliding length at the length encoder's index mark, learned after homing and stored; -1 none known (m)",
+        min: -1.0,
         max: 100.0,
         values: &[],
         integer: false,

@@ -112,7 +112,7 @@ pub const FLAGS: [Flag; 15] = [
         bit: UNREFERENCED,
         name: "unreferenced",
         meaning: "sliding length not referenced (not homed since start, or counts missed while the rod ran): no weight",
-        action: "home it: push the rod against its home stop and run elastica home (or let it rest against the weight's end stop)",
+        action: "home it: push the rod against its home stop and run elastica home (or let it rest against the weight's end stop; with an index mark stored, slide the rod over the mark)",
     },
     Flag {
         bit: SLIDING,

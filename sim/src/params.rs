@@ -60,6 +60,9 @@ pub struct QuadParams {
     /// incremental encoder without a stored position): the instrument must
     /// home. When false the counter reads the absolute count.
     pub incremental: bool,
+    /// Where the encoder's index mark is (m of a); negative: it has none.
+    /// The board's counter latches its count as the rod passes the mark.
+    pub index_at_m: f64,
 }
 
 /// A whole simulated instrument.
@@ -118,6 +121,7 @@ impl Default for SimParams {
                 counts_per_m: 1e4,
                 offset_counts: 1000,
                 incremental: false,
+                index_at_m: -1.0,
             },
             dt_s: 1e-3,
             sample_rate_hz: 1000.0,
@@ -128,7 +132,7 @@ impl Default for SimParams {
 }
 
 /// Number of named parameters (see [`SimParams::entries`]).
-pub const PARAM_COUNT: usize = 28;
+pub const PARAM_COUNT: usize = 29;
 
 impl SimParams {
     /// Every parameter as (name, value): the names of the trace header and
@@ -160,6 +164,7 @@ impl SimParams {
             ("quad_counts_per_m", q.counts_per_m),
             ("quad_offset_counts", q.offset_counts as f64),
             ("quad_incremental", q.incremental as u8 as f64),
+            ("quad_index_at_m", q.index_at_m),
             ("dt_s", self.dt_s),
             ("sample_rate_hz", self.sample_rate_hz),
             ("p2_start_n", self.p2_start_n),
@@ -234,6 +239,7 @@ impl SimParams {
                     _ => return Err(ParamError::Invalid),
                 }
             }
+            "quad_index_at_m" if v.is_finite() => self.quad.index_at_m = v,
             "dt_s" => self.dt_s = positive(v)?,
             "sample_rate_hz" => self.sample_rate_hz = positive(v)?,
             "p2_start_n" => self.p2_start_n = positive(v)?,

@@ -27,7 +27,7 @@ pub struct Scenario {
 }
 
 /// Every scenario name, for listings.
-pub const NAMES: [&str; 13] = [
+pub const NAMES: [&str; 14] = [
     "step-load",
     "weight-sequence",
     "friction",
@@ -41,6 +41,7 @@ pub const NAMES: [&str; 13] = [
     "homing",
     "re-centre",
     "spring",
+    "index-mark",
 ];
 
 /// The frictionless balance a_eq (m) of the reference rod under `p2_n`
@@ -230,6 +231,35 @@ pub fn scenario(name: &str) -> Option<Scenario> {
             (
                 "a 150 N/m centring spring and an almost frictionless sleeve through the weight sequence: the rod settles by itself",
                 12.0,
+                q,
+            )
+        }
+        "index-mark" => {
+            // An incremental encoder with an index mark at 0.08 m, whose
+            // length the instrument learned and stored before: a start
+            // mid-travel, a hand slides the rod over the mark (homed
+            // there, no stop needed) and back to its balance; a weight.
+            let mut q = p;
+            q.quad.incremental = true;
+            q.quad.index_at_m = 0.08;
+            // The most flexible rod starts at 0.26 m: at 0.06 m by 4.6 s.
+            t.push(
+                0.5,
+                EventKind::MoveRod {
+                    to_m: 0.06,
+                    speed_m_per_s: 0.05,
+                },
+            );
+            t.push(
+                6.0,
+                EventKind::Recentre {
+                    speed_m_per_s: 0.05,
+                },
+            );
+            t.push(12.0, EventKind::SetWeight(6.3));
+            (
+                "power-up mid-travel with an index mark at 0.08 m (its length stored): slid over the mark to 0.06 m from 0.5 s, back to the balance from 6 s, 0.3 N placed at 12 s",
+                15.0,
                 q,
             )
         }

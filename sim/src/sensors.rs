@@ -143,6 +143,11 @@ impl QuadEncoder {
         libm::floor(a * self.params.counts_per_m) as i64 + self.params.offset_counts
     }
 
+    /// The count of the index mark's cell, if the encoder has one.
+    pub fn index_count(&self) -> Option<i64> {
+        (self.params.index_at_m >= 0.0).then(|| self.count(self.params.index_at_m))
+    }
+
     /// The A/B lines at this sample for sliding length `a`.
     pub fn read(&mut self, a: f64, rng: &mut Rng) -> (bool, bool) {
         let truth = quad_levels(self.count(a));

@@ -56,6 +56,9 @@ pub struct Sample {
     /// The end-stop switch at the weight's end (a within 0.2 mm of 0) is
     /// closed.
     pub home_switch: bool,
+    /// The counter's value latched at the index mark, if the count entered
+    /// the mark's cell since the last row (`quad.index_at_m`).
+    pub quad_index: Option<i64>,
     /// What really happened.
     pub truth: Truth,
 }
@@ -81,6 +84,8 @@ pub struct Simulator {
     hand: Option<(f64, f64)>,
     /// The counter's value at power-up (incremental encoders), taken off.
     counter_zero: i64,
+    /// The true count of the last row (for the index mark's latch).
+    last_count: Option<i64>,
 }
 
 impl Simulator {
@@ -142,6 +147,7 @@ impl Simulator {
             } else {
                 0
             },
+            last_count: None,
         })
     }
 
@@ -183,6 +189,12 @@ impl Simulator {
             motion: self.rod.motion,
             quad_count: self.quad.count(self.rod.a_m),
         };
+        let c = truth.quad_count;
+        let quad_index = self.quad.index_count().filter(|&i| {
+            self.last_count
+                .is_some_and(|p| p != c && (p.min(c)..=p.max(c)).contains(&i) && p != i)
+        });
+        self.last_count = Some(c);
         let sample = Sample {
             t_s: t,
             psi0,
@@ -191,6 +203,7 @@ impl Simulator {
             quad_b,
             quad_counter: truth.quad_count - self.counter_zero,
             home_switch: self.rod.a_m <= 2e-4,
+            quad_index: quad_index.map(|i| i - self.counter_zero),
             truth,
         };
         for _ in 0..self.steps_per_row {

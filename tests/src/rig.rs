@@ -96,6 +96,9 @@ impl Rig {
     pub fn tick(&mut self) -> (Sample, Measurement) {
         let mut s = self.sim.next_sample().expect("the simulator runs");
         let (mut psi0, mut psie) = (s.psi0, s.psie);
+        // The index mark's latch: the hardware counter's count, or the
+        // polled decoder's when the poll sees the mark.
+        let (mut index, mut index_polled) = (None, None);
         for i in 0..self.polls_per_tick {
             if i > 0 {
                 s = self.sim.next_sample().expect("the simulator runs");
@@ -105,8 +108,17 @@ impl Rig {
             self.a.set(s.quad_a);
             self.b.set(s.quad_b);
             let _ = self.quad.poll();
+            if s.quad_index.is_some() {
+                index = s.quad_index;
+                index_polled = Some(self.quad.position());
+            }
         }
-        let s = Sample { psi0, psie, ..s };
+        let s = Sample {
+            psi0,
+            psie,
+            quad_index: index,
+            ..s
+        };
         let raw = match self.counter {
             Counter::Polled => RawSample {
                 psi0: angle(s.psi0),
@@ -114,6 +126,7 @@ impl Rig {
                 quad_count: self.quad.position(),
                 quad_invalid: self.quad.invalid_transitions(),
                 home_switch: s.home_switch,
+                quad_index: index_polled,
             },
             Counter::Hardware => raw_sample(&s),
         };

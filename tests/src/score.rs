@@ -29,7 +29,7 @@ pub const STEADY: [&str; 5] = [
 /// The plateaus (0 from t = 0, then one per load change, knock or hand)
 /// that are right never to become stable, and why. Every other plateau of
 /// every scenario must become stable before it ends.
-pub const NEVER_STABLE_BY_DESIGN: [(&str, usize, &str); 4] = [
+pub const NEVER_STABLE_BY_DESIGN: [(&str, usize, &str); 5] = [
     (
         "stuck-sensor",
         1,
@@ -38,6 +38,11 @@ pub const NEVER_STABLE_BY_DESIGN: [(&str, usize, &str); 4] = [
     ("below-range", 1, "under range"),
     ("overload", 1, "over range"),
     ("homing", 0, "not homed yet: no sliding length"),
+    (
+        "index-mark",
+        0,
+        "not homed until the rod passes the mark: no sliding length",
+    ),
 ];
 
 /// What a run (or several) scored.

@@ -77,4 +77,5 @@ scenario_tests! {
     homing: "homing",
     re_centre: "re-centre",
     spring: "spring",
+    index_mark: "index-mark",
 }

@@ -77,6 +77,7 @@ fn run(app: &mut App<SimFlash>, sim: &mut Simulator, host: &mut Host, ms: u32) -
             quad_count: s.truth.quad_count as i32,
             quad_invalid: 0,
             home_switch: false,
+            quad_index: None,
         };
         let mut tx = [0u8; 256];
         let n = app.on_sample((s.t_s * 1000.0).round() as u32, raw, &mut tx);

@@ -293,6 +293,7 @@ fn s_waits_for_stability_and_gives_up_after_its_timeout() {
         quad_count: 0,
         quad_invalid: 0,
         home_switch: false,
+        quad_index: None,
     };
     let mut d = dev("weight-sequence", 4);
     assert!(d.send("S").is_empty());

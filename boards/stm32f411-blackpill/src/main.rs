@@ -19,6 +19,10 @@
 //!   factory configuration homes there (`homing` 1): TIM2 counts from 0
 //!   at power-up, so there is no weight until the rod has been pushed
 //!   against the stop (or `elastica home`).
+//! * Index mark of the length encoder (Z, if it has one): PB10, TIM2's
+//!   channel 3 capturing the count at the mark. Homed once at a stop, the
+//!   instrument learns the mark's length and stores it (`index_a_m`);
+//!   after later starts one pass over the mark homes it.
 //! * Store: flash sectors 6 and 7 (two power-fail-safe slots).
 //! * Log: defmt over RTT (`probe-rs run` prints it).
 //! * Watchdog: the IWDG, fed every pass of the main loop, 8 s period (a
@@ -184,6 +188,15 @@ fn main() -> ! {
     );
     // The end-stop switch: closed (low) with the rod against the stop.
     let home_switch = gpiob.pb4.into_pull_up_input();
+    // The encoder's index mark (Z) on PB10, TIM2's channel 3 in input
+    // capture: the hardware latches the count at the mark's rising edge,
+    // at any speed.
+    let _index = gpiob.pb10.into_alternate::<1>();
+    // SAFETY: `qei` owns TIM2 and uses its channels 1 and 2 only; channel
+    // 3's capture registers are touched here and in the loop alone.
+    let tim2 = unsafe { &*pac::TIM2::ptr() };
+    tim2.ccmr2_input().modify(|_, w| w.cc3s().ti3());
+    tim2.ccer().modify(|_, w| w.cc3e().set_bit());
 
     let flash = BoardFlash::new(LockedFlash::new(dp.FLASH));
     let Ok(store) = Store::new(flash, STORE_BASE, STORE_SLOT, CONFIG_FORMAT) else {
@@ -254,6 +267,13 @@ fn main() -> ! {
                 quad_count: qei.count() as i32,
                 quad_invalid: 0,
                 home_switch: home_switch.is_low(),
+                // Reading CCR3 clears the capture flag.
+                quad_index: tim2
+                    .sr()
+                    .read()
+                    .cc3if()
+                    .bit_is_set()
+                    .then(|| tim2.ccr3().read().ccr().bits() as i32),
             };
             let n = app.on_sample(now, raw, &mut out);
             if !queue.push(&out[..n]) {

@@ -252,6 +252,9 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// that is done, the next `SIR` reading). Returns the bytes written.
     pub fn on_sample(&mut self, now_ms: u32, raw: RawSample, tx: &mut [u8]) -> usize {
         let mut m = self.pipeline.on_sample(now_ms, raw);
+        if self.pipeline.take_learned_index(now_ms).is_some() {
+            self.store_learned_index();
+        }
         m.status.set_if(Status::STORE_DAMAGED, self.store_damaged);
         self.last = Some(m);
         if let Some(s) = raw.psi0 {
@@ -416,6 +419,18 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     }
 
     /// Saves `c` with the zero and tare `z`; whether it is stored.
+    /// Stores the configuration with the index mark's length the pipeline
+    /// has just learned (with the rod at rest). A failed save keeps it in
+    /// force until the next start, when it is learned again. Its own
+    /// function so that its copies stay out of every sample's frame.
+    #[inline(never)]
+    fn store_learned_index(&mut self) {
+        let (c, z) = (*self.pipeline.config(), self.pipeline.zero_tare());
+        if !self.persist_with(&c, &z) {
+            crate::log!("the learned index mark was not stored");
+        }
+    }
+
     fn persist_with(&mut self, c: &Config, z: &ZeroTare) -> bool {
         let mut buf = [0u8; record::RECORD_BYTES];
         let ok = match record::encode(c, z, &mut buf) {

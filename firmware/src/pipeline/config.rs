@@ -103,6 +103,10 @@ pub struct Config {
     pub spring_n_per_m: f64,
     /// The spring's rest length (m).
     pub spring_rest_m: f64,
+    /// The sliding length at the length encoder's index mark (m), learned
+    /// after homing and stored; negative when none is known
+    /// (`elastica_proto::config_key::INDEX_A_M`).
+    pub index_a_m: f64,
 }
 
 /// A configuration value out of its domain.
@@ -174,6 +178,7 @@ impl Default for Config {
             homing: 0,
             spring_n_per_m: 0.0,
             spring_rest_m: 0.25,
+            index_a_m: -1.0,
         }
     }
 }
@@ -181,7 +186,7 @@ impl Default for Config {
 /// Format version of [`Config::encode`] (the store's record format);
 /// bump when the layout changes and keep reading the older ones.
 ///
-/// * 4: the [`Config::floats`] (28) and the six bytes, the zero count, the
+/// * 4: the [`Config::floats`] (29) and the six bytes, the zero count, the
 ///   baud rate and the homing: [`CONFIG_BYTES`].
 /// * 3 (firmware 0.3, issue 12): 26 floats (no spring), the six bytes,
 ///   the zero count and the baud rate: [`CONFIG_V3_BYTES`]. Main then
@@ -193,12 +198,16 @@ impl Default for Config {
 pub const CONFIG_FORMAT: u16 = 4;
 
 /// Number of f64 fields in the encoding.
-const FLOATS: usize = 28;
+const FLOATS: usize = 29;
 
 /// Encoded size of a [`Config`] (bytes): the floats, six bytes (bits and
 /// directions, the display unit), the zero count, the baud rate and the
 /// homing.
 pub const CONFIG_BYTES: usize = 8 * FLOATS + 6 + 4 + 4 + 1;
+
+/// Encoded size of a format-3 configuration as main last wrote it: 28
+/// floats (the spring, no index mark) and the rest as format 4.
+pub const CONFIG_V3_LATE_BYTES: usize = 8 * 28 + 6 + 4 + 4 + 1;
 
 /// Encoded size of a format-3 configuration as firmware 0.3 wrote it:
 /// 26 floats, the six bytes, the zero count, the baud rate.
@@ -244,6 +253,7 @@ impl Config {
             homing: _,
             spring_n_per_m,
             spring_rest_m,
+            index_a_m,
         } = self;
         [
             alpha_rad,
@@ -274,6 +284,7 @@ impl Config {
             gravity_mps2,
             spring_n_per_m,
             spring_rest_m,
+            index_a_m,
         ]
     }
 
@@ -348,6 +359,7 @@ impl Config {
             key::QUAD_COUNTS_PER_M => &mut self.quad.counts_per_m,
             key::SPRING_N_PER_M => &mut self.spring_n_per_m,
             key::SPRING_REST_M => &mut self.spring_rest_m,
+            key::INDEX_A_M => &mut self.index_a_m,
             _ => return None,
         })
     }
@@ -411,6 +423,7 @@ impl Config {
             in_range(self.spring_rest_m, 0.0, self.lbar_m),
             "spring_rest_m",
         )?;
+        f(self.index_a_m <= self.lbar_m, "index_a_m")?;
         Ok(scale)
     }
 
@@ -448,13 +461,13 @@ impl Config {
 
     /// Reads a format-3 configuration in any of its layouts, told apart by
     /// length: [`CONFIG_V3_BYTES`] (firmware 0.3: no homing, no spring),
-    /// one byte more (the homing, no spring) or [`CONFIG_BYTES`] (today's
-    /// layout, written as format 3 before the number was bumped). The
-    /// missing fields take their defaults.
+    /// one byte more (the homing, no spring) or [`CONFIG_V3_LATE_BYTES`]
+    /// (the spring too, written as format 3 before the number was bumped).
+    /// The missing fields take their defaults.
     pub fn decode_v3(b: &[u8]) -> Option<Config> {
         match b.len() {
             n if n == CONFIG_V3_BYTES || n == CONFIG_V3_BYTES + 1 => Config::decode_floats(b, 26),
-            CONFIG_BYTES => Config::decode_floats(b, FLOATS),
+            CONFIG_V3_LATE_BYTES => Config::decode_floats(b, 28),
             _ => None,
         }
     }
@@ -620,10 +633,11 @@ mod tests {
         c.quad.zero_count = -42;
         let mut b = [0u8; CONFIG_BYTES];
         c.encode(&mut b).unwrap();
-        // Format 2: floats 26 to 28, the unit, baud rate and homing absent.
+        // Format 2: floats 26 to 29, the unit, baud rate and homing absent.
+        let o = 8 * FLOATS;
         let mut v2 = std::vec::Vec::new();
         v2.extend_from_slice(&b[..200]);
-        v2.extend_from_slice(&b[224..CONFIG_BYTES - 5]);
+        v2.extend_from_slice(&b[o..CONFIG_BYTES - 5]);
         v2[200 + 5] = 0;
         assert_eq!(v2.len(), CONFIG_V2_BYTES);
         let d = Config::decode_v2(&v2).unwrap();
@@ -638,9 +652,9 @@ mod tests {
             }
         );
         assert_eq!(Config::decode_v2(&b), None, "not a format-2 length");
-        // Format 3 refuses a unit or baud rate that is none.
+        // Format 4 refuses a unit or baud rate that is none.
         let mut bad = b;
-        bad[224 + 5] = 9;
+        bad[o + 5] = 9;
         assert_eq!(Config::decode(&bad), None);
         let mut bad = b;
         bad[CONFIG_BYTES - 5..CONFIG_BYTES - 1].copy_from_slice(&1234u32.to_le_bytes());

@@ -9,7 +9,8 @@
 //! * **Lost counts**: invalid transitions while the rod moves are steps the
 //!   decoder missed, and a count beyond the travel is wrong: the length is
 //!   then unreferenced until [`LengthTrack::reference_at`] ties the count
-//!   to an end stop again.
+//!   to an end stop again, or [`LengthTrack::reference_count`] to the
+//!   index mark.
 
 use super::config::LengthCal;
 use super::convert;
@@ -140,6 +141,12 @@ impl LengthTrack {
         Some(convert::length(c, r))
     }
 
+    /// The length of `count` under the reference in force (m), or `None`
+    /// while unreferenced.
+    pub fn length_of(&self, count: i32) -> Option<f64> {
+        Some(convert::length(count, self.reference.as_ref()?))
+    }
+
     /// Ties the present count to an end stop of a rod of length `lbar_m`:
     /// its cell is the one that ends at the stop.
     pub fn reference_at(&mut self, stop: Stop, lbar_m: f64, cal: &LengthCal) {
@@ -151,9 +158,15 @@ impl LengthTrack {
             Stop::Weight => half,
             Stop::Counterweight => lbar_m - half,
         };
+        self.reference_count(count, at, cal);
+    }
+
+    /// Ties `count` to the length `at_m` (m), the centre of its cell (an
+    /// index mark's latched count and the mark's length).
+    pub fn reference_count(&mut self, count: i32, at_m: f64, cal: &LengthCal) {
         let mut r = *cal;
         r.a_at_zero_m = 0.0;
-        r.a_at_zero_m = at - convert::length(count, &r);
+        r.a_at_zero_m = at_m - convert::length(count, &r);
         self.reference = Some(r);
     }
 }

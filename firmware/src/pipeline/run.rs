@@ -36,6 +36,11 @@ pub struct RawSample {
     /// at rest against the stop, the count is referenced there (with
     /// `homing` 1 or 2).
     pub home_switch: bool,
+    /// The count the hardware latched at the length encoder's index mark
+    /// since the last sample, if the rod passed it: with the mark's length
+    /// known (`index_a_m`) it references the count there; homed and not
+    /// yet known, it is learned there ([`Pipeline::take_learned_index`]).
+    pub quad_index: Option<i32>,
 }
 
 /// One output of the pipeline. A weight is never NaN: it is absent when it
@@ -158,6 +163,8 @@ struct State {
     last_stable: bool,
     /// The sliding length the last weighing used (m).
     last_a: Option<f64>,
+    /// An index mark's length learned and not yet taken for storing.
+    index_learned: bool,
 }
 
 impl State {
@@ -203,6 +210,7 @@ impl State {
             last_gross: None,
             last_stable: false,
             last_a: None,
+            index_learned: false,
         }
     }
 
@@ -300,6 +308,9 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             t_ms,
             (st.cfg.lbar_m, st.cfg.end_margin_m),
         );
+        if let Some(c) = raw.quad_index {
+            index_mark(st, c);
+        }
         if raw.home_switch && st.cfg.homing != 0 && !st.length.moving(t_ms) {
             // At rest against the home stop, its switch closed: referenced
             // there, this count (not while the rod passes the switch's
@@ -577,6 +588,25 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         Ok(())
     }
 
+    /// The index mark's length (m) once it has been learned (homed, then
+    /// over the mark) and the rod rests again: the application stores the
+    /// configuration, which holds it as `index_a_m`. Once per learning.
+    pub fn take_learned_index(&mut self, t_ms: u32) -> Option<f64> {
+        let st = &mut self.st;
+        if st.index_learned && !st.length.moving(t_ms) {
+            st.index_learned = false;
+            Some(st.cfg.index_a_m)
+        } else {
+            None
+        }
+    }
+
+    /// The sliding length (m) a count stands for under the reference in
+    /// force; `None` while not homed.
+    pub fn length_of(&self, count: i32) -> Option<f64> {
+        self.st.length.length_of(count)
+    }
+
     /// Whether the sliding length is referenced (homed, or counting right
     /// from start).
     pub fn homed(&self) -> bool {
@@ -695,6 +725,35 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
 /// centring spring's, `F(a) - k (a - a_rest)`.
 fn held_force(c: &Config, f: &FrictionFit) -> f64 {
     f.friction_n - c.spring_n_per_m * (f.a_eq_m - c.spring_rest_m)
+}
+
+/// The rod passed the length encoder's index mark, the hardware latching
+/// `count` there. With the mark's length known the count is referenced
+/// there (a reference lost to missed counts comes back; one that has
+/// drifted by more than half a count is put right); homed and not known,
+/// the mark's length is learned, for the application to store.
+fn index_mark(st: &mut State, count: i32) {
+    if st.length.fault() {
+        return;
+    }
+    let known = st.cfg.index_a_m;
+    if known >= 0.0 {
+        let half = 0.5 / st.cfg.quad.counts_per_m;
+        let off = st
+            .length
+            .length_of(count)
+            .is_none_or(|a| (a - known).abs() > half);
+        if off {
+            st.length.reference_count(count, known, &st.cfg.quad);
+            st.last_a_fit = None;
+            st.restart_stability();
+        }
+    } else if let Some(a) = st.length.length_of(count) {
+        if (0.0..=st.cfg.lbar_m).contains(&a) {
+            st.cfg.index_a_m = a;
+            st.index_learned = true;
+        }
+    }
 }
 
 /// The end stop a `homing` key value homes at.

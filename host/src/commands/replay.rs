@@ -155,6 +155,7 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
             quad_count: q.position(),
             quad_invalid: q.invalid_transitions(),
             home_switch: false,
+            quad_index: None,
         };
         let t = num(ct)?;
         let m = pipe.on_sample((t * 1000.0).round() as u32, raw);

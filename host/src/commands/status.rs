@@ -84,6 +84,23 @@ pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
             "yes"
         },
     );
+    // The index mark's stored length (a device without the key answers
+    // with an error: left out).
+    if let Ok(Message::ConfigValue { value, .. }) = link.request(
+        Message::GetConfig {
+            key: config_key::INDEX_A_M,
+        },
+        TIMEOUT,
+    ) {
+        if value >= 0.0 {
+            r.num("index_mark_m", value, "m");
+        } else {
+            r.text(
+                "index_mark",
+                "none known (learned at the first pass over it after homing)",
+            );
+        }
+    }
     // The weight now, in the unit asked for.
     let shown = Shown::new(a.unit, device_gravity(&mut link)?);
     let reading = one_reading(&mut link, rate_hz > 0);
