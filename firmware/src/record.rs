@@ -73,18 +73,22 @@ mod tests {
     extern crate std;
     use super::*;
 
+    fn zeroed_and_tared() -> ZeroTare {
+        ZeroTare {
+            zero_n: 6.01,
+            tare_n: 0.5,
+            zeroed: true,
+            tared: true,
+        }
+    }
+
     #[test]
     fn round_trips_and_refuses_what_it_cannot_read() {
         let c = Config {
             b_nm2: 0.0987,
             ..Config::default()
         };
-        let z = ZeroTare {
-            zero_n: 6.01,
-            tare_n: 0.5,
-            zeroed: true,
-            tared: true,
-        };
+        let z = zeroed_and_tared();
         let mut b = [0u8; RECORD_BYTES];
         assert_eq!(encode(&c, &z, &mut b), Some(RECORD_BYTES));
         assert_eq!(decode(CONFIG_FORMAT, &b), Some((c, Some(z))));
@@ -110,15 +114,10 @@ mod tests {
             spring_n_per_m: 150.0,
             ..Config::default()
         };
-        let z = ZeroTare {
-            zero_n: 6.01,
-            tare_n: 0.5,
-            zeroed: true,
-            tared: true,
-        };
+        let z = zeroed_and_tared();
         let mut b = [0u8; RECORD_BYTES];
         encode(&c, &z, &mut b).unwrap();
-        // Today's record with its last `cut` floats (from float 26 on) cut.
+        // Today's record with only its first `floats` floats (26 or 28).
         let layout = |floats: usize| {
             let mut v = std::vec::Vec::new();
             v.extend_from_slice(&b[..8 * floats]);

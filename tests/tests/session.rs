@@ -379,6 +379,24 @@ fn status_right_after_a_tare_reports_it() {
     );
 }
 
+/// Sets the scale interval to 0.05 N (a save in today's format) and
+/// starts the application again from its flash.
+fn set_scale_interval_and_restart(mut app: App<SimFlash>) -> App<SimFlash> {
+    let mut host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+    host.reply(
+        &mut app,
+        0,
+        Message::SetConfig {
+            key: 5,
+            value: 0.05,
+        },
+    );
+    App::new(store(app.into_store().release()), 1)
+}
+
 /// A firmware update keeps the calibration: a record of format 1
 /// (firmware 0.1) is read and migrated, zero and tare included.
 #[test]
@@ -418,21 +436,8 @@ fn a_record_of_firmware_0_1_keeps_its_calibration() {
     );
     assert_eq!((c.psi0.offset_rad, c.psie.offset_rad), (0.001, -0.002));
     assert_eq!(app.pipeline().zero_tare(), z);
-    // The next save writes format 2 beside it, and that loads too.
-    let mut app = app;
-    let mut host = Host {
-        seq: 0,
-        dec: Decoder::new(),
-    };
-    host.reply(
-        &mut app,
-        0,
-        Message::SetConfig {
-            key: 5,
-            value: 0.05,
-        },
-    );
-    let app = App::new(store(app.into_store().release()), 1);
+    // The next save writes today's format beside it, and that loads too.
+    let app = set_scale_interval_and_restart(app);
     assert_eq!(app.pipeline().config().b_nm2, 0.0987);
     assert_eq!(app.pipeline().config().scale_interval_n, 0.05);
 }
@@ -500,20 +505,7 @@ fn a_record_of_firmware_0_3_keeps_its_calibration() {
     assert_eq!(app.pipeline().zero_tare(), z);
     // The next save writes today's format; it loads with the same values
     // (a configuration change clears the zero and tare, as always).
-    let mut app = app;
-    let mut host = Host {
-        seq: 0,
-        dec: Decoder::new(),
-    };
-    host.reply(
-        &mut app,
-        0,
-        Message::SetConfig {
-            key: 5,
-            value: 0.05,
-        },
-    );
-    let app = App::new(store(app.into_store().release()), 1);
+    let app = set_scale_interval_and_restart(app);
     let d = app.pipeline().config();
     assert_eq!((d.b_nm2, d.baud, d.quad.zero_count), (0.0987, 9600, 1234));
     assert_eq!(d.scale_interval_n, 0.05);
