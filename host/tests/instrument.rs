@@ -779,25 +779,8 @@ fn a_flash_file_of_the_wrong_size_keeps_its_calibration() {
             None => bytes.push(0x55),
         }
         std::fs::write(&flash, &bytes).unwrap();
-        let mut child = bin()
-            .args([
-                "sim-device",
-                "--scenario",
-                "step-load",
-                "--speed",
-                "5",
-                "--flash",
-                f,
-            ])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut line)
-            .unwrap();
-        let port = line.trim().strip_prefix("port: ").unwrap().to_string();
+        // The device's first line on stderr is the warning.
+        let (mut child, port) = device(&["--scenario", "step-load", "--speed", "5", "--flash", f]);
         let mut err = BufReader::new(child.stderr.take().unwrap());
         let mut warning = String::new();
         err.read_line(&mut warning).unwrap();
