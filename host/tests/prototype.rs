@@ -159,3 +159,37 @@ fn a_spring_stabilised_rod_weighs_the_sequence_by_itself() {
     let seen = plateaus_stable.iter().filter(|s| **s).count();
     assert!(seen >= 4, "stable on {seen} of the plateaus: {out}");
 }
+
+/// An encoder with an index mark whose length the device has stored: not
+/// homed at power-up, homed by one pass over the mark (no stop), and
+/// `status` shows the stored mark.
+#[test]
+fn a_pass_over_the_stored_index_mark_homes_the_instrument() {
+    // index-mark at 4x: the hand slides the rod from 0.2 m at 0.5 s, over
+    // the mark (0.08 m) at 2.9 s (0.73 s of wall clock), to rest at 0.06 m
+    // from 3.3 s (0.83 s).
+    let (child, port) = device(&["--scenario", "index-mark", "--speed", "4"]);
+    let _g = Kill(child);
+    let t0 = Instant::now();
+    std::thread::sleep(Duration::from_millis(150));
+    let st = run(&["status", "--port", &port, "--json"]);
+    let j = String::from_utf8_lossy(&st.stdout).to_string();
+    assert!(j.contains("\"homed\":\"no"), "{j}");
+    let v: serde_json::Value = serde_json::from_str(j.trim()).unwrap();
+    let mark = v["index_mark_m"].as_f64().unwrap();
+    assert!((mark - 0.08005).abs() < 1e-9, "{j}");
+    std::thread::sleep(Duration::from_millis(1300).saturating_sub(t0.elapsed()));
+    // (A loaded machine may run the device behind its clock: a few tries.)
+    let mut j = String::new();
+    for _ in 0..20 {
+        let st = run(&["status", "--port", &port, "--json"]);
+        j = String::from_utf8_lossy(&st.stdout).to_string();
+        if j.contains("\"homed\":\"yes\"") && !j.contains("\"weight_g\":null") {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert!(j.contains("\"homed\":\"yes\""), "{j}");
+    let v: serde_json::Value = serde_json::from_str(j.trim()).unwrap();
+    assert!(v["weight_g"].as_f64().unwrap() > 600.0, "{j}");
+}
