@@ -590,23 +590,7 @@ fn physics_edges_from_the_command_line() {
             "{mode}"
         );
     }
-    // The horizontal's minimum weight is 0.
-    let o = run(&[
-        "range",
-        "--alpha-deg",
-        "90",
-        "--p1",
-        "5",
-        "--b",
-        "0.1",
-        "--lbar",
-        "0.5",
-        "--json",
-    ]);
-    assert_eq!(
-        field(&String::from_utf8_lossy(&o.stdout), "p2_min_n"),
-        Some(0.0)
-    );
+    // (The horizontal's minimum weight, 0, is range_reports_minimum_and_zero_at_90's.)
     // Absurd but finite rods: bad input, not "did not converge".
     for (p1, b, lbar) in [
         ("1e300", "0.1", "0.5"),
