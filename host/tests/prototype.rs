@@ -19,6 +19,14 @@ fn text(o: &std::process::Output) -> String {
     )
 }
 
+/// `elastica status --json`: its text (for messages) and its object.
+fn status_json(port: &str) -> (String, serde_json::Value) {
+    let st = run(&["status", "--port", port, "--json"]);
+    let j = String::from_utf8_lossy(&st.stdout).to_string();
+    let v = serde_json::from_str(j.trim()).unwrap_or_else(|e| panic!("{e}: {j}"));
+    (j, v)
+}
+
 #[test]
 fn an_instrument_that_homes_gives_no_weight_until_homed() {
     // Sim time runs 4x: the hand reaches the weight's end stop near 5.2 s
@@ -27,9 +35,7 @@ fn an_instrument_that_homes_gives_no_weight_until_homed() {
     let _g = Kill(child);
     let t0 = Instant::now();
     std::thread::sleep(Duration::from_millis(150));
-    let st = run(&["status", "--port", &port, "--json"]);
-    let j = String::from_utf8_lossy(&st.stdout).to_string();
-    let v: serde_json::Value = serde_json::from_str(j.trim()).unwrap();
+    let (j, v) = status_json(&port);
     assert!(v["homed"].as_str().unwrap().starts_with("no"), "{j}");
     assert!(
         v["status"].as_str().unwrap().contains("unreferenced"),
@@ -44,9 +50,8 @@ fn an_instrument_that_homes_gives_no_weight_until_homed() {
     std::thread::sleep(Duration::from_millis(1600).saturating_sub(t0.elapsed()));
     let o = run(&["home", "--port", &port, "--json"]);
     assert!(o.status.success(), "{}", text(&o));
-    let st = run(&["status", "--port", &port, "--json"]);
-    let j = String::from_utf8_lossy(&st.stdout).to_string();
-    assert!(j.contains("\"homed\":\"yes\""), "{j}");
+    let (j, v) = status_json(&port);
+    assert_eq!(v["homed"], "yes", "{j}");
     // Back at the balance (from 10.5 s, 2.6 s of wall clock): weights, and
     // the guidance in words.
     std::thread::sleep(Duration::from_millis(3000).saturating_sub(t0.elapsed()));
@@ -172,24 +177,20 @@ fn a_pass_over_the_stored_index_mark_homes_the_instrument() {
     let _g = Kill(child);
     let t0 = Instant::now();
     std::thread::sleep(Duration::from_millis(150));
-    let st = run(&["status", "--port", &port, "--json"]);
-    let j = String::from_utf8_lossy(&st.stdout).to_string();
-    assert!(j.contains("\"homed\":\"no"), "{j}");
-    let v: serde_json::Value = serde_json::from_str(j.trim()).unwrap();
+    let (j, v) = status_json(&port);
+    assert!(v["homed"].as_str().unwrap().starts_with("no"), "{j}");
     let mark = v["index_mark_m"].as_f64().unwrap();
     assert!((mark - 0.08005).abs() < 1e-9, "{j}");
     std::thread::sleep(Duration::from_millis(1300).saturating_sub(t0.elapsed()));
     // (A loaded machine may run the device behind its clock: a few tries.)
-    let mut j = String::new();
+    let (mut j, mut v) = status_json(&port);
     for _ in 0..20 {
-        let st = run(&["status", "--port", &port, "--json"]);
-        j = String::from_utf8_lossy(&st.stdout).to_string();
-        if j.contains("\"homed\":\"yes\"") && !j.contains("\"weight_g\":null") {
+        if v["homed"] == "yes" && v["weight_g"].is_number() {
             break;
         }
         std::thread::sleep(Duration::from_millis(100));
+        (j, v) = status_json(&port);
     }
-    assert!(j.contains("\"homed\":\"yes\""), "{j}");
-    let v: serde_json::Value = serde_json::from_str(j.trim()).unwrap();
+    assert_eq!(v["homed"], "yes", "{j}");
     assert!(v["weight_g"].as_f64().unwrap() > 600.0, "{j}");
 }
