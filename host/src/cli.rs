@@ -69,7 +69,7 @@ pub enum Command {
     Tare(PortArgs),
     /// Home the sliding length: with the rod pushed against its home stop and held still.
     #[command(
-        after_help = "An incremental length encoder counts from 0 at power-up, so an instrument configured to\nhome (the homing key: 1 at the weight's end stop, 2 at the counterweight's) gives no weight\nuntil it is homed: push the rod against the home stop, hold it still, run this (or close the\nboard's end-stop switch), then slide the rod back toward its balance.\nExample:\n  elastica config set --port /dev/ttyUSB0 homing 1\n  elastica home --port /dev/ttyUSB0"
+        after_help = "An incremental length encoder counts from 0 at power-up, so an instrument configured to\nhome (the homing key: 1 at the weight's end stop, 2 at the counterweight's) gives no weight\nuntil it is homed: push the rod against the home stop, hold it still, run this (or close the\nboard's end-stop switch), then slide the rod back toward its balance. An encoder with an index\nmark learns the mark's position at the first pass after homing and stores it (index_a_m):\nafter later starts, sliding the rod over the mark homes it.\nExample:\n  elastica config set --port /dev/ttyUSB0 homing 1\n  elastica home --port /dev/ttyUSB0"
     )]
     Home(PortArgs),
     /// The README's main job: a virtual instrument weighing a sequence of weights, over a real pty.
