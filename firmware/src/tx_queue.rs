@@ -46,6 +46,22 @@ impl<const N: usize> TxQueue<N> {
         }
     }
 
+    /// The oldest waiting bytes that lie contiguous in the ring (empty
+    /// when nothing waits): for a line that takes a slice at a time, with
+    /// [`TxQueue::consume`].
+    pub fn front(&self) -> &[u8] {
+        let end = (self.head + self.len).min(N);
+        &self.buf[self.head..end]
+    }
+
+    /// Takes the first `n` waiting bytes out (those the line took); at
+    /// most as many as wait.
+    pub fn consume(&mut self, n: usize) {
+        let n = n.min(self.len);
+        self.head = (self.head + n) % N;
+        self.len -= n;
+    }
+
     /// Bytes waiting.
     pub fn len(&self) -> usize {
         self.len
@@ -107,6 +123,36 @@ mod tests {
             prop_assert!(q.is_empty());
             prop_assert_eq!(&sent, &expected);
             prop_assert_eq!(q.dropped, refused);
+        }
+
+        /// The same through `front` and `consume`, a slice at a time, as
+        /// a line that takes several bytes per write does.
+        #[test]
+        fn slices_come_out_in_order(
+            chunks in prop::collection::vec(prop::collection::vec(any::<u8>(), 0..40), 0..30),
+            takes in prop::collection::vec(0usize..50, 30),
+        ) {
+            let mut q = TxQueue::<64>::new();
+            let (mut sent, mut expected) = (Vec::new(), Vec::new());
+            for (chunk, take) in chunks.iter().zip(takes.iter().cycle()) {
+                if q.push(chunk) {
+                    expected.extend_from_slice(chunk);
+                }
+                let mut budget = *take;
+                while budget > 0 && !q.is_empty() {
+                    let n = q.front().len().min(budget);
+                    prop_assert!(n > 0);
+                    sent.extend_from_slice(&q.front()[..n]);
+                    q.consume(n);
+                    budget -= n;
+                }
+            }
+            while !q.is_empty() {
+                let n = q.front().len();
+                sent.extend_from_slice(q.front());
+                q.consume(n);
+            }
+            prop_assert_eq!(&sent, &expected);
         }
     }
 }

@@ -252,14 +252,14 @@ pub struct SimDeviceArgs {
     /// (e.g. config/sim-params.example.toml).
     #[arg(long, value_name = "FILE.toml")]
     pub params: Option<std::path::PathBuf>,
-    /// Simulated seconds per second of wall clock.
-    #[arg(long, default_value_t = 1.0)]
+    /// Simulated seconds per second of wall clock (0.01 to 1000).
+    #[arg(long, default_value_t = 1.0, value_parser = speed_factor)]
     pub speed: f64,
     /// Keep the device's flash (configuration, calibration) in this file.
     #[arg(long, value_name = "FILE")]
     pub flash: Option<std::path::PathBuf>,
-    /// Stop after this many simulated seconds (default: run until killed).
-    #[arg(long, value_name = "T")]
+    /// Stop after this many simulated seconds, at least 0.01 (default: run until killed).
+    #[arg(long, value_name = "T", value_parser = positive_seconds)]
     pub duration_s: Option<f64>,
     /// Also make PATH a symlink to the pty, so that clients find a restarted device at one path.
     #[arg(long, value_name = "PATH")]
@@ -269,6 +269,16 @@ pub struct SimDeviceArgs {
     /// and count both).
     #[arg(long, value_name = "T", value_parser = positive_seconds)]
     pub line_noise_every_s: Option<f64>,
+}
+
+/// A speed-up of simulated time over the wall clock: 0.01 to 1000.
+fn speed_factor(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.01..=1000.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "{s:?} is not a speed from 0.01 to 1000 (simulated seconds per second)"
+        )),
+    }
 }
 
 fn positive_seconds(s: &str) -> Result<f64, String> {
@@ -331,8 +341,9 @@ pub struct SicsArgs {
     /// Print {"command": ..., "replies": [...]} instead of the lines.
     #[arg(long)]
     pub json: bool,
-    /// The command and its parameters (e.g. S, or TA 10 g); none: a session on stdin.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+    /// The command and its parameters (e.g. S, or TA -10 g: negative numbers are
+    /// parameters); options may follow it (SIR --count 20); none: a session on stdin.
+    #[arg(allow_negative_numbers = true)]
     pub command: Vec<String>,
 }
 
@@ -361,8 +372,8 @@ pub struct MonitorArgs {
 /// `elastica demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Simulated seconds per second of wall clock.
-    #[arg(long, default_value_t = 4.0)]
+    /// Simulated seconds per second of wall clock (0.01 to 1000).
+    #[arg(long, default_value_t = 4.0, value_parser = speed_factor)]
     pub speed: f64,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]

@@ -73,6 +73,12 @@ impl Report {
     }
 }
 
+/// A number as a person reads it: ten significant digits, `inf` and
+/// `NaN` as such (JSON writes them as null).
+pub fn shown_number(x: f64) -> String {
+    format!("{}", Sig(x))
+}
+
 /// Ten significant digits for people.
 struct Sig(f64);
 

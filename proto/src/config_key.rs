@@ -20,6 +20,15 @@ pub struct ConfigKey {
     pub values: &'static [f64],
     /// Only whole numbers are accepted (a count).
     pub integer: bool,
+    /// Whether a change of it clears the zero and the tare: true for
+    /// every key that changes the gross weight the instrument computes
+    /// from the same sensors (the scale, the encoders, the length
+    /// reference, the spring), or the range the zero is judged against
+    /// (the capacity); false for those that change only how a weight is
+    /// shown or judged (the display unit, the local gravity, the baud
+    /// rate, the scale interval, the stability criteria, B's
+    /// uncertainty), which keep the zero and the tare in newtons.
+    pub clears_zero_tare: bool,
 }
 
 impl ConfigKey {
@@ -107,6 +116,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 0.0,
         max: core::f64::consts::FRAC_PI_2,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -116,6 +126,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: POSITIVE,
         max: 1e6,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -125,6 +136,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: POSITIVE,
         max: 1e6,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -134,6 +146,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: POSITIVE,
         max: 100.0,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -143,6 +156,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 1e-9,
         max: 1e6,
         values: &[],
+        clears_zero_tare: false,
         integer: false,
     },
     ConfigKey {
@@ -152,6 +166,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 1e-3,
         max: 1e3,
         values: &[],
+        clears_zero_tare: false,
         integer: false,
     },
     ConfigKey {
@@ -161,6 +176,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 1e-9,
         max: 1e6,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -170,6 +186,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 0.0,
         max: 0.5,
         values: &[],
+        clears_zero_tare: false,
         integer: false,
     },
     ConfigKey {
@@ -179,6 +196,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 1e-9,
         max: 1e6,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -188,6 +206,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 1e-3,
         max: 60.0,
         values: &[],
+        clears_zero_tare: false,
         integer: false,
     },
     ConfigKey {
@@ -197,6 +216,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 1.0,
         max: 30.0,
         values: &[],
+        clears_zero_tare: false,
         integer: false,
     },
     ConfigKey {
@@ -206,6 +226,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 0.0,
         max: 4.0,
         values: &[0.0, 1.0, 2.0, 3.0, 4.0],
+        clears_zero_tare: false,
         integer: false,
     },
     ConfigKey {
@@ -215,6 +236,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 1200.0,
         max: 115200.0,
         values: &BAUD_RATES,
+        clears_zero_tare: false,
         integer: false,
     },
     ConfigKey {
@@ -224,6 +246,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 8.0,
         max: 16.0,
         values: &[],
+        clears_zero_tare: true,
         integer: true,
     },
     ConfigKey {
@@ -233,6 +256,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 8.0,
         max: 16.0,
         values: &[],
+        clears_zero_tare: true,
         integer: true,
     },
     ConfigKey {
@@ -242,6 +266,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 1.0,
         max: 1e9,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -251,6 +276,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: -2_147_483_648.0,
         max: 2_147_483_647.0,
         values: &[],
+        clears_zero_tare: true,
         integer: true,
     },
     ConfigKey {
@@ -260,6 +286,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 0.0,
         max: 2.0,
         values: &[0.0, 1.0, 2.0],
+        clears_zero_tare: true,
         integer: true,
     },
     ConfigKey {
@@ -269,6 +296,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 0.0,
         max: 1e6,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -278,6 +306,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: 0.0,
         max: 100.0,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
     ConfigKey {
@@ -287,6 +316,7 @@ pub const KEYS: [ConfigKey; 21] = [
         min: -1.0,
         max: 100.0,
         values: &[],
+        clears_zero_tare: true,
         integer: false,
     },
 ];

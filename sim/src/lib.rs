@@ -29,6 +29,6 @@ pub mod simulator;
 pub mod trace;
 
 pub use events::{Event, EventKind, Fault, SensorId, Timeline};
-pub use params::{AngleParams, ParamError, QuadParams, RodParams, SimParams};
+pub use params::{AngleParams, Domain, ParamError, QuadParams, RodParams, SimParams, domain};
 pub use scenario::{NAMES, Scenario, scenario};
 pub use simulator::{Sample, Simulator, Truth};

@@ -173,86 +173,72 @@ impl SimParams {
     }
 
     /// Sets the parameter `name` (as in [`SimParams::entries`]). Errors:
-    /// an unknown name, or a value outside the parameter's domain (not
-    /// finite; bits not 8-16; a rate, step, length or load not positive;
-    /// a mass, damping or friction negative). See also [`SimParams::check`].
+    /// an unknown name, or a value outside the parameter's [`Domain`]
+    /// ([`domain`]: finite, within its range, whole where it is a count or
+    /// a switch). See also [`SimParams::check`].
     pub fn set(&mut self, name: &str, v: f64) -> Result<(), ParamError> {
-        if !v.is_finite() {
+        let d = domain(name).ok_or(ParamError::Unknown)?;
+        if !d.accepts(v) {
             return Err(ParamError::Invalid);
         }
-        let positive = |x: f64| {
-            if x > 0.0 {
-                Ok(x)
-            } else {
-                Err(ParamError::Invalid)
-            }
-        };
-        let non_negative = |x: f64| {
-            if x >= 0.0 {
-                Ok(x)
-            } else {
-                Err(ParamError::Invalid)
-            }
-        };
-        let bits = |x: f64| {
-            if (8.0..=16.0).contains(&x) && libm::trunc(x) == x {
-                Ok(x as u8)
-            } else {
-                Err(ParamError::Invalid)
-            }
-        };
         let r = &mut self.rod;
-        match name {
-            "alpha_rad" => {
-                r.alpha_rad = if (0.0..=core::f64::consts::FRAC_PI_2).contains(&v) {
-                    v
-                } else {
-                    return Err(ParamError::Invalid);
-                }
+        let field = match name {
+            "alpha_rad" => &mut r.alpha_rad,
+            "p1_n" => &mut r.p1_n,
+            "b_nm2" => &mut r.b_nm2,
+            "lbar_m" => &mut r.lbar_m,
+            "l_star_m" => &mut r.l_star_m,
+            "mass_per_length_kg_per_m" => &mut r.mass_per_length_kg_per_m,
+            "damping_n_s_per_m" => &mut r.damping_n_s_per_m,
+            "friction_static_n" => &mut r.friction_static_n,
+            "friction_kinetic_n" => &mut r.friction_kinetic_n,
+            "b_temp_coeff_per_k" => &mut r.b_temp_coeff_per_k,
+            "t_ref_c" => &mut r.t_ref_c,
+            "spring_n_per_m" => &mut r.spring_n_per_m,
+            "spring_rest_m" => &mut r.spring_rest_m,
+            "psi0_noise_rad" => &mut self.psi0.noise_rad,
+            "psi0_offset_rad" => &mut self.psi0.offset_rad,
+            "psi0_rate_hz" => &mut self.psi0.rate_hz,
+            "psie_noise_rad" => &mut self.psie.noise_rad,
+            "psie_offset_rad" => &mut self.psie.offset_rad,
+            "psie_rate_hz" => &mut self.psie.rate_hz,
+            "quad_counts_per_m" => &mut self.quad.counts_per_m,
+            "quad_index_at_m" => &mut self.quad.index_at_m,
+            "dt_s" => &mut self.dt_s,
+            "sample_rate_hz" => &mut self.sample_rate_hz,
+            "p2_start_n" => &mut self.p2_start_n,
+            "temp_start_c" => &mut self.temp_start_c,
+            // The whole-numbered ones (the domain checked they are whole).
+            "psi0_bits" => {
+                self.psi0.bits = v as u8;
+                return Ok(());
             }
-            "p1_n" => r.p1_n = positive(v)?,
-            "b_nm2" => r.b_nm2 = positive(v)?,
-            "lbar_m" => r.lbar_m = positive(v)?,
-            "l_star_m" => r.l_star_m = positive(v)?,
-            "mass_per_length_kg_per_m" => r.mass_per_length_kg_per_m = non_negative(v)?,
-            "damping_n_s_per_m" => r.damping_n_s_per_m = non_negative(v)?,
-            "friction_static_n" => r.friction_static_n = non_negative(v)?,
-            "friction_kinetic_n" => r.friction_kinetic_n = non_negative(v)?,
-            "b_temp_coeff_per_k" => r.b_temp_coeff_per_k = v,
-            "t_ref_c" => r.t_ref_c = v,
-            "spring_n_per_m" => r.spring_n_per_m = non_negative(v)?,
-            "spring_rest_m" => r.spring_rest_m = non_negative(v)?,
-            "psi0_bits" => self.psi0.bits = bits(v)?,
-            "psi0_noise_rad" => self.psi0.noise_rad = non_negative(v)?,
-            "psi0_offset_rad" => self.psi0.offset_rad = v,
-            "psi0_rate_hz" => self.psi0.rate_hz = positive(v)?,
-            "psie_bits" => self.psie.bits = bits(v)?,
-            "psie_noise_rad" => self.psie.noise_rad = non_negative(v)?,
-            "psie_offset_rad" => self.psie.offset_rad = v,
-            "psie_rate_hz" => self.psie.rate_hz = positive(v)?,
-            "quad_counts_per_m" => self.quad.counts_per_m = positive(v)?,
-            "quad_offset_counts" => self.quad.offset_counts = v as i64,
+            "psie_bits" => {
+                self.psie.bits = v as u8;
+                return Ok(());
+            }
+            "quad_offset_counts" => {
+                self.quad.offset_counts = v as i64;
+                return Ok(());
+            }
             "quad_incremental" => {
-                self.quad.incremental = match v {
-                    0.0 => false,
-                    1.0 => true,
-                    _ => return Err(ParamError::Invalid),
-                }
+                self.quad.incremental = v == 1.0;
+                return Ok(());
             }
-            "quad_index_at_m" if v.is_finite() => self.quad.index_at_m = v,
-            "dt_s" => self.dt_s = positive(v)?,
-            "sample_rate_hz" => self.sample_rate_hz = positive(v)?,
-            "p2_start_n" => self.p2_start_n = positive(v)?,
-            "temp_start_c" => self.temp_start_c = v,
             _ => return Err(ParamError::Unknown),
-        }
+        };
+        *field = v;
         Ok(())
     }
 
     /// Checks the constraints between parameters (after a batch of
-    /// [`SimParams::set`]): kinetic friction at most static friction.
+    /// [`SimParams::set`]): kinetic friction at most static friction, and
+    /// at least one integration step per sample (`dt_s` at most
+    /// `1 / sample_rate_hz`).
     pub fn check(&self) -> Result<(), ParamError> {
-        if self.rod.friction_kinetic_n > self.rod.friction_static_n {
+        if self.rod.friction_kinetic_n > self.rod.friction_static_n
+            || self.dt_s * self.sample_rate_hz > 1.0 + 1e-9
+        {
             return Err(ParamError::Invalid);
         }
         Ok(())
@@ -266,4 +252,129 @@ pub enum ParamError {
     Unknown,
     /// The value is outside the parameter's domain.
     Invalid,
+}
+
+/// The values a parameter may take: a closed range, whole numbers only
+/// where it is a count or a switch. The ranges keep every simulation
+/// bounded in work (at most `1 / (DT_MIN_S)` integration steps per
+/// simulated second) and in the physics' domain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Domain {
+    /// The parameter's name (as in [`SimParams::entries`]).
+    pub name: &'static str,
+    /// The smallest value (inclusive), in the parameter's unit.
+    pub min: f64,
+    /// The largest value (inclusive), in the parameter's unit.
+    pub max: f64,
+    /// Only whole numbers.
+    pub integer: bool,
+}
+
+impl Domain {
+    /// Whether `v` is in the domain (finite, within the range, whole
+    /// where it must be).
+    pub fn accepts(&self, v: f64) -> bool {
+        v.is_finite() && v >= self.min && v <= self.max && (!self.integer || libm::trunc(v) == v)
+    }
+}
+
+/// The smallest integration step (s).
+pub const DT_MIN_S: f64 = 1e-5;
+
+const fn dom(name: &'static str, min: f64, max: f64, integer: bool) -> Domain {
+    Domain {
+        name,
+        min,
+        max,
+        integer,
+    }
+}
+
+/// Every parameter's domain, in [`SimParams::entries`]' order.
+pub const DOMAINS: [Domain; PARAM_COUNT] = [
+    dom("alpha_rad", 0.0, core::f64::consts::FRAC_PI_2, false),
+    dom("p1_n", 1e-6, 1e6, false),
+    dom("b_nm2", 1e-9, 1e6, false),
+    dom("lbar_m", 1e-4, 100.0, false),
+    dom("l_star_m", 1e-4, 100.0, false),
+    dom("mass_per_length_kg_per_m", 0.0, 1e3, false),
+    dom("damping_n_s_per_m", 0.0, 1e6, false),
+    dom("friction_static_n", 0.0, 1e6, false),
+    dom("friction_kinetic_n", 0.0, 1e6, false),
+    dom("b_temp_coeff_per_k", -0.1, 0.1, false),
+    dom("t_ref_c", -273.15, 1000.0, false),
+    dom("spring_n_per_m", 0.0, 1e6, false),
+    dom("spring_rest_m", 0.0, 100.0, false),
+    dom("psi0_bits", 8.0, 16.0, true),
+    dom("psi0_noise_rad", 0.0, 1.0, false),
+    dom("psi0_offset_rad", -10.0, 10.0, false),
+    dom("psi0_rate_hz", 0.1, 10_000.0, false),
+    dom("psie_bits", 8.0, 16.0, true),
+    dom("psie_noise_rad", 0.0, 1.0, false),
+    dom("psie_offset_rad", -10.0, 10.0, false),
+    dom("psie_rate_hz", 0.1, 10_000.0, false),
+    dom("quad_counts_per_m", 1.0, 1e9, false),
+    dom(
+        "quad_offset_counts",
+        -2_147_483_648.0,
+        2_147_483_647.0,
+        true,
+    ),
+    dom("quad_incremental", 0.0, 1.0, true),
+    dom("quad_index_at_m", -1.0, 100.0, false),
+    dom("dt_s", DT_MIN_S, 1e-2, false),
+    dom("sample_rate_hz", 1.0, 10_000.0, false),
+    dom("p2_start_n", 1e-9, 1e6, false),
+    dom("temp_start_c", -273.15, 1000.0, false),
+];
+
+/// The domain of the parameter `name`; `None` for an unknown name.
+pub fn domain(name: &str) -> Option<Domain> {
+    DOMAINS.iter().find(|d| d.name == name).copied()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One domain per parameter, in the same order; every scenario's own
+    /// parameters lie in them.
+    #[test]
+    fn every_parameter_has_a_domain_that_holds_the_scenarios() {
+        for n in crate::NAMES {
+            let p = crate::scenario(n).unwrap().params;
+            for ((name, v), d) in p.entries().iter().zip(DOMAINS) {
+                assert_eq!(*name, d.name);
+                assert!(d.accepts(*v), "{n}: {name} = {v}");
+            }
+            assert_eq!(p.check(), Ok(()), "{n}");
+        }
+    }
+
+    /// The values that hung or slowed the simulator (issue 17) are
+    /// refused, and nothing is changed by a refusal.
+    #[test]
+    fn hostile_values_are_refused() {
+        let mut p = SimParams::default();
+        for (name, v) in [
+            ("dt_s", 1e-12),
+            ("sample_rate_hz", 1e9),
+            ("dt_s", f64::NAN),
+            ("psi0_bits", 12.5),
+            ("quad_incremental", 0.5),
+            ("b_nm2", 0.0),
+            ("temp_start_c", -300.0),
+        ] {
+            assert_eq!(p.set(name, v), Err(ParamError::Invalid), "{name} = {v}");
+        }
+        assert_eq!(p, SimParams::default());
+        assert_eq!(p.set("nonsense", 1.0), Err(ParamError::Unknown));
+        // A step longer than the sample period.
+        p.set("dt_s", 1e-2).unwrap();
+        assert_eq!(p.check(), Err(ParamError::Invalid));
+        p.set("sample_rate_hz", 100.0).unwrap();
+        assert_eq!(p.check(), Ok(()));
+        p.set("quad_incremental", 1.0).unwrap();
+        assert!(p.quad.incremental);
+    }
 }

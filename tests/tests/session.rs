@@ -296,14 +296,12 @@ fn zero_and_tare_survive_a_reboot_and_a_new_calibration_clears_them() {
     };
     assert_eq!(m.status & (1 << 7 | 1 << 8), 1 << 7 | 1 << 8, "{m:?}");
     assert!(m.p2_n.abs() < 0.05, "tared load reads zero: {m:?}");
-    // A new configuration clears them, and that is stored too.
-    host.reply(
-        &mut app,
-        2000,
-        Message::SetConfig {
-            key: 5,
-            value: 0.02,
-        },
+    // A new stiffness changes the weighing and clears them, and that is
+    // stored too (a display setting keeps them: tests/tests/sics.rs).
+    let b = app.pipeline().config().b_nm2 * 1.001;
+    assert_eq!(
+        host.reply(&mut app, 2000, Message::SetConfig { key: 3, value: b }),
+        Message::ConfigValue { key: 3, value: b }
     );
     let flash = app.into_store().release();
     let app = App::new(store(flash), 1);

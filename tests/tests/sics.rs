@@ -504,3 +504,130 @@ fn every_random_line_gets_one_well_formed_reply() {
 fn regex_lite(heads: &'static [&'static str]) -> impl Fn(&str) -> bool {
     move |l: &str| l.ends_with("\r\n") && heads.iter().any(|h| l.starts_with(h))
 }
+
+/// Issue 17, finding 1: a display setting (unit, local gravity, baud
+/// rate) changes how a weight is shown, not what it is: the zero and the
+/// tare stay, in force and stored; a key that changes the weighing clears
+/// them.
+#[test]
+fn display_settings_keep_the_zero_and_the_tare() {
+    let mut d = dev("weight-sequence", 5);
+    d.run(1900);
+    assert_eq!(d.ask("Z"), "Z A\r\n");
+    assert_eq!(d.ask("TA 20 g"), format!("TA A {:>10} g\r\n", 20));
+    let before = d.app.pipeline().zero_tare();
+    for (seq, key, value) in [
+        (1, config_key::DISPLAY_UNIT, 1.0),
+        (2, config_key::GRAVITY_MPS2, 9.79),
+        (3, config_key::BAUD, 9600.0),
+        (4, config_key::SCALE_INTERVAL_N, 0.02),
+    ] {
+        assert_eq!(
+            d.request(seq, Message::SetConfig { key, value }),
+            Message::ConfigValue { key, value }
+        );
+        assert_eq!(d.app.pipeline().zero_tare(), before, "key {key}");
+    }
+    // 20 g at standard gravity, shown in kg at the new gravity, rounded
+    // to the new interval (0.02 N is 2.04 g: 0.002 kg).
+    let tare_kg = 20e-3 * STANDARD_GRAVITY_MPS2 / 9.79;
+    let shown = weight(&d.ask("TA"), "TA", 'A', "kg");
+    assert!(
+        (shown - tare_kg).abs() <= 0.001,
+        "{shown} against {tare_kg}"
+    );
+    // Stored: a restart (MT-SICS @) finds them again.
+    d.ask("@");
+    assert_eq!(d.app.pipeline().zero_tare(), before);
+    // The stiffness changes the weight read from the same angles: cleared.
+    let b = d.app.pipeline().config().b_nm2 * 1.001;
+    d.request(
+        5,
+        Message::SetConfig {
+            key: config_key::B_NM2,
+            value: b,
+        },
+    );
+    let z = d.app.pipeline().zero_tare();
+    assert!(!z.zeroed && !z.tared, "{z:?}");
+}
+
+/// Issue 17, finding 6: `T` on a negative net weight is below the taring
+/// range (`T -`), as a negative preset tare is refused; nothing is taken.
+#[test]
+fn a_negative_net_weight_cannot_be_tared() {
+    let mut d = dev("weight-sequence", 5);
+    // Zero with 0.4 N on the pan (4-6 s), then 0.2 N (6-8 s): -0.2 N net.
+    d.run(5500);
+    assert_eq!(d.ask("Z"), "Z A\r\n");
+    d.run(2000);
+    let net = weight(&d.ask("S"), "S", 'S', "g");
+    assert!(net < -15.0, "{net}");
+    assert_eq!(d.ask("T"), "T -\r\n");
+    let ti = d.ask("TI");
+    assert_eq!(ti, "TI -\r\n");
+    assert_eq!(d.ask("TA -40 g"), "EL\r\n");
+    let z = d.app.pipeline().zero_tare();
+    assert!(!z.tared && z.tare_n == 0.0, "{z:?}");
+    assert_eq!(
+        d.request(1, Message::Tare),
+        Message::Error {
+            of: elastica_proto::kind::TARE,
+            code: elastica_proto::error_code::OUT_OF_RANGE
+        }
+    );
+}
+
+/// Issue 17, finding 6: the display interval must suit the capacity (at
+/// least 100 intervals up to Max) and every weight must fit MT-SICS's
+/// 10-character field: a 1,000,000 N interval on a 12 N scale and a
+/// 1e-9 N one shown in mg are refused, and the scale keeps weighing.
+#[test]
+fn the_display_interval_must_suit_the_capacity_and_the_field() {
+    let mut d = dev("weight-sequence", 5);
+    d.run(1900);
+    let out_of_range = |key| Message::Error {
+        of: key,
+        code: elastica_proto::error_code::OUT_OF_RANGE,
+    };
+    let set = elastica_proto::kind::SET_CONFIG;
+    for value in [1e6, 0.2] {
+        let m = d.request(
+            1,
+            Message::SetConfig {
+                key: config_key::SCALE_INTERVAL_N,
+                value,
+            },
+        );
+        assert_eq!(m, out_of_range(set), "e = {value} N on a 12 N scale");
+    }
+    d.request(
+        2,
+        Message::SetConfig {
+            key: config_key::DISPLAY_UNIT,
+            value: 2.0,
+        },
+    );
+    let m = d.request(
+        3,
+        Message::SetConfig {
+            key: config_key::SCALE_INTERVAL_N,
+            value: 1e-9,
+        },
+    );
+    assert_eq!(m, out_of_range(set), "1e-9 N in mg overflows the field");
+    // The finest interval in mg that fits: every reply's field is 10 wide.
+    let m = d.request(
+        4,
+        Message::SetConfig {
+            key: config_key::SCALE_INTERVAL_N,
+            value: 1e-4,
+        },
+    );
+    assert!(matches!(m, Message::ConfigValue { .. }), "{m:?}");
+    d.run(2500);
+    let s = d.ask("SI");
+    weight(&s, "S", s.as_bytes()[2] as char, "mg");
+    let cap = d.ask("I2");
+    assert!(cap.starts_with("I2 A \"") && cap.contains(" mg\""), "{cap}");
+}

@@ -35,6 +35,7 @@ mod length;
 mod right_arm;
 mod stiffness;
 mod table;
+pub mod verdict;
 
 pub use angles::angles;
 pub use friction::{FrictionFit, fused_with_friction};

@@ -13,11 +13,21 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// Acknowledges a zero or tare that took, once it is stored (if the
     /// store fails it is in force but lost at the next restart: Error 5).
     fn zero_or_tare(&mut self, done: Result<(), crate::pipeline::CommandError>, of: u8) -> Message {
-        if done.is_err() {
-            return Message::Error {
-                of,
-                code: code::BUSY,
-            };
+        match done {
+            Ok(()) => {}
+            // A negative net weight: nothing taken.
+            Err(crate::pipeline::CommandError::BadTare) => {
+                return Message::Error {
+                    of,
+                    code: code::OUT_OF_RANGE,
+                };
+            }
+            Err(_) => {
+                return Message::Error {
+                    of,
+                    code: code::BUSY,
+                };
+            }
         }
         let (c, z) = (*self.pipeline.config(), self.pipeline.zero_tare());
         if self.persist_with(&c, &z) {
@@ -30,9 +40,11 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         }
     }
 
-    /// Applies a new configuration only once it is validated and stored
-    /// (with the zero and tare it clears): a refused or unstored one
-    /// changes nothing.
+    /// Applies a new configuration only once it is validated and stored:
+    /// a refused or unstored one changes nothing. The zero and tare are
+    /// kept when only keys that do not clear them changed
+    /// ([`Config::keeps_zero_tare`]: the display unit, the local gravity,
+    /// the baud rate, ...), and cleared otherwise.
     fn configure(&mut self, c: Config, of: u8) -> Result<(), Message> {
         self.configure_ref(&c, of)
     }
@@ -45,7 +57,13 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 code: code::OUT_OF_RANGE,
             });
         }
-        if !self.persist_with(c, &ZeroTare::default()) {
+        let keep = self.pipeline.config().keeps_zero_tare(c);
+        let z = if keep {
+            self.pipeline.zero_tare()
+        } else {
+            ZeroTare::default()
+        };
+        if !self.persist_with(c, &z) {
             return Err(Message::Error {
                 of,
                 code: code::STORAGE,
@@ -54,7 +72,11 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         self.pipeline.reconfigure(*c).map_err(|_| Message::Error {
             of,
             code: code::OUT_OF_RANGE,
-        })
+        })?;
+        if keep {
+            self.pipeline.restore_zero_tare(z);
+        }
+        Ok(())
     }
 
     /// SetConfig: one key changed, applied once stored. Its own function

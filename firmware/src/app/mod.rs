@@ -120,6 +120,9 @@ pub struct App<F, T = FrictionInverter> {
     held_codes: (u16, u16),
     storage_ok: bool,
     store_damaged: bool,
+    /// The board reported the flash itself damaged
+    /// ([`App::report_store_damage`]); kept until a good save.
+    medium_damaged: bool,
     /// Frames written neither whole nor at all.
     dropped: u32,
     /// A Reset was answered: the application restarts once the reply is
@@ -176,6 +179,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             held_codes: (0, 0),
             storage_ok: l.storage_ok,
             store_damaged: l.damaged,
+            medium_damaged: false,
             dropped: 0,
             restart_pending: false,
             reset: false,
@@ -203,7 +207,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             self.pipeline.restore_zero_tare(z);
         }
         self.storage_ok = l.storage_ok;
-        self.store_damaged = l.damaged;
+        self.store_damaged = l.damaged || self.medium_damaged;
         if !keep_stream {
             self.stream = None;
             self.stream_seq = 0;
@@ -217,6 +221,15 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// restarts the chip (the application has already restarted itself).
     pub fn take_reset(&mut self) -> bool {
         core::mem::take(&mut self.reset)
+    }
+
+    /// The board found the flash under the store damaged (on the desktop:
+    /// a flash file cut short): reported as `store_damaged` in the status
+    /// and failed in SelfTest, as a damaged slot is, until a save rewrites
+    /// the store.
+    pub fn report_store_damage(&mut self) {
+        self.medium_damaged = true;
+        self.store_damaged = true;
     }
 
     /// A frame the board could not send (its transmit queue full): counted
@@ -439,6 +452,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         };
         if ok {
             // A good save replaced the slot that was not the newest.
+            self.medium_damaged = false;
             self.store_damaged = self
                 .store
                 .inspect()

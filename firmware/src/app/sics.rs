@@ -187,6 +187,8 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             (Waiting::T, Reading::Weight { stable: true, .. }) => {
                 Some(match self.pipeline.tare() {
                     Ok(()) => self.tare_reply("T", 'S'),
+                    // Below the taring range: a negative net weight.
+                    Err(CommandError::BadTare) => Reply::status("T", '-'),
                     Err(_) => Reply::status("T", 'I'),
                 })
             }
@@ -311,6 +313,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 Reading::Under => Reply::status("TI", '-'),
                 _ => match self.pipeline.tare_now() {
                     Ok(stable) => self.tare_reply("TI", if stable { 'S' } else { 'D' }),
+                    Err(CommandError::BadTare) => Reply::status("TI", '-'),
                     Err(_) => Reply::status("TI", 'I'),
                 },
             },

@@ -183,6 +183,11 @@ impl Default for Config {
     }
 }
 
+/// The fewest scale intervals e up to the capacity Max: OIML R76's
+/// smallest number of verification intervals n = Max/e for classes II
+/// to IIII (class I needs 50,000); a coarser e would show a few steps.
+pub const MIN_INTERVALS: f64 = 100.0;
+
 /// Format version of [`Config::encode`] (the store's record format);
 /// bump when the layout changes and keep reading the older ones.
 ///
@@ -341,6 +346,23 @@ impl Config {
         Some(())
     }
 
+    /// Whether the zero and tare taken under `self` still hold under
+    /// `new`: only keys that do not clear them
+    /// (`ConfigKey::clears_zero_tare` false: the display unit, the local
+    /// gravity, the baud rate, ...) differ, or nothing does.
+    pub fn keeps_zero_tare(&self, new: &Config) -> bool {
+        let mut probe = *new;
+        for k in elastica_proto::config_key::KEYS {
+            if !k.clears_zero_tare {
+                if let Some(v) = self.get_key(k.id) {
+                    // The key's field takes back its old value (it held it).
+                    let _ = probe.set_key(k.id, v);
+                }
+            }
+        }
+        probe == *self
+    }
+
     /// The field of a configuration key held as a float.
     fn float_key(&mut self, id: u8) -> Option<&mut f64> {
         use elastica_proto::config_key as key;
@@ -424,6 +446,23 @@ impl Config {
             "spring_rest_m",
         )?;
         f(self.index_a_m <= self.lbar_m, "index_a_m")?;
+        // The display interval against the capacity: at least
+        // MIN_INTERVALS intervals e up to Max, and every weight up to
+        // Max + 9 e (either sign) fits MT-SICS's weight field in the
+        // display unit.
+        f(
+            self.capacity_n / self.scale_interval_n >= MIN_INTERVALS,
+            "scale_interval_n",
+        )?;
+        f(
+            elastica_proto::sics::Shown::new(
+                self.scale_interval_n,
+                self.display_unit,
+                self.gravity_mps2,
+            )
+            .is_some_and(|s| s.fits(self.capacity_n + 9.0 * self.scale_interval_n)),
+            "display_unit",
+        )?;
         Ok(scale)
     }
 

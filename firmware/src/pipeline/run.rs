@@ -93,7 +93,8 @@ pub enum CommandError {
     NotStable,
     /// There is no weight to zero or tare (out of range, a fault, starting).
     NoWeight,
-    /// A preset tare that is negative, not finite or above the capacity.
+    /// A tare that is negative, not finite or above the capacity (a
+    /// preset one, or the net weight on the pan below zero).
     BadTare,
     /// Home: the left tip says the rod is not against the home stop.
     NotAtStop,
@@ -624,10 +625,23 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         Ok(())
     }
 
-    /// Tares the present load (needs a stable reading).
+    /// Tares the present load (needs a stable reading); a negative net
+    /// weight (below half an interval under zero) is refused
+    /// ([`CommandError::BadTare`]: zero instead), as a preset tare is.
     pub fn tare(&mut self) -> core::result::Result<(), CommandError> {
         let g = self.stable_gross()?;
-        self.st.tare_n = g - self.st.zero_n;
+        self.take_tare(g)
+    }
+
+    /// Tares the gross weight `g` (N): the tare is its part above the
+    /// zero, from 0 (a net within half an interval under zero shows as
+    /// zero and tares as 0) to the capacity.
+    fn take_tare(&mut self, g: f64) -> core::result::Result<(), CommandError> {
+        let t = g - self.st.zero_n;
+        if !(t >= -0.5 * self.st.cfg.scale_interval_n && t <= self.st.cfg.capacity_n) {
+            return Err(CommandError::BadTare);
+        }
+        self.st.tare_n = t.max(0.0);
         // Tared even when the load is the zero itself (tare_n 0).
         self.st.tared = true;
         self.st.restart_stability();
@@ -648,13 +662,12 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     }
 
     /// Tares the present load, stable or not (MT-SICS `TI`); whether the
-    /// weight was stable.
+    /// weight was stable. A negative net weight is refused as by
+    /// [`Pipeline::tare`].
     pub fn tare_now(&mut self) -> core::result::Result<bool, CommandError> {
         let stable = self.is_stable();
         let g = self.st.last_gross.ok_or(CommandError::NoWeight)?;
-        self.st.tare_n = g - self.st.zero_n;
-        self.st.tared = true;
-        self.st.restart_stability();
+        self.take_tare(g)?;
         Ok(stable)
     }
 

@@ -40,6 +40,14 @@ pub fn run(which: Which, a: &PortArgs) -> Result<Report, CliError> {
                 std::thread::sleep(Duration::from_millis(50));
             }
             Message::Error {
+                code: elastica_proto::error_code::OUT_OF_RANGE,
+                ..
+            } if which == Which::Tare => {
+                return Err(CliError::invalid(
+                    "tare refused: the net weight is below zero (a tare cannot be negative): zero the instrument with the pan empty instead (elastica zero)",
+                ));
+            }
+            Message::Error {
                 code: elastica_proto::error_code::NOT_AT_STOP,
                 ..
             } => {

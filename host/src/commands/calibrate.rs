@@ -410,9 +410,22 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         psie_offset_rad: th[2] as f32,
         ..cal
     };
+    // A new B and offsets change the weighing: the device clears its
+    // zero and tare with them.
+    let had_zero_tare = super::config::zero_or_tare_in_force(&mut link);
     match link.request(Message::WriteCalibration(new), TIMEOUT)? {
         Message::Ack { .. } => {}
         m => return Err(fail(format!("the device refused the calibration: {m:?}"))),
+    }
+    eprintln!(
+        "stored on the instrument: B {:.6e} N m^2, offsets {:.3e} rad and {:.3e} rad (in force now; {} keeps a copy)",
+        th[0],
+        th[1],
+        th[2],
+        a.out.display()
+    );
+    if had_zero_tare {
+        eprintln!("{}", super::config::cleared_note("the calibration"));
     }
     let sd = |k: usize| {
         free.iter()
@@ -432,7 +445,7 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     // comment above them.
     let mut table = toml::Table::new();
     let mut header = format!(
-        "# elastica calibration ({} plateaus, chi2 {chi2:.2} for {dof} dof); `elastica config push` stores it\n",
+        "# elastica calibration ({} plateaus, chi2 {chi2:.2} for {dof} dof); already stored on the instrument that was calibrated; `elastica config push` stores it on another (or again)\n",
         p.len()
     );
     for (i, (name, unit)) in [

@@ -108,17 +108,80 @@ fn set(a: &ConfigSetArgs) -> Result<Report, CliError> {
     let k = key_of(&a.key)?;
     let value = parse_value(&k, &a.value)?;
     let mut link = open(&a.port)?;
-    match link.request(Message::SetConfig { key: k.id, value }, TIMEOUT)? {
-        Message::ConfigValue { value, .. } => {
-            if k.id == config_key::BAUD {
-                eprintln!(
-                    "note: the board takes the new baud rate at its next start (power-up or `elastica` Reset); open it then with --baud {value}"
-                );
-            }
-            Ok(value_report(&k, value))
-        }
-        m => Err(reply_error("config set", m)),
+    // Whether a zero or tare is in force that this key would clear.
+    let had_zero_tare = k.clears_zero_tare && zero_or_tare_in_force(&mut link);
+    let applied = match link.request(Message::SetConfig { key: k.id, value }, TIMEOUT) {
+        Ok(Message::ConfigValue { value, .. }) => value,
+        Ok(m) => return Err(reply_error("config set", m)),
+        Err(e) if e.kind == "timeout" => read_back_after_timeout(&mut link, &k, value, e)?,
+        Err(e) => return Err(e),
+    };
+    if k.id == config_key::BAUD {
+        eprintln!(
+            "note: the board takes the new baud rate at its next start (power-up or `elastica` Reset); open it then with --baud {applied}"
+        );
     }
+    if had_zero_tare {
+        eprintln!("{}", cleared_note(k.name));
+    }
+    Ok(value_report(&k, applied))
+}
+
+/// What to tell the user when a change cleared the zero and tare.
+pub fn cleared_note(what: &str) -> String {
+    format!(
+        "note: zero and tare cleared ({what} changes the weighing): zero again with the pan empty (elastica zero), then tare"
+    )
+}
+
+/// Whether the instrument has a zero or a tare in force (false when it
+/// cannot tell).
+pub fn zero_or_tare_in_force(link: &mut Link) -> bool {
+    use elastica_proto::status::{TARED, ZEROED};
+    matches!(
+        link.request(Message::Status, TIMEOUT),
+        Ok(Message::StatusReply { flags, .. }) if flags & (ZEROED | TARED) != 0
+    )
+}
+
+/// A SetConfig that got no answer may still have been applied by a device
+/// that resumed: once it answers again (within 10 s), the key is read back
+/// and the user told whether `value` is in force. In force: the value; not,
+/// or no answer: the error, saying which.
+fn read_back_after_timeout(
+    link: &mut Link,
+    k: &config_key::ConfigKey,
+    value: f64,
+    e: CliError,
+) -> Result<f64, CliError> {
+    let t0 = std::time::Instant::now();
+    while t0.elapsed() < std::time::Duration::from_secs(10) {
+        if let Ok(Message::ConfigValue { value: now, .. }) =
+            link.request(Message::GetConfig { key: k.id }, TIMEOUT)
+        {
+            if now == value {
+                eprintln!(
+                    "note: the device answered late; read back, {} = {now} is in force",
+                    k.name
+                );
+                return Ok(now);
+            }
+            return Err(CliError {
+                message: format!(
+                    "{}; read back once the device answered again: {} = {now}, the value {value} is not in force",
+                    e.message, k.name
+                ),
+                ..e
+            });
+        }
+    }
+    Err(CliError {
+        message: format!(
+            "{}; the device did not answer a read-back either, so whether {} = {value} is in force is unknown (elastica config get {} once it answers)",
+            e.message, k.name, k.name
+        ),
+        ..e
+    })
 }
 
 /// `config pull FILE`: every key and calibration field into a TOML file.

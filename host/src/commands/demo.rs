@@ -3,6 +3,7 @@
 //! per placed weight.
 
 use crate::cli::DemoArgs;
+use crate::device::flash::FileFlash;
 use crate::device::virtual_device::{DeviceOptions, open_pty, run};
 use crate::error::{CliError, EXIT_OTHER};
 use crate::link::Link;
@@ -54,12 +55,11 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
         scenario: SCENARIO.into(),
         seed: a.seed,
         speed: a.speed.clamp(0.1, 50.0),
-        flash: None,
         stop_after_s: Some(end + 2.0),
         line_noise_every_s: None,
         params: None,
     };
-    let device = std::thread::spawn(move || run(pty, &opts));
+    let device = std::thread::spawn(move || run(pty, &opts, FileFlash::in_memory()));
     println!(
         "virtual instrument on {path} ({SCENARIO}: {} weights on a {pan} N pan)",
         plateaus.len() - 1

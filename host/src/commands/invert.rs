@@ -55,6 +55,33 @@ fn report_estimate(
     Ok(())
 }
 
+/// The one rule for every fit (`elastica_core::invert::verdict`): a fit
+/// that chi-square rejects, or that has no degrees of freedom and does not
+/// reproduce its readings, gives no weight (exit 3) and says its
+/// chi-square.
+fn judge(chi2: f64, dof: u8) -> Result<(), CliError> {
+    use elastica_core::invert::verdict::{REJECT_P, chi2_limit, fit_accepted};
+    if fit_accepted(chi2, dof) {
+        return Ok(());
+    }
+    let why = if dof == 0 {
+        format!("with {dof} degrees of freedom the fit must reproduce the readings")
+    } else {
+        format!(
+            "above {:.1}, the chi-square a fit with {dof} degrees of freedom exceeds with probability {REJECT_P}",
+            chi2_limit(dof)
+        )
+    };
+    Err(CliError {
+        kind: "no_fit",
+        message: format!(
+            "the readings fit no state of the scale: chi-square {} ({why}); check the readings, their sigmas (--sigma-psi-deg, --sigma-a-eq) and the scale's parameters",
+            crate::output::shown_number(chi2)
+        ),
+        code: crate::error::EXIT_RANGE,
+    })
+}
+
 /// Runs the chosen inversion.
 pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
     for (v, flag) in [
@@ -160,6 +187,7 @@ fn fused(
         ));
     }
     let f = invert::fused(&s, &readings)?;
+    judge(f.chi2, f.dof)?;
     let angles = psi0.is_some() || psie.is_some();
     let with_sigma = sigma_given(a, angles, a.a_eq.is_some());
     r.text("mode", "fused").num("p2_n", f.p2_n, "N");
@@ -187,6 +215,7 @@ fn friction(
     need(a.a_eq, "--a-eq", "friction")?;
     let readings = readings(a, psi0, psie);
     let f = invert::fused_with_friction(&s, &readings)?;
+    judge(f.chi2, f.dof)?;
     let with_sigma = sigma_given(a, true, true);
     r.text("mode", "friction").num("p2_n", f.p2_n, "N");
     if with_sigma {
@@ -245,6 +274,7 @@ fn with_spring(
                 a_eq_m: obs(a.a_eq, sg.a_eq_m, DEFAULT_SIGMA_A_EQ_M),
             };
             let f = sp.fused(&readings)?;
+            judge(f.chi2, f.dof)?;
             r.text("mode", "fused").num("p2_n", f.p2_n, "N");
             if sigma_given(a, psi0.is_some() || psie.is_some(), a.a_eq.is_some()) {
                 r.num("p2_sigma_n", f.sigma_n, "N");

@@ -94,6 +94,15 @@ fn read_replies(
     }
 }
 
+/// A write to the port that failed: the port or the device (exit 4).
+fn gone(port: &str, e: std::io::Error) -> CliError {
+    CliError {
+        kind: "io",
+        message: format!("cannot write to {port}: {e} (the device went away?)"),
+        code: EXIT_DEVICE,
+    }
+}
+
 /// `elastica sics`.
 pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
     let command = a.command.join(" ");
@@ -118,7 +127,7 @@ pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
         return interactive(port.as_mut(), &mut lines, timeout);
     }
     port.write_all(format!("{command}\r\n").as_bytes())
-        .map_err(|e| CliError::invalid(format!("cannot write to {}: {e}", a.port)))?;
+        .map_err(|e| gone(&a.port, e))?;
     let mut replies: Vec<String> = Vec::new();
     let count = a
         .count
@@ -180,7 +189,7 @@ fn interactive(
             continue;
         }
         port.write_all(format!("{cmd}\r\n").as_bytes())
-            .map_err(|e| CliError::invalid(format!("cannot write: {e}")))?;
+            .map_err(|e| gone("the port", e))?;
         let mut n = 0;
         read_replies(port, lines, timeout, |l| {
             println!("{l}");

@@ -1,6 +1,7 @@
 //! `elastica sim-device`: the virtual instrument behind a pseudo-terminal.
 
 use crate::cli::SimDeviceArgs;
+use crate::device::flash::FileFlash;
 use crate::device::virtual_device::{DeviceOptions, open_pty, run};
 use crate::error::{CliError, EXIT_OTHER};
 use crate::output::Report;
@@ -19,6 +20,13 @@ pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
     if let Some(path) = &a.params {
         super::simulate::apply_params(&mut params, path)?;
     }
+    // The flash file before the port line too: one that cannot be a flash
+    // (a directory, no permission) is refused, not found out at the first
+    // save.
+    let flash = match &a.flash {
+        Some(p) => FileFlash::open(p).map_err(CliError::invalid)?,
+        None => FileFlash::in_memory(),
+    };
     let pty = open_pty().map_err(|m| CliError {
         kind: "io",
         message: m,
@@ -36,11 +44,10 @@ pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
         scenario: a.scenario.clone(),
         seed: a.seed,
         speed: a.speed,
-        flash: a.flash.clone(),
         stop_after_s: a.duration_s,
         line_noise_every_s: a.line_noise_every_s,
         params: Some(params),
     };
-    run(pty, &o).map_err(CliError::invalid)?;
+    run(pty, &o, flash).map_err(CliError::invalid)?;
     Ok(Report::default())
 }

@@ -23,42 +23,54 @@ impl<W: Write> std::fmt::Write for FmtIo<W> {
     }
 }
 
-/// Applies the `name = value` overrides of a TOML file.
+/// Applies the `name = value` overrides of a TOML file, each checked
+/// against its domain (`elastica_sim::domain`) before anything runs: a
+/// value out of it, or a string where a number belongs, is refused with
+/// the key and its range.
 pub(crate) fn apply_params(p: &mut SimParams, path: &std::path::Path) -> Result<(), CliError> {
+    let shown = path.display();
     let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::invalid(format!("cannot read {}: {e}", path.display())))?;
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        CliError::invalid(format!("{}: {}", path.display(), e.message()))
-    })?;
+        .map_err(|e| CliError::invalid(format!("cannot read {shown}: {e}")))?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| CliError::invalid(format!("{shown}: {}", e.message())))?;
     for (key, value) in &table {
+        let Some(d) = elastica_sim::domain(key) else {
+            let names: Vec<&str> = p.entries().iter().map(|(n, _)| *n).collect();
+            return Err(CliError::invalid(format!(
+                "{shown}: unknown parameter {key}; known: {}",
+                names.join(", ")
+            )));
+        };
+        let range = format!(
+            "{} from {} to {}",
+            if d.integer {
+                "a whole number"
+            } else {
+                "a number"
+            },
+            d.min,
+            d.max
+        );
         let v = match value {
             toml::Value::Float(f) => *f,
             toml::Value::Integer(i) => *i as f64,
-            _ => {
+            other => {
                 return Err(CliError::invalid(format!(
-                    "{}: {key} must be a number",
-                    path.display()
+                    "{shown}: {key} = {other} is not a number (it must be {range}; write it without quotes)"
                 )));
             }
         };
         p.set(key, v).map_err(|e| match e {
-            ParamError::Unknown => {
-                let names: Vec<&str> = p.entries().iter().map(|(n, _)| *n).collect();
-                CliError::invalid(format!(
-                    "{}: unknown parameter {key}; known: {}",
-                    path.display(),
-                    names.join(", ")
-                ))
-            }
-            ParamError::Invalid => {
-                CliError::invalid(format!("{}: {key} = {v} is out of range", path.display()))
-            }
+            ParamError::Unknown => CliError::invalid(format!("{shown}: unknown parameter {key}")),
+            ParamError::Invalid => CliError::invalid(format!(
+                "{shown}: {key} = {v} is out of its domain ({range})"
+            )),
         })?;
     }
     p.check().map_err(|_| {
         CliError::invalid(format!(
-            "{}: friction_kinetic_n must not exceed friction_static_n",
-            path.display()
+            "{shown}: friction_kinetic_n must not exceed friction_static_n, and dt_s must not exceed 1 / sample_rate_hz"
         ))
     })
 }

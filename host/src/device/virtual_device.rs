@@ -11,10 +11,10 @@ use elastica_firmware::pipeline::Config;
 use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::sim_source::{config_for, raw_sample};
 use elastica_firmware::storage::Store;
+use elastica_firmware::tx_queue::TxQueue;
 use elastica_sim::{Simulator, scenario};
 use serialport::{SerialPort, TTYPort};
 use std::io::{Read, Write};
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// What to run.
@@ -26,8 +26,6 @@ pub struct DeviceOptions {
     pub seed: u64,
     /// Simulated seconds per wall-clock second.
     pub speed: f64,
-    /// Where the flash is kept (none: in memory).
-    pub flash: Option<PathBuf>,
     /// Stop after this many simulated seconds (none: run forever).
     pub stop_after_s: Option<f64>,
     /// Test tap: a fault on the measurement stream every this many
@@ -59,14 +57,40 @@ pub fn open_pty() -> Result<Pty, String> {
     })
 }
 
-/// Runs the device until the stop time (or forever).
-pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
+/// Bytes waiting for the pty (a UART's FIFO and more): a reply or reading
+/// that does not fit is dropped whole and counted (LinkStats `dropped`),
+/// never cut.
+const TX_QUEUE: usize = 16 * 1024;
+
+/// Queues one call's output whole, or drops it and counts it.
+fn queue<F: embedded_storage::nor_flash::NorFlash>(
+    q: &mut TxQueue<TX_QUEUE>,
+    app: &mut App<F>,
+    bytes: &[u8],
+) {
+    if !bytes.is_empty() && !q.push(bytes) {
+        app.note_dropped();
+    }
+}
+
+/// Hands the pty as many queued bytes as it takes now (it never blocks).
+fn drain(q: &mut TxQueue<TX_QUEUE>, master: &mut TTYPort) {
+    while !q.is_empty() {
+        match master.write(q.front()) {
+            Ok(n) if n > 0 => q.consume(n),
+            _ => break,
+        }
+    }
+}
+
+/// Runs the device on `flash` until the stop time (or forever).
+pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> {
     let sc = scenario(&o.scenario).ok_or_else(|| format!("unknown scenario {:?}", o.scenario))?;
     let params = o.params.unwrap_or(sc.params);
     let mut sim = Simulator::new(params, sc.timeline, o.seed).map_err(|e| e.to_string())?;
-    let flash = FileFlash::open(o.flash.clone());
-    if let Some(note) = flash.size_note() {
-        eprintln!("{note}");
+    let damage = flash.damage().map(str::to_string);
+    if let Some(note) = &damage {
+        eprintln!("warning: {note}; reported as store_damaged until the next save");
     }
     let store = Store::new(flash, 0, SECTOR as u32, CONFIG_FORMAT).map_err(|_| "flash geometry")?;
     // The virtual instrument comes calibrated to its simulated scale,
@@ -83,12 +107,17 @@ pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
         FrictionInverter::EMPTY,
         factory,
     );
+    if damage.is_some() {
+        app.report_store_damage();
+    }
     let Pty {
         mut master, slave, ..
     } = pty;
+    // Writes never wait: what the pty does not take stays queued.
     master
-        .set_timeout(Duration::from_millis(1))
+        .set_timeout(Duration::ZERO)
         .map_err(|e| e.to_string())?;
+    let mut out = TxQueue::<TX_QUEUE>::new();
     let start = Instant::now();
     let mut rx = [0u8; 1024];
     let mut tx = [0u8; 4096];
@@ -116,7 +145,7 @@ pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
                 // has the whole buffer, however many requests came at once.
                 for &b in &rx[..n] {
                     let m = app.on_bytes(now_ms, &[b], &mut tx);
-                    let _ = master.write_all(&tx[..m]);
+                    queue(&mut out, &mut app, &tx[..m]);
                 }
             }
         }
@@ -127,10 +156,11 @@ pub fn run(pty: Pty, o: &DeviceOptions) -> Result<(), String> {
         if m > 0 {
             if let Some(n) = noise.as_mut() {
                 let junk = n.apply(t_sim, &mut tx[..m]);
-                let _ = master.write_all(&junk);
+                queue(&mut out, &mut app, &junk);
             }
-            let _ = master.write_all(&tx[..m]);
+            queue(&mut out, &mut app, &tx[..m]);
         }
+        drain(&mut out, &mut master);
     }
     drop(slave);
     Ok(())

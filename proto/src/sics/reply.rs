@@ -74,6 +74,14 @@ impl Shown {
         Some(r)
     }
 
+    /// Whether every weight of magnitude up to `n_max` newtons, either
+    /// sign, fits the weight field of [`VALUE_FIELD`] characters (the
+    /// configuration's check that no weight reply is ever wider).
+    pub fn fits(&self, n_max: f64) -> bool {
+        self.count(n_max.abs())
+            .is_some_and(|c| value_len(-c.abs(), self.interval.decimals()) <= VALUE_FIELD)
+    }
+
     /// `n` newtons as text in the unit without padding (e.g. `12.24`).
     pub fn text(&self, n: f64) -> Option<Reply> {
         let c = self.count(n)?;
@@ -81,6 +89,19 @@ impl Shown {
         r.push_value(c, self.interval.decimals(), 0);
         Some(r)
     }
+}
+
+/// Characters `count` of the last decimal takes written with `decimals`
+/// decimals: its digits (at least one before the point), the point, the
+/// sign.
+fn value_len(count: i64, decimals: u8) -> usize {
+    let mut n = count.unsigned_abs();
+    let mut digits = 0;
+    while n > 0 || digits <= decimals as usize {
+        n /= 10;
+        digits += 1;
+    }
+    digits + usize::from(decimals > 0) + usize::from(count < 0)
 }
 
 impl Reply {
@@ -129,7 +150,7 @@ impl Reply {
             n /= 10;
             len += 1;
         }
-        let text_len = len + usize::from(decimals > 0) + usize::from(count < 0);
+        let text_len = value_len(count, decimals);
         for _ in text_len..width {
             self.push_char(' ');
         }
