@@ -733,3 +733,120 @@ fn invert_with_a_centring_spring() {
     ]);
     assert_eq!(run(&bad).status.code(), Some(2));
 }
+
+/// Issue 17, finding 5: readings that no state of the scale fits give no
+/// weight. The default (fused) fit of a sliding length far beyond the rod,
+/// or of a right tip at 400 deg, exits 3 with its chi-square; a reading
+/// the model fits still weighs.
+#[test]
+fn a_fit_that_chi_square_rejects_gives_no_weight() {
+    for extra in [
+        &["--a-eq", "1e300"][..],
+        &[
+            "--psi0-deg",
+            "8.2921",
+            "--psie-deg",
+            "400",
+            "--a-eq",
+            "0.27824",
+        ],
+        &[
+            "--psi0-deg",
+            "8.2921",
+            "--psie-deg",
+            "-1e308",
+            "--a-eq",
+            "0.27824",
+        ],
+    ] {
+        let mut args = vec!["invert"];
+        args.extend(SCALE30);
+        args.extend(extra);
+        args.push("--json");
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(3), "{extra:?}");
+        let j = String::from_utf8(o.stdout).unwrap();
+        let v: serde_json::Value = serde_json::from_str(j.trim()).unwrap();
+        assert_eq!(v["error"]["kind"], "no_fit", "{j}");
+        let msg = v["error"]["message"].as_str().unwrap();
+        assert!(msg.contains("chi-square"), "{msg}");
+    }
+    // Text: the chi-square as a person reads it, inf included.
+    let mut args = vec!["invert"];
+    args.extend(SCALE30);
+    args.extend(["--a-eq", "1e300"]);
+    let o = run(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("chi-square inf"), "{err}");
+    // The readings of the forward model at 8 N: a weight, exit 0.
+    let mut args = vec!["invert"];
+    args.extend(SCALE30);
+    args.extend([
+        "--psi0-deg",
+        "8.2921",
+        "--psie-deg",
+        "128.2042",
+        "--a-eq",
+        "0.27824",
+        "--json",
+    ]);
+    let o = run(&args);
+    assert!(o.status.success());
+    let p2 = field(&String::from_utf8(o.stdout).unwrap(), "p2_n").unwrap();
+    assert!((p2 - 8.0).abs() < 1e-3, "{p2}");
+}
+
+/// Issue 17, finding 3: every simulation parameter has a domain checked
+/// before anything runs (exit 2 naming the key and its range), a string
+/// where a number belongs is refused, and sim-device's own options are
+/// checked before it prints its port.
+#[test]
+fn hostile_simulation_parameters_are_refused_before_anything_runs() {
+    let dir = std::env::temp_dir().join(format!("elastica-params-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("t.csv");
+    for (text, key) in [
+        ("dt_s = 1e-12\n", "dt_s"),
+        ("sample_rate_hz = 1e9\n", "sample_rate_hz"),
+        ("b_nm2 = \"0.1\"\n", "b_nm2"),
+        ("psi0_bits = 12.5\n", "psi0_bits"),
+        ("dt_s = 0.01\n", "dt_s"),
+    ] {
+        let p = dir.join("p.toml");
+        std::fs::write(&p, text).unwrap();
+        for cmd in [
+            vec![
+                "simulate",
+                "--scenario",
+                "step-load",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            vec!["sim-device", "--duration-s", "1"],
+        ] {
+            let mut args = cmd.clone();
+            args.extend(["--params", p.to_str().unwrap()]);
+            let o = run(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{text} {cmd:?}: {err}");
+            assert!(err.contains(key), "{text}: {err}");
+            assert!(o.stdout.is_empty(), "no port line: {text}");
+        }
+    }
+    let flash = dir.to_str().unwrap();
+    for bad in [
+        &["--speed", "0"][..],
+        &["--speed", "nan"],
+        &["--speed", "1e6"],
+        &["--duration-s", "nan"],
+        &["--duration-s", "0"],
+        &["--flash", flash],
+    ] {
+        let mut args = vec!["sim-device"];
+        args.extend(bad);
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+        assert!(o.stdout.is_empty(), "no port line: {bad:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
