@@ -786,6 +786,13 @@ fn a_flash_file_of_the_wrong_size_keeps_its_calibration() {
         err.read_line(&mut warning).unwrap();
         let _guard = Kill(child);
         assert!(warning.contains("bytes, not 2048"), "{name}: {warning}");
+        // Reported as damage in the status and SelfTest, until a save.
+        let o = bin()
+            .args(["status", "--port", &port, "--json"])
+            .output()
+            .unwrap();
+        let s = String::from_utf8_lossy(&o.stdout);
+        assert!(s.contains("store_damaged"), "{name}: {s}");
         assert!(
             (json_num(&get(&port), "value") == 0.02),
             "{name}: calibration lost"

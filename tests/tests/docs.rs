@@ -30,7 +30,8 @@ fn every_status_flag_and_its_action_is_documented() {
 fn every_configuration_key_is_documented() {
     let protocol = doc("PROTOCOL.md");
     for k in elastica_proto::config_key::KEYS {
-        let row = format!("| {} | {} | {} |", k.id, k.name, k.about);
+        let clears = if k.clears_zero_tare { "yes" } else { "no" };
+        let row = format!("| {} | {} | {} | {clears} |", k.id, k.name, k.about);
         assert!(protocol.contains(&row), "PROTOCOL.md lacks the row {row}");
     }
 }

@@ -66,7 +66,8 @@ impl FileFlash {
     /// The flash kept in `path`: erased flash in a new file if there is
     /// none; the file's content otherwise. A file of another size (cut
     /// short by a crash, or not a flash file) is read as far as it goes,
-    /// the rest erased, and reported as damage ([`FileFlash::damage`]): the
+    /// the rest erased (a long one cut to the flash's size), and reported
+    /// as damage ([`FileFlash::damage`]): the
     /// records it held may be lost. Errors: a path that cannot be a flash
     /// file (a directory, no permission), with the reason.
     pub fn open(path: &Path) -> Result<Self, String> {
@@ -107,6 +108,12 @@ impl FileFlash {
             // lands at its offset.
             f.put(n, &[0xFF; SIZE][n..])
                 .map_err(|_| format!("cannot write the flash file {shown}"))?;
+        } else if len > SIZE {
+            // Bytes beyond the flash hold nothing of it.
+            if let Some(file) = &f.file {
+                file.set_len(SIZE as u64)
+                    .map_err(|e| format!("cannot write the flash file {shown}: {e}"))?;
+            }
         }
         Ok(f)
     }
@@ -319,7 +326,7 @@ mod tests {
         let f = FileFlash::open(&path).unwrap();
         assert_eq!(f.damage(), None);
         assert_eq!(std::fs::metadata(&path).unwrap().len(), SIZE as u64);
-        for len in [0, 1024, 100] {
+        for len in [0, 1024, 100, 2049] {
             std::fs::write(&path, vec![0xFF; len]).unwrap();
             let f = FileFlash::open(&path).unwrap();
             assert!(
