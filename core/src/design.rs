@@ -91,6 +91,85 @@ pub fn design_point(
     })
 }
 
+/// The sliding stiffness dF/da (N/m) at the balance of weight `p2_n` (N).
+pub fn sliding_stiffness(s: &Scale, p2_n: f64) -> Result<f64> {
+    let e = equilibrium(s, p2_n)?;
+    Ok(axial_state(s, p2_n, e.a_eq_m)?.stiffness_n_per_m)
+}
+
+/// The largest sliding stiffness over a range of weights: the smallest
+/// centring spring that makes the balance stable at every weight of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpringOverRange {
+    /// The largest dF/da over the range (N/m): a spring must be stiffer.
+    pub spring_min_n_per_m: f64,
+    /// The weight where dF/da is largest (N).
+    pub at_p2_n: f64,
+}
+
+/// Weights scanned by [`spring_min_over_range`] before it refines.
+pub const SPRING_SCAN: usize = 10_000;
+
+/// The largest dF/da for P2 from `lo_n` to `hi_n` (N, `0 < lo < hi`):
+/// dF/da is not monotone in P2 (it can peak inside the range), so the
+/// range is scanned at [`SPRING_SCAN`] weights spaced geometrically and
+/// the best one refined by golden-section search on its two neighbours,
+/// to 1e-12 of P2 there (the maximum's value to far better than 1e-9,
+/// since dF/da is flat at its peak). Errors as [`equilibrium`]'s for a
+/// weight of the range that has no balance, and for a range that is not
+/// one.
+pub fn spring_min_over_range(s: &Scale, lo_n: f64, hi_n: f64) -> Result<SpringOverRange> {
+    let (lo, hi) = (finite(lo_n)?, finite(hi_n)?);
+    if !(lo > 0.0 && hi > lo) {
+        return Err(Error::invalid(Quantity::P2, Problem::OutOfRange));
+    }
+    let ratio = hi / lo;
+    let at = |i: usize| {
+        if i + 1 >= SPRING_SCAN {
+            hi
+        } else {
+            lo * libm::pow(ratio, i as f64 / (SPRING_SCAN - 1) as f64)
+        }
+    };
+    let (mut best_i, mut best) = (0, f64::NEG_INFINITY);
+    for i in 0..SPRING_SCAN {
+        let k = sliding_stiffness(s, at(i))?;
+        if k > best {
+            (best_i, best) = (i, k);
+        }
+    }
+    // Golden section on [p(i-1), p(i+1)], in ln P2.
+    let (mut a, mut b) = (
+        libm::log(at(best_i.saturating_sub(1))),
+        libm::log(at((best_i + 1).min(SPRING_SCAN - 1))),
+    );
+    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
+    let k_at = |x: f64| sliding_stiffness(s, libm::exp(x)).unwrap_or(f64::NEG_INFINITY);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut kc, mut kd) = (k_at(c), k_at(d));
+    while b - a > 1e-12 {
+        if kc >= kd {
+            (b, d, kd) = (d, c, kc);
+            c = b - g * (b - a);
+            kc = k_at(c);
+        } else {
+            (a, c, kc) = (c, d, kd);
+            d = a + g * (b - a);
+            kd = k_at(d);
+        }
+    }
+    let (mut out_p, mut out_k) = (at(best_i), best);
+    for (x, k) in [(c, kc), (d, kd)] {
+        if k > out_k {
+            (out_p, out_k) = (libm::exp(x), k);
+        }
+    }
+    Ok(SpringOverRange {
+        spring_min_n_per_m: out_k,
+        at_p2_n: out_p,
+    })
+}
+
 /// The lengths around the balance `a_eq` where |F(a)| <= `friction_n`:
 /// F grows with a (PHYSICS.md), so each end is the root of F = -F_s below
 /// the balance and F = +F_s above it, or the end of the travel when F never
@@ -120,6 +199,32 @@ fn resting_band(s: &Scale, p2_n: f64, a_eq_m: f64, friction_n: f64) -> Result<(f
 mod tests {
     use super::*;
     use crate::range::p2_min;
+
+    /// Issue 18, finding 1: on a rod where dF/da peaks inside the range,
+    /// the headline is that peak (35.617 N/m at P2 = 1.087 N, from an
+    /// independent mpmath computation), not the largest of a coarse table
+    /// (35.523 N/m at 21 points, 33.009 at 4); and it is at least dF/da at
+    /// every weight of a dense check grid.
+    #[test]
+    fn the_smallest_spring_is_the_peak_over_the_range() {
+        let s = Scale::new(75f64.to_radians(), 2.0, 0.0018, 0.3, 0.1).unwrap();
+        let pmin = p2_min(&s).unwrap().unwrap();
+        let r = spring_min_over_range(&s, pmin * (1.0 + 1e-9), 4.0 * pmin).unwrap();
+        assert!((r.spring_min_n_per_m - 35.617).abs() < 5e-4, "{r:?}");
+        assert!((r.at_p2_n - 1.087).abs() < 5e-4, "{r:?}");
+        for i in 0..=997 {
+            let p = pmin * (1.0 + 1e-9) * libm::pow(4.0 / (1.0 + 1e-9), i as f64 / 997.0);
+            let k = sliding_stiffness(&s, p).unwrap();
+            assert!(
+                k <= r.spring_min_n_per_m * (1.0 + 1e-12),
+                "{p}: {k} > {r:?}"
+            );
+        }
+        // A peak: dF/da falls on both sides.
+        let k = |p: f64| sliding_stiffness(&s, p).unwrap();
+        assert!(k(r.at_p2_n * 0.99) < r.spring_min_n_per_m);
+        assert!(k(r.at_p2_n * 1.01) < r.spring_min_n_per_m);
+    }
 
     fn scale(alpha_deg: f64) -> Scale {
         Scale::new(alpha_deg.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap()

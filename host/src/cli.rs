@@ -200,9 +200,10 @@ pub struct DesignArgs {
     /// The heaviest weight of the table (N); default 4 times the minimum weight (4 P1 on a horizontal sleeve).
     #[arg(long, value_name = "N")]
     pub p2_max: Option<f64>,
-    /// Rows of the table (2 to 400).
-    #[arg(long, default_value_t = 9)]
-    pub points: usize,
+    /// Rows of the table (2 to 400); the smallest stabilising spring is the
+    /// maximum over the whole range whatever the rows.
+    #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u16).range(2..=400))]
+    pub points: u16,
 }
 
 /// `elastica range`.

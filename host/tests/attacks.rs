@@ -252,11 +252,7 @@ fn a_config_set_that_timed_out_is_read_back() {
                 for &b in &buf[..n] {
                     let Some(Ok(f)) = dec.push(b) else { continue };
                     match f.msg {
-                        Message::SetConfig { value: v, .. } => {
-                            if applies {
-                                value = v;
-                            }
-                        }
+                        Message::SetConfig { value: v, .. } if applies => value = v,
                         Message::GetConfig { key } => {
                             let mut out = [0u8; MAX_ENCODED];
                             let reply = Frame {

@@ -653,7 +653,11 @@ fn design_numbers_match_the_independent_table() {
     let last = pts.len() - 1;
     assert!((k(last) - 319.0).abs() < 0.05 * 319.0, "{}", k(last));
     let worst = v["spring_min_over_range_n_per_m"].as_f64().unwrap();
-    assert_eq!(worst, k(last), "dF/da grows with the weight here");
+    assert!(
+        (worst / k(last) - 1.0).abs() < 1e-12,
+        "dF/da grows with the weight here: {worst} against {}",
+        k(last)
+    );
     // 400 N/m is stiffer than dF/da everywhere: a sensitivity at every row,
     // negative (the rod moves toward the weight as it grows).
     for p in pts {
@@ -849,4 +853,42 @@ fn hostile_simulation_parameters_are_refused_before_anything_runs() {
         assert!(o.stdout.is_empty(), "no port line: {bad:?}");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Issue 18, finding 1: the smallest stabilising spring is the maximum of
+/// dF/da over the whole range, whatever `--points` is: 35.617 N/m at
+/// 1.087 N on this rod (independent mpmath), where a 4-row table's largest
+/// row is 7 % lower; `--points` outside 2 to 400 is refused.
+#[test]
+fn the_smallest_spring_is_the_maximum_over_the_range_whatever_the_rows() {
+    for points in ["4", "9", "21"] {
+        let o = run(&[
+            "design",
+            "--alpha-deg",
+            "75",
+            "--p1",
+            "2",
+            "--b",
+            "0.0018",
+            "--lbar",
+            "0.3",
+            "--friction-n",
+            "2",
+            "--points",
+            points,
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let k = v["spring_min_over_range_n_per_m"].as_f64().unwrap();
+        let at = v["spring_min_at_p2_n"].as_f64().unwrap();
+        assert!((k - 35.617).abs() < 5e-4, "--points {points}: {k}");
+        assert!((at - 1.087).abs() < 5e-4, "--points {points}: {at}");
+    }
+    for bad in ["0", "1", "401"] {
+        let mut args = vec!["design"];
+        args.extend(SCALE30);
+        args.extend(["--points", bad]);
+        assert_eq!(run(&args).status.code(), Some(2), "--points {bad}");
+    }
 }

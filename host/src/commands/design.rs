@@ -14,19 +14,47 @@ use elastica_core::range::p2_min;
 /// (or 0.1 P1 on a horizontal sleeve), to `p2_max` (default 4 Pmin, or
 /// 4 P1), spaced geometrically: denser at the bottom where the numbers
 /// change fastest.
-pub fn grid(s: &elastica_core::Scale, p2_max: Option<f64>, n: usize) -> Result<Vec<f64>, CliError> {
+pub fn grid(s: &elastica_core::Scale, p2_max: Option<f64>, n: u16) -> Result<Vec<f64>, CliError> {
     let min = p2_min(s)?;
     let lo = min.map_or(0.1 * s.p1_n(), |p| 1.02 * p);
-    let hi = p2_max.unwrap_or(min.map_or(4.0 * s.p1_n(), |p| 4.0 * p));
-    if !(hi.is_finite() && hi > lo) {
+    let hi = top(s, p2_max)?;
+    if hi <= lo {
         return Err(CliError::invalid(format!(
             "--p2-max must be above the lowest weight of the table, {lo:.4} N"
         )));
     }
-    let n = n.clamp(2, 400);
+    let n = n.clamp(2, 400) as usize;
     Ok((0..n)
         .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
         .collect())
+}
+
+/// The top of the range: `--p2-max`, or 4 Pmin (4 P1 on a horizontal
+/// sleeve).
+fn top(s: &elastica_core::Scale, p2_max: Option<f64>) -> Result<f64, CliError> {
+    let hi = p2_max.unwrap_or(p2_min(s)?.map_or(4.0 * s.p1_n(), |p| 4.0 * p));
+    if !(hi.is_finite() && hi > 0.0) {
+        return Err(CliError::invalid("--p2-max (N) must be a positive number"));
+    }
+    Ok(hi)
+}
+
+/// The smallest spring that makes the balance stable over the whole range:
+/// P2 from the minimum weight (1e-9 above it, where the balance leaves
+/// the end stop; 1e-3 P1 on a horizontal sleeve, which has no minimum) to
+/// the top, whatever the table's rows.
+pub fn spring_over_range(
+    s: &elastica_core::Scale,
+    p2_max: Option<f64>,
+) -> Result<elastica_core::design::SpringOverRange, CliError> {
+    let lo = p2_min(s)?.map_or(1e-3 * s.p1_n(), |p| p * (1.0 + 1e-9));
+    let hi = top(s, p2_max)?;
+    if hi <= lo {
+        return Err(CliError::invalid(format!(
+            "--p2-max must be above the minimum weight, {lo:.4} N"
+        )));
+    }
+    Ok(elastica_core::design::spring_min_over_range(s, lo, hi)?)
 }
 
 /// Every design point of the grid.
@@ -42,12 +70,8 @@ pub fn points(a: &DesignArgs) -> Result<Vec<DesignPoint>, CliError> {
 pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
     let pts = points(a)?;
     // The spring a stable build needs everywhere: stiffer than the largest
-    // dF/da over the range.
-    let worst = pts
-        .iter()
-        .max_by(|x, y| x.stiffness_n_per_m.total_cmp(&y.stiffness_n_per_m))
-        .copied()
-        .ok_or_else(|| CliError::invalid("no weights"))?;
+    // dF/da over the whole range (not only the table's rows).
+    let worst = spring_over_range(&super::scale(&a.scale, "design")?, a.p2_max)?;
     let unstable: Vec<f64> = pts
         .iter()
         .filter(|p| a.spring_n_per_m.is_some() && p.spring_sensitivity_m_per_n.is_none())
@@ -74,7 +98,8 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
         let o = serde_json::json!({
             "friction_n": json_number(a.friction_n),
             "spring_n_per_m": a.spring_n_per_m.map(json_number),
-            "spring_min_over_range_n_per_m": json_number(worst.stiffness_n_per_m),
+            "spring_min_over_range_n_per_m": json_number(worst.spring_min_n_per_m),
+            "spring_min_at_p2_n": json_number(worst.at_p2_n),
             "points": rows,
         });
         println!("{o}");
@@ -118,10 +143,12 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
         "sleeve's friction holds it, in the band above, and once it breaks free it runs to an end stop."
     );
     println!(
-        "A centring spring stiffer than {:.1} N/m (dF/da at {:.3} N, the largest over this range) makes the",
-        worst.stiffness_n_per_m, worst.p2_n
+        "A centring spring stiffer than {:.3} N/m (dF/da at {:.4} N, the largest over the whole range, not",
+        worst.spring_min_n_per_m, worst.at_p2_n
     );
-    println!("balance stable everywhere here; the spring's own force shifts the balance.");
+    println!(
+        "only at the rows above) makes the balance stable everywhere; the spring's own force shifts the balance."
+    );
     if a.spring_n_per_m.is_some() && unstable.len() < pts.len() {
         println!(
             "S spring is how far the spring-held rod moves per newton: negative, because a heavier weight"

@@ -222,4 +222,13 @@ mod tests {
         assert!(is_final("SIR", "ES"));
         assert!(is_error("EL") && !is_error("S I"));
     }
+
+    /// A port that fails between open and write is the port or the
+    /// device (exit 4), not bad input (2).
+    #[test]
+    fn a_failed_write_is_a_device_error() {
+        let e = gone("/dev/pts/9", std::io::Error::from_raw_os_error(5));
+        assert_eq!(e.code, EXIT_DEVICE);
+        assert!(e.message.contains("went away"), "{}", e.message);
+    }
 }

@@ -250,7 +250,21 @@ mod tests {
     #[test]
     fn a_save_cut_at_every_byte_keeps_the_old_or_the_new_record() {
         type Check = fn(&App<FileFlash>) -> bool;
-        let saves: [(&str, Vec<u8>, Check); 3] = [
+        let cal = elastica_proto::Calibration {
+            alpha_rad: 30f64.to_radians(),
+            p1_n: 5.0,
+            b_nm2: 0.0993,
+            lbar_m: 0.5,
+            psi0_offset_rad: 0.001,
+            psie_offset_rad: -0.002,
+            quad_counts_per_m: 1e4,
+        };
+        let saves: [(&str, Vec<u8>, Check); 4] = [
+            (
+                "WriteCalibration",
+                frame(Message::WriteCalibration(cal)),
+                |a| a.pipeline().config().b_nm2 == 0.0993,
+            ),
             (
                 "SetConfig b_nm2",
                 frame(Message::SetConfig {
