@@ -892,3 +892,54 @@ fn the_smallest_spring_is_the_maximum_over_the_range_whatever_the_rows() {
         assert_eq!(run(&args).status.code(), Some(2), "--points {bad}");
     }
 }
+
+/// Issue 18, finding 4: stiffness mode checks the model's domain on the B
+/// it computes, not on a placeholder: B = 1e5 N m^2 on a 1000 N, 100 m rod
+/// (B/(P1 lbar^2) = 0.01) is measured; a reading that would give a B
+/// below the domain is refused naming the B it gives, never "--b".
+#[test]
+fn stiffness_mode_checks_the_b_it_computes() {
+    let o = run(&[
+        "invert",
+        "--alpha-deg",
+        "89.99999",
+        "--p1",
+        "1000",
+        "--lbar",
+        "100",
+        "--a-eq",
+        "7.9410704304222675",
+        "--psi0-deg",
+        "72.546524667578197",
+        "--mode",
+        "stiffness",
+        "--json",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{out} {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let b = field(&out, "b_nm2").unwrap();
+    assert!((b / 1e5 - 1.0).abs() < 1e-6, "{b}");
+    // lbar 50 m on the reference rod's readings: B/(P1 lbar^2) 8e-6.
+    let o = run(&[
+        "invert",
+        "--alpha-deg",
+        "30",
+        "--p1",
+        "5",
+        "--lbar",
+        "50",
+        "--a-eq",
+        "0.278240709009155",
+        "--psi0-deg",
+        "8.29212684412748",
+        "--mode",
+        "stiffness",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("B = 0.1") && !err.contains("--b"), "{err}");
+}

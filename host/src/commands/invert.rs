@@ -137,9 +137,14 @@ pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
             report_estimate(&mut r, "right-arm", ("p2_n", "N"), &e, sd)?;
         }
         Mode::Stiffness => {
-            // B is what this mode measures; the scale needs a placeholder.
+            // B is what this mode measures: the scale's own is a
+            // placeholder in the middle of the model's domain
+            // (B/(P1 lbar^2) = 1, whatever --b says), and the domain is
+            // checked on the B computed.
+            let lbar = need(a.scale.lbar, "--lbar", "stiffness")?;
+            let group = a.scale.p1 * lbar * lbar;
             let args = crate::cli::ScaleArgs {
-                b: Some(a.scale.b.unwrap_or(1.0)),
+                b: Some(group),
                 ..a.scale.clone()
             };
             let s = super::scale(&args, "mode stiffness")?;
@@ -148,6 +153,7 @@ pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
                 need(a.a_eq, "--a-eq", "stiffness")?,
                 need(psi0, "--psi0-deg", "stiffness")?,
             )?;
+            check_flexibility(e.value, group)?;
             let sd = sigma_given(a, true, true).then(|| e.sigma(&sg));
             report_estimate(&mut r, "stiffness", ("b_nm2", "N m^2"), &e, sd)?;
         }
@@ -155,6 +161,27 @@ pub fn run(a: &InvertArgs) -> Result<Report, CliError> {
         Mode::Friction => friction(a, psi0, psie, &mut r)?,
     }
     Ok(r)
+}
+
+/// The stiffness mode's answer within the model's domain: B/(P1 lbar^2)
+/// from `elastica_core::MIN_FLEXIBILITY` to `MAX_FLEXIBILITY`
+/// (`group` is P1 lbar^2, N m^2); outside it, no B (exit 3) and the
+/// computed value named.
+fn check_flexibility(b: f64, group: f64) -> Result<(), CliError> {
+    use elastica_core::{MAX_FLEXIBILITY, MIN_FLEXIBILITY};
+    let ratio = b / group;
+    if (MIN_FLEXIBILITY..=MAX_FLEXIBILITY).contains(&ratio) {
+        return Ok(());
+    }
+    Err(CliError {
+        kind: "out_of_range",
+        message: format!(
+            "the stiffness the readings give, B = {} N m^2 (B/(P1 lbar^2) = {}), is outside the model's domain {MIN_FLEXIBILITY:e} to {MAX_FLEXIBILITY:e}: check --a-eq, --psi0-deg, --p1 and --lbar",
+            crate::output::shown_number(b),
+            crate::output::shown_number(ratio)
+        ),
+        code: crate::error::EXIT_RANGE,
+    })
 }
 
 /// The given readings with their standard deviations (the flags', else
