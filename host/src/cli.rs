@@ -181,8 +181,8 @@ pub struct InvertArgs {
     /// A centring spring on the rod (N/m): the axial balance of the angles, length and fused modes includes its force.
     #[arg(long, value_name = "N_PER_M", requires = "spring_rest_m")]
     pub spring_n_per_m: Option<f64>,
-    /// The centring spring's rest length (m).
-    #[arg(long, value_name = "M")]
+    /// The centring spring's rest length (m); only with --spring-n-per-m.
+    #[arg(long, value_name = "M", requires = "spring_n_per_m")]
     pub spring_rest_m: Option<f64>,
 }
 

@@ -943,3 +943,16 @@ fn stiffness_mode_checks_the_b_it_computes() {
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("B = 0.1") && !err.contains("--b"), "{err}");
 }
+
+/// Issue 18, finding 7: a spring's rest length without its stiffness is
+/// refused, not ignored.
+#[test]
+fn a_spring_rest_length_alone_is_refused() {
+    let mut args = vec!["invert"];
+    args.extend(SCALE30);
+    args.extend(["--a-eq", "0.27824", "--spring-rest-m", "0.25"]);
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--spring-n-per-m"), "{err}");
+}
