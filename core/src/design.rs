@@ -179,19 +179,20 @@ fn resting_band(s: &Scale, p2_n: f64, a_eq_m: f64, friction_n: f64) -> Result<(f
     // The arms are solved for lengths strictly inside the travel.
     let (lo, hi) = (lbar * 1e-9, lbar * (1.0 - 1e-9));
     let force = |a: f64| axial_state(s, p2_n, a).map_or(f64::NAN, |x| x.force_n);
-    let end = |target: f64, from: f64, to: f64| -> Result<f64> {
+    let end = |target: f64, from: f64, to: f64, stop: f64| -> Result<f64> {
         let (f_from, f_to) = (force(from) - target, force(to) - target);
         if !(f_to.is_finite() && f_from.is_finite()) || f_from * f_to > 0.0 {
-            // F does not reach the target within the travel.
-            return Ok(to);
+            // F does not reach the target within the travel: the band
+            // runs to the end stop itself.
+            return Ok(stop);
         }
         crate::roots::brent(|a| force(a) - target, from, to, f_from, f_to, 1e-15)
     };
     if friction_n == 0.0 {
         return Ok((a_eq_m, a_eq_m));
     }
-    let from = end(-friction_n, a_eq_m, lo)?;
-    let to = end(friction_n, a_eq_m, hi)?;
+    let from = end(-friction_n, a_eq_m, lo, 0.0)?;
+    let to = end(friction_n, a_eq_m, hi, lbar)?;
     Ok((from.min(a_eq_m), to.max(a_eq_m)))
 }
 
@@ -199,6 +200,26 @@ fn resting_band(s: &Scale, p2_n: f64, a_eq_m: f64, friction_n: f64) -> Result<(f
 mod tests {
     use super::*;
     use crate::range::p2_min;
+
+    /// Issue 18, finding 7: where the sleeve's friction holds the rod
+    /// anywhere up to an end of the travel, the band reaches that end
+    /// exactly (it used to stop 1e-9 lbar short); with no friction it is
+    /// the balance alone.
+    #[test]
+    fn a_band_that_reaches_an_end_stops_there() {
+        let s = scale(30.0);
+        let pmin = p2_min(&s).unwrap().unwrap();
+        // Just above the minimum the balance is near a = 0: 2 N holds the
+        // rod all the way to the weight's stop.
+        let d = design_point(&s, pmin * 1.02, 2.0, None).unwrap();
+        assert_eq!(d.band_from_m, 0.0, "{d:?}");
+        // A huge friction holds it anywhere on the travel.
+        let d = design_point(&s, pmin * 2.0, 1e3, None).unwrap();
+        assert_eq!((d.band_from_m, d.band_to_m), (0.0, 0.5), "{d:?}");
+        let d = design_point(&s, pmin * 2.0, 0.0, None).unwrap();
+        assert_eq!(d.resting_band_m, 0.0);
+        assert_eq!(d.band_from_m, d.a_eq_m);
+    }
 
     /// Issue 18, finding 1: on a rod where dF/da peaks inside the range,
     /// the headline is that peak (35.617 N/m at P2 = 1.087 N, from an

@@ -139,7 +139,10 @@ impl Scale {
         // nothing) no weight has an equilibrium; refused rather than left
         // to fail.
         let group = b / p1 / lbar / lbar;
-        if !(MIN_FLEXIBILITY..=MAX_FLEXIBILITY).contains(&group) {
+        // A few ulp of slack: a rod exactly at a limit is accepted however
+        // the quotient rounds.
+        let slack = 8.0 * f64::EPSILON;
+        if !(MIN_FLEXIBILITY * (1.0 - slack)..=MAX_FLEXIBILITY * (1.0 + slack)).contains(&group) {
             return Err(Error::invalid(Quantity::B, Problem::OutOfRange));
         }
         let half = 0.5 * alpha;

@@ -83,3 +83,89 @@ pub fn steelyard_crossover(s: &Scale) -> Result<Option<f64>> {
     let f = |p: f64| Ok(sensitivity(s, p)? - steelyard_sensitivity(s, p)?);
     last_crossing(s, f)
 }
+
+/// One weight where the scale and the steelyard of the same P1 and lbar
+/// are equally sensitive ([`steelyard_crossings`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    /// The weight (N).
+    pub p2_n: f64,
+    /// Above it (up to the next crossing) the steelyard is the more
+    /// sensitive; else the elastica scale is.
+    pub steelyard_above: bool,
+}
+
+/// Every weight P2 (N) where the elastica scale's sensitivity crosses the
+/// steelyard's, in increasing order, into `out` (the count is returned;
+/// crossings beyond `out`'s length are left out): S can fall below the
+/// steelyard's and rise above it again at larger weights. Scanned on the
+/// grid of [`steelyard_crossover`] (a factor 1.2, from the bottom of the
+/// range to 10^4 P1) and each refined by Brent's method.
+pub fn steelyard_crossings(s: &Scale, out: &mut [Crossing]) -> Result<usize> {
+    let f = |p: f64| Ok(sensitivity(s, p)? - steelyard_sensitivity(s, p)?);
+    let g = |x: f64| f(x).unwrap_or(f64::NAN);
+    let top = 1e4 * s.p1_n().max(lowest(s)?);
+    let mut p = lowest(s)?;
+    let mut fp = f(p)?;
+    let mut n = 0;
+    for _ in 0..400 {
+        let next = p * 1.2;
+        let fnext = f(next)?;
+        if (fp >= 0.0) != (fnext >= 0.0) {
+            let x = brent(g, p, next, fp, fnext, 0.0)?;
+            if let Some(slot) = out.get_mut(n) {
+                *slot = Crossing {
+                    p2_n: x,
+                    steelyard_above: fp >= 0.0,
+                };
+                n += 1;
+            }
+        }
+        p = next;
+        fp = fnext;
+        if p > top {
+            break;
+        }
+    }
+    Ok(n)
+}
+
+#[cfg(test)]
+mod crossing_tests {
+    use super::*;
+
+    /// Issue 18, finding 7: on the reference rod S falls below the
+    /// steelyard's and rises above it again; both crossings are reported
+    /// (the rise at 32.7 N at alpha 0 and 75.5 N at 30 deg, the issue's
+    /// independent figures), and at each the two sensitivities agree.
+    #[test]
+    fn every_crossing_with_the_steelyard_is_reported() {
+        for (alpha, rise) in [(0.0f64, 32.7), (30.0, 75.5)] {
+            let s = Scale::new(alpha.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+            let mut out = [Crossing {
+                p2_n: 0.0,
+                steelyard_above: false,
+            }; 8];
+            let n = steelyard_crossings(&s, &mut out).unwrap();
+            let c = &out[..n];
+            assert!(n >= 2, "{alpha}: {c:?}");
+            assert!(
+                c.windows(2)
+                    .all(|w| w[0].p2_n < w[1].p2_n && w[0].steelyard_above != w[1].steelyard_above)
+            );
+            let up = c.iter().find(|x| !x.steelyard_above).unwrap();
+            assert!((up.p2_n - rise).abs() < 0.05, "{alpha}: {c:?}");
+            for x in c {
+                let (e, y) = (
+                    sensitivity(&s, x.p2_n).unwrap(),
+                    steelyard_sensitivity(&s, x.p2_n).unwrap(),
+                );
+                assert!((e / y - 1.0).abs() < 1e-9, "{x:?}");
+            }
+            // The old single figure is the last crossing where the
+            // steelyard becomes the more sensitive.
+            let last_down = c.iter().rev().find(|x| x.steelyard_above).unwrap();
+            assert_eq!(steelyard_crossover(&s).unwrap(), Some(last_down.p2_n));
+        }
+    }
+}

@@ -149,3 +149,69 @@ fn absurd_rods_are_refused_by_name() {
         );
     }
 }
+
+/// Issue 18, finding 6: the edges that gave a wrong answer or exit code.
+#[test]
+fn the_edges_of_issue_18_give_no_weight_or_the_right_one() {
+    use elastica_core::invert::{LengthInverter, angles};
+    // A horizontal left tip at a horizontal sleeve: cos(pi/2) rounds to
+    // 6e-17, a "weight" of 6e-16 N with a condition of 1e16: none.
+    let psie = 128.2042f64.to_radians();
+    assert_eq!(
+        angles(5.0, core::f64::consts::FRAC_PI_2, psie).err(),
+        Some(Error::BelowRange)
+    );
+    // Just short of it, a true (small) weight: P2 = P1 cos psi0 / -cos psie.
+    let e = angles(5.0, 89.99f64.to_radians(), psie).unwrap();
+    let want = 5.0 * 89.99f64.to_radians().cos() / -psie.cos();
+    assert!((e.value / want - 1.0).abs() < 1e-14, "{e:?}");
+    // a_eq = 0 is the rod against the weight's end stop, not the minimum
+    // weight; just above it, the minimum weight.
+    let s = Scale::new(30f64.to_radians(), 5.0, 0.1, 0.5, 0.1).unwrap();
+    assert_eq!(length(&s, 0.0).err(), Some(Error::BelowRange));
+    assert_eq!(
+        LengthInverter::new(&s).p2(0.0).err(),
+        Some(Error::BelowRange)
+    );
+    let pmin = p2_min(&s).unwrap().unwrap();
+    let near = length(&s, 1e-9).unwrap();
+    assert!(
+        near.value > pmin && near.value < pmin * (1.0 + 1e-6),
+        "{near:?}"
+    );
+    // A rod exactly at B/(P1 lbar^2) = 1e-4, whose quotient rounds an ulp
+    // under, is accepted.
+    let b = 0.0021097;
+    assert!(b / 7.3 / 1.7 / 1.7 < 1e-4);
+    assert!(Scale::new(3e-6f64.to_radians(), 7.3, b, 1.7, 0.1).is_ok());
+    assert!(Scale::new(3e-6f64.to_radians(), 7.3, b * (1.0 - 1e-9), 1.7, 0.1).is_err());
+    // Sigmas of 1e-300 (weights of 1e600): the fused fit still answers,
+    // from a_eq alone the forward model's weight, its sigma floored at the
+    // reading's own rounding.
+    let eq = equilibrium(&s, 8.0).unwrap();
+    let f = fused(
+        &s,
+        &Readings {
+            psi0_rad: None,
+            psie_rad: None,
+            a_eq_m: obs(eq.a_eq_m, 1e-300),
+        },
+    )
+    .unwrap();
+    assert!((f.p2_n - 8.0).abs() < 1e-12, "{f:?}");
+    assert!(
+        f.sigma_n > 0.0 && f.sigma_n < 1e-12 && f.chi2 < 1.0,
+        "{f:?}"
+    );
+    // All three at 1e-300: the exact readings fit (chi-square finite).
+    let f = fused(
+        &s,
+        &Readings {
+            psi0_rad: obs(eq.psi0_rad, 1e-300),
+            psie_rad: obs(eq.psie_rad, 1e-300),
+            a_eq_m: obs(eq.a_eq_m, 1e-300),
+        },
+    )
+    .unwrap();
+    assert!((f.p2_n - 8.0).abs() < 1e-12 && f.chi2.is_finite(), "{f:?}");
+}

@@ -202,3 +202,32 @@ fn empty_storage_has_no_tables_and_never_panics() {
     assert!(filled.has_tables());
     assert_eq!(filled, FrictionInverter::new(&s));
 }
+
+/// Issue 18, finding 8: the case a run of the unchanged main found (psi0
+/// absent, psie 2.872 rad, a_eq 4.7e-271 m, sigma 3.9e-78), where the
+/// tables answered and the exact fit said Indeterminate. Without psi0 the
+/// fit is mode 3, the right arm's length equation, which does not rest on
+/// the axial balance, so a rod against its end stop is weighed by it (the
+/// pipeline flags the stop besides); the exact fit's refusal was its 2x2
+/// determinant overflowing with weights of 1e155. Both now give mode 3's
+/// weight.
+#[test]
+fn a_reading_with_tiny_sigmas_gets_the_same_answer_from_both() {
+    let (psie, a) = (2.872360401471167, 4.6848013450591417e-271);
+    let sigma = 3.9056578114893365e-78;
+    let r = Readings {
+        psi0_rad: None,
+        psie_rad: Some(Observation { value: psie, sigma }),
+        a_eq_m: Some(Observation { value: a, sigma }),
+    };
+    for inv in inverters() {
+        let (f, x) = (
+            inv.fit(&r).unwrap(),
+            fused_with_friction(inv.scale(), &r).unwrap(),
+        );
+        let mode3 = elastica_core::invert::right_arm(inv.scale(), a, psie).unwrap();
+        assert!(rel(f.p2_n, mode3.value) < 1e-12, "{f:?} {mode3:?}");
+        assert!(rel(x.p2_n, mode3.value) < 1e-12, "{x:?} {mode3:?}");
+        assert!(rel(f.sigma_n, x.sigma_n) < 1e-6, "{f:?} {x:?}");
+    }
+}

@@ -956,3 +956,26 @@ fn a_spring_rest_length_alone_is_refused() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--spring-n-per-m"), "{err}");
 }
+
+/// Issue 18, finding 7: `range` reports every crossing with the
+/// steelyard (the reference rod's S falls below it at 13.97 N and rises
+/// above it again at 75.5 N), and `design --friction-n 0` says what a zero
+/// band means.
+#[test]
+fn range_reports_every_steelyard_crossing_and_design_explains_no_friction() {
+    let mut args = vec!["range"];
+    args.extend(SCALE30);
+    args.push("--json");
+    let o = run(&args);
+    assert!(o.status.success());
+    let j = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(field(&j, "steelyard_crossings"), Some(2.0), "{j}");
+    let up = field(&j, "steelyard_crossing_2_n").unwrap();
+    assert!((up - 75.5).abs() < 0.05, "{j}");
+    assert!(j.contains("elastica more sensitive above"), "{j}");
+    let mut args = vec!["design"];
+    args.extend(SCALE30);
+    args.extend(["--friction-n", "0"]);
+    let out = String::from_utf8(run(&args).stdout).unwrap();
+    assert!(out.contains("zero width"), "{out}");
+}

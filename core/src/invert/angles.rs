@@ -7,7 +7,8 @@ use core::f64::consts::{FRAC_PI_2, PI};
 /// `P2 = -P1 cos psi0 / cos psie` (eq. 213), no B, alpha or lbar needed.
 ///
 /// Inputs: P1 (N), psi0 in [0, pi/2] and psie in [pi/2, pi] (rad).
-/// [`Error::OverRange`] when the right tip is horizontal (cos psie >= 0).
+/// [`Error::OverRange`] when the right tip is horizontal (cos psie >= 0),
+/// [`Error::BelowRange`] when the left tip is (psi0 = pi/2: no weight).
 /// Valid only without sleeve friction (which breaks the balance).
 ///
 /// ```
@@ -25,6 +26,12 @@ pub fn angles(p1_n: f64, psi0_rad: f64, psie_rad: f64) -> Result<Estimate> {
     let ce = libm::cos(psie);
     if ce >= 0.0 {
         return Err(Error::OverRange);
+    }
+    // A horizontal left tip (psi0 = 90 deg, as a double) has no
+    // horizontal pull: P2 would be the rounding of cos(pi/2), 6e-17 P1,
+    // with a condition number of 1e16, a zero that is no weight.
+    if psi0 >= FRAC_PI_2 {
+        return Err(Error::BelowRange);
     }
     let c0 = libm::cos(psi0);
     let p2 = p1 * c0 / -ce;

@@ -62,6 +62,30 @@ impl FrictionFit {
     }
 }
 
+/// The inverse `(c11, c12, c22)` of the symmetric 2x2 normal matrix
+/// `[h11, h12, h22]`, formed in the scale of its diagonal (`h_ij /
+/// sqrt(h_ii h_jj)`), so that readings with tiny sigmas (weights near
+/// 1e155) do not overflow the determinant; `None` when it is singular or
+/// not finite.
+pub(super) fn inverse_2x2([h11, h12, h22]: [f64; 3]) -> Option<(f64, f64, f64)> {
+    let (s1, s2) = (libm::sqrt(h11), libm::sqrt(h22));
+    if !(s1 > 0.0 && s2 > 0.0 && s1.is_finite() && s2.is_finite()) {
+        return None;
+    }
+    let r = (h12 / s1) / s2;
+    let q = 1.0 - r * r;
+    if !(q > 0.0 && q.is_finite()) {
+        return None;
+    }
+    let c11 = (1.0 / s1) / s1 / q;
+    let c22 = (1.0 / s2) / s2 / q;
+    let c12 = -((r / s1) / s2) / q;
+    [c11, c12, c22]
+        .iter()
+        .all(|c| c.is_finite())
+        .then_some((c11, c12, c22))
+}
+
 pub(super) fn need(o: Option<Observation>, q: Quantity) -> Result<Observation> {
     o.ok_or(Error::NoReadings)?.check(q)
 }
@@ -129,12 +153,11 @@ pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
             chi2 += res * res;
         }
         h = [h11, h12, h22];
-        let det = h11 * h22 - h12 * h12;
-        if !(det.is_finite() && det > 0.0) {
+        let Some((c11, c12, c22)) = inverse_2x2(h) else {
             return Err(Error::Indeterminate);
-        }
-        let d_p2 = (h22 * g1 - h12 * g2) / det;
-        let d_a = (h11 * g2 - h12 * g1) / det;
+        };
+        let d_p2 = c11 * g1 + c12 * g2;
+        let d_a = c12 * g1 + c22 * g2;
         let next_p2 = (p2 + d_p2).max(0.5 * p2);
         let next_a = crate::clamp(a_fit + d_a, 0.0, lbar * (1.0 - 1e-12));
         let small = (next_p2 - p2).abs() <= 4.0 * f64::EPSILON * p2
@@ -153,8 +176,7 @@ pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
         chi2 += sq((l.value - st.psi0_rad) / l.sigma);
     }
     // Covariance = H^{-1}; sigma_F from the gradient of F(P2, a).
-    let det = h[0] * h[2] - h[1] * h[1];
-    let (c11, c12, c22) = (h[2] / det, -h[1] / det, h[0] / det);
+    let (c11, c12, c22) = inverse_2x2(h).ok_or(Error::Indeterminate)?;
     // dP2/dr_i = (c11 J1_i + c12 J2_i) / sigma_i for the linearised estimator.
     let jac = [
         (

@@ -161,6 +161,71 @@ fn linearise(s: &Scale, obs: &[Option<Observation>; 3], p2: f64) -> Result<Lin> 
 /// # }
 /// ```
 pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
+    // No reading is known better than its own double rounding: a sigma
+    // below 2 eps |value| is taken at that floor (else the fit's rounding
+    // alone would be thousands of sigmas).
+    let floor = |o: Option<Observation>| {
+        o.map(|o| Observation {
+            value: o.value,
+            sigma: if o.sigma.is_finite() && o.sigma > 0.0 {
+                o.sigma.max(2.0 * f64::EPSILON * o.value.abs())
+            } else {
+                o.sigma
+            },
+        })
+    };
+    let readings = &Readings {
+        psi0_rad: floor(readings.psi0_rad),
+        psie_rad: floor(readings.psie_rad),
+        a_eq_m: floor(readings.a_eq_m),
+    };
+    // Sigmas so small (or large) that their weights 1/sigma^2 overflow
+    // (underflow): the fit in sigmas divided by the smallest one, which
+    // has the same minimum, and its sigmas and chi-square scaled back.
+    let c = sigma_scale(readings);
+    if c != 1.0 {
+        let scaled = |o: Option<Observation>| {
+            o.map(|o| Observation {
+                value: o.value,
+                sigma: o.sigma / c,
+            })
+        };
+        let f = fused_unscaled(
+            s,
+            &Readings {
+                psi0_rad: scaled(readings.psi0_rad),
+                psie_rad: scaled(readings.psie_rad),
+                a_eq_m: scaled(readings.a_eq_m),
+            },
+        )?;
+        return Ok(Fused {
+            sigma_n: f.sigma_n * c,
+            friction_sigma_n: f.friction_sigma_n.map(|x| x * c),
+            chi2: f.chi2 / c / c,
+            ..f
+        });
+    }
+    fused_unscaled(s, readings)
+}
+
+/// The factor the sigmas are divided by in [`fused`]: 1 while every
+/// valid sigma lies within 1e-100 to 1e100, else the smallest valid one
+/// (invalid ones are left for [`Observation::check`] to refuse).
+fn sigma_scale(r: &Readings) -> f64 {
+    let smallest = [r.psi0_rad, r.psie_rad, r.a_eq_m]
+        .iter()
+        .flatten()
+        .map(|o| o.sigma)
+        .filter(|s| s.is_finite() && *s > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if smallest.is_finite() && !(1e-100..=1e100).contains(&smallest) {
+        smallest
+    } else {
+        1.0
+    }
+}
+
+fn fused_unscaled(s: &Scale, readings: &Readings) -> Result<Fused> {
     let obs = [
         check(readings.psi0_rad, Quantity::Psi0)?,
         check(readings.psie_rad, Quantity::Psie)?,
@@ -377,7 +442,8 @@ fn finish(
 fn start(s: &Scale, obs: &[Option<Observation>; 3]) -> f64 {
     let p1 = s.p1_n();
     if let Some(a) = obs[2] {
-        let a = crate::clamp(a.value, 0.0, s.lbar_m() * (1.0 - 1e-9));
+        let lbar = s.lbar_m();
+        let a = crate::clamp(a.value, 1e-12 * lbar, lbar * (1.0 - 1e-9));
         if let Ok(p) = length_p2(s, a) {
             return p;
         }

@@ -239,6 +239,18 @@ pub(crate) fn check_a_eq(s: &Scale, a_eq_m: f64) -> Result<f64> {
     Ok(a_eq_m)
 }
 
+/// A sliding length for mode 2: as [`check_a_eq`], and a_eq = 0 is the
+/// rod against the weight's end stop, [`Error::BelowRange`]: its balance
+/// would be the minimum weight, but a rod at the stop is held by it, not
+/// weighed (a = lbar, the other stop, is [`Error::OverRange`]).
+fn check_mode2_a(s: &Scale, a_eq_m: f64) -> Result<f64> {
+    let a = check_a_eq(s, a_eq_m)?;
+    if a == 0.0 {
+        return Err(Error::BelowRange);
+    }
+    Ok(a)
+}
+
 /// Steps i-iii: returns P2 and the two arms (left: `None` at alpha = 0).
 fn solve(s: &Scale, a: f64, t: Option<&Tables>) -> Result<(f64, Option<Left>, Right)> {
     let p1 = s.p1_n();
@@ -271,7 +283,7 @@ fn solve(s: &Scale, a: f64, t: Option<&Tables>) -> Result<(f64, Option<Left>, Ri
 /// # }
 /// ```
 pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
-    let a = check_a_eq(s, a_eq_m)?;
+    let a = check_mode2_a(s, a_eq_m)?;
     solve(s, a, None).map(|(p2, _, _)| p2)
 }
 
@@ -279,10 +291,10 @@ pub fn length_p2(s: &Scale, a_eq_m: f64) -> Result<f64> {
 /// `dP2/da_eq = 1/S` and condition number `a_eq / (P2 S)`.
 ///
 /// Needs P1, B, alpha and lbar; rests on the axial balance (no friction).
-/// a_eq = 0 is the minimum measurable weight; a_eq = lbar is
-/// [`Error::OverRange`].
+/// a_eq = 0 (the rod against the weight's end stop) is
+/// [`Error::BelowRange`]; a_eq = lbar is [`Error::OverRange`].
 pub fn length(s: &Scale, a_eq_m: f64) -> Result<Estimate> {
-    let a = check_a_eq(s, a_eq_m)?;
+    let a = check_mode2_a(s, a_eq_m)?;
     let (p2, left, right) = solve(s, a, None)?;
     let e = equilibrium_at(s, p2, left, right)?;
     let sens = derivatives(s, &e).da_dp2;
@@ -338,7 +350,7 @@ impl LengthInverter {
 
     /// P2 (N) from the sliding length `a_eq_m` (m); errors as [`length`].
     pub fn p2(&self, a_eq_m: f64) -> Result<f64> {
-        let a = check_a_eq(&self.scale, a_eq_m)?;
+        let a = check_mode2_a(&self.scale, a_eq_m)?;
         solve(&self.scale, a, Some(&self.tables)).map(|(p2, _, _)| p2)
     }
 }

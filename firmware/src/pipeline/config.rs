@@ -412,8 +412,11 @@ impl Config {
                 Err(ConfigError::Field(name))
             }
         };
+        // The rod's flexibility B/(P1 lbar^2): core's `Scale` above has
+        // checked its lower end (MIN_FLEXIBILITY); the instrument's tables
+        // reach up to 1e4, short of core's 1e12.
         let group = self.b_nm2 / (self.p1_n * self.lbar_m * self.lbar_m);
-        f(in_range(group, 1e-4, 1e4), "b_nm2")?;
+        f(group <= 1e4, "b_nm2")?;
         let big = 1e12;
         for (a, n) in [(&self.psi0, "psi0"), (&self.psie, "psie")] {
             f((8..=16).contains(&a.bits), n)?;

@@ -157,6 +157,11 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
             "moves the stable balance toward the weight's stop (shorter a), the unstable one away from it."
         );
     }
+    if a.friction_n == 0.0 {
+        println!(
+            "With --friction-n 0 (a frictionless sleeve) the rod rests only exactly at its balance: the band has zero width."
+        );
+    }
     if !unstable.is_empty() {
         println!(
             "The spring asked for ({} N/m) is too soft from {:.3} N up: the rod would still run away there.",
