@@ -92,6 +92,9 @@ pub enum Error {
     /// An iteration failed to converge (not expected for valid input;
     /// reported rather than hidden).
     NoConvergence,
+    /// The readings lie on an unstable equilibrium of a spring-held rod
+    /// (dF/da above the spring's stiffness): the rod cannot rest there.
+    Unstable,
 }
 
 impl Error {
@@ -109,6 +112,7 @@ impl Error {
             Error::Indeterminate => "indeterminate",
             Error::NoReadings => "no_readings",
             Error::NoConvergence => "no_convergence",
+            Error::Unstable => "unstable",
         }
     }
 }
@@ -131,6 +135,9 @@ impl core::fmt::Display for Error {
             Error::Indeterminate => f.write_str("the quantity is not determined by these readings"),
             Error::NoReadings => f.write_str("no reading was given"),
             Error::NoConvergence => f.write_str("the iteration did not converge"),
+            Error::Unstable => f.write_str(
+                "the readings lie on an unstable equilibrium of the spring-held rod (dF/da above the spring's stiffness): it cannot rest there",
+            ),
         }
     }
 }

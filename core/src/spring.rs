@@ -13,7 +13,7 @@
 //! dF/da)`.
 
 use crate::axial::{AxialState, axial_state};
-use crate::error::{Error, Problem, Quantity, Result, positive, within};
+use crate::error::{Error, Quantity, Result, positive, within};
 use crate::invert::{Observation, Readings};
 use crate::params::Scale;
 use crate::roots::brent;
@@ -153,64 +153,114 @@ impl SpringScale {
         finite.then_some(e).ok_or(Error::NoConvergence)
     }
 
-    /// Mode 2 with the spring: the weight (N) whose balance is at the
-    /// sliding length `a_eq_m` (m): the root in P2 of
-    /// `F(a, P2) = k (a - a_rest)` (F falls as P2 grows).
+    /// Mode 2 with the spring: the weight (N) whose stable balance is at
+    /// the sliding length `a_eq_m` (m): a root in P2 of
+    /// `F(a, P2) = k (a - a_rest)` where `dF/da < k`. F need not fall
+    /// monotonically with P2 (where the spring tilts the balance to psie
+    /// below 90 deg it does not), so the roots are found by a scan of P2 in
+    /// factors of 1.25 from 1e-9 P1 to 1e9 P1, each refined by Brent's
+    /// method. Errors: [`Error::BelowRange`] at a = 0 (the weight's stop)
+    /// or when every weight pulls the rod shorter, [`Error::OverRange`] at
+    /// lbar or when every weight is too light; [`Error::Unstable`] when
+    /// the only balances at `a` are unstable; [`Error::Indeterminate`]
+    /// when two weights rest stably there.
     pub fn length(&self, a_eq_m: f64) -> Result<f64> {
         let lbar = self.scale.lbar_m();
         let a = within(a_eq_m, 0.0, lbar, Quantity::AEq)?;
         if a >= lbar {
             return Err(Error::OverRange);
         }
+        if a == 0.0 {
+            return Err(Error::BelowRange);
+        }
         let target = self.k * (a - self.rest);
-        // In ln P2: from P1 out by doubling to a sign change (F falls as
-        // P2 grows), where the arms can be solved.
         let p1 = self.scale.p1_n();
         let h = |z: f64| {
             axial_state(&self.scale, libm::exp(z), a).map_or(f64::NAN, |x| x.force_n - target)
         };
-        let z0 = libm::log(p1);
-        let h0 = h(z0);
-        if !h0.is_finite() {
-            return Err(Error::NoConvergence);
+        let (z_lo, z_hi) = (libm::log(p1 * 1e-9), libm::log(p1 * 1e9));
+        let (mut stable, mut unstable, mut found) = (0u32, 0u32, None);
+        let mut first = f64::NAN;
+        let mut last = f64::NAN;
+        let mut root_error = None;
+        each_root(
+            h,
+            z_lo,
+            z_hi,
+            libm::log(1.25),
+            |zr| {
+                let p2 = libm::exp(zr);
+                match axial_state(&self.scale, p2, a) {
+                    Ok(x) if p2.is_finite() => {
+                        if x.stiffness_n_per_m < self.k {
+                            stable += 1;
+                            found = Some(p2);
+                        } else {
+                            unstable += 1;
+                        }
+                    }
+                    Ok(_) => root_error = Some(Error::NoConvergence),
+                    Err(e) => root_error = Some(e),
+                }
+            },
+            |hz| {
+                if hz.is_finite() {
+                    if first.is_nan() {
+                        first = hz;
+                    }
+                    last = hz;
+                }
+            },
+        )?;
+        if let Some(e) = root_error {
+            return Err(e);
         }
-        let mut step = core::f64::consts::LN_2;
-        let (mut z1, mut h1) = (z0, h0);
-        while h1.signum() == h0.signum() {
-            z1 = if h0 > 0.0 { z0 + step } else { z0 - step };
-            h1 = h(z1);
-            if !h1.is_finite() || step > 30.0 {
-                return Err(if h0 > 0.0 {
-                    Error::OverRange
-                } else {
-                    Error::BelowRange
-                });
-            }
-            step *= 2.0;
+        match (stable, found) {
+            (1, Some(p2)) => Ok(p2),
+            (0, _) if unstable > 0 => Err(Error::Unstable),
+            (0, _) => Err(if first < 0.0 && last < 0.0 {
+                // Even the lightest weight leaves the rod pushed shorter.
+                Error::BelowRange
+            } else if !(first.is_finite() || last.is_finite()) {
+                Error::NoConvergence
+            } else {
+                Error::OverRange
+            }),
+            _ => Err(Error::Indeterminate),
         }
-        let (z_lo, z_hi, h_lo, h_hi) = if z0 < z1 {
-            (z0, z1, h0, h1)
-        } else {
-            (z1, z0, h1, h0)
-        };
-        let z = brent(h, z_lo, z_hi, h_lo, h_hi, 1e-15)?;
-        crate::error::finite(libm::exp(z))
     }
 
     /// Mode 1 with the spring: the weight (N) from the tip angles (rad)
     /// and the sliding length `a_m` (m), which the spring's force needs:
-    /// `P2 = (k (a - a_rest) - P1 cos psi0) / cos psie`.
+    /// `P2 = (k (a - a_rest) - P1 cos psi0) / cos psie`. With the spring
+    /// the right tip may rest below the horizontal (psie from alpha to
+    /// pi). Errors: [`Error::Indeterminate`] with the right tip horizontal
+    /// (P2 drops out of the balance), [`Error::BelowRange`] when no
+    /// positive weight fits;
+    /// [`Error::Unstable`] when the weight's balance at `a` is unstable.
     pub fn angles(&self, psi0_rad: f64, psie_rad: f64, a_m: f64) -> Result<f64> {
+        let alpha = self.scale.alpha_rad();
         let psi0 = within(psi0_rad, 0.0, FRAC_PI_2, Quantity::Psi0)?;
-        let psie = within(psie_rad, FRAC_PI_2, PI, Quantity::Psie)?;
+        let psie = within(psie_rad, alpha, PI, Quantity::Psie)?;
         let a = within(a_m, 0.0, self.scale.lbar_m(), Quantity::AEq)?;
         let ce = libm::cos(psie);
-        if ce >= 0.0 {
-            return Err(Error::OverRange);
+        if ce.abs() < 1e-12 {
+            return Err(Error::Indeterminate);
         }
         let p2 = (self.k * (a - self.rest) - self.scale.p1_n() * libm::cos(psi0)) / ce;
-        if !(p2.is_finite() && p2 > 0.0) {
-            return Err(Error::invalid(Quantity::P2, Problem::OutOfRange));
+        if !p2.is_finite() {
+            return Err(Error::Indeterminate);
+        }
+        if p2 <= 0.0 {
+            // The balance would need a weight that pushes up: none on the
+            // pan balances these readings.
+            return Err(Error::BelowRange);
+        }
+        if a > 0.0 && a < self.scale.lbar_m() {
+            let x = axial_state(&self.scale, p2, a)?;
+            if x.stiffness_n_per_m >= self.k {
+                return Err(Error::Unstable);
+            }
         }
         Ok(p2)
     }
@@ -246,37 +296,71 @@ impl SpringScale {
             }
             Ok((chi2, grad, hess, e))
         };
+        // Gauss-Newton from `p2`, halving steps that do not lower
+        // chi-square.
+        let descend = |mut p2: f64| -> Result<(f64, f64, f64, SpringEquilibrium)> {
+            let (mut chi2, mut grad, mut hess, mut e) = lin(p2)?;
+            for _ in 0..60 {
+                if hess.is_nan() || hess <= 0.0 {
+                    return Err(Error::Indeterminate);
+                }
+                let mut step = grad / hess;
+                let mut moved = false;
+                for _ in 0..30 {
+                    let next = p2 + step;
+                    if next > 0.0 {
+                        if let Ok(l) = lin(next) {
+                            if l.0 <= chi2 {
+                                (p2, chi2, grad, hess, e) = (next, l.0, l.1, l.2, l.3);
+                                moved = true;
+                                break;
+                            }
+                        }
+                    }
+                    step *= 0.5;
+                }
+                if !moved || step.abs() <= 1e-14 * p2 {
+                    break;
+                }
+            }
+            Ok((p2, chi2, hess, e))
+        };
         let p1 = self.scale.p1_n();
+        // The start from the single modes (mode 2's stable root, mode 1
+        // with the length or the rest length), else P1.
         let start = match (obs[0], obs[1], obs[2]) {
-            (_, _, Some(a)) => self.length(a.value).unwrap_or(p1),
+            (_, _, Some(a)) => self
+                .length(a.value)
+                .or_else(|_| match (obs[0], obs[1]) {
+                    (Some(l), Some(e)) => self.angles(l.value, e.value, a.value),
+                    _ => Err(Error::NoReadings),
+                })
+                .unwrap_or(p1),
             (Some(l), Some(e), None) => self.angles(l.value, e.value, self.rest).unwrap_or(p1),
             _ => p1,
         };
-        let mut p2 = start;
-        let (mut chi2, mut grad, mut hess, mut e) = lin(p2)?;
-        for _ in 0..60 {
-            if hess.is_nan() || hess <= 0.0 {
-                return Err(Error::Indeterminate);
-            }
-            let mut step = grad / hess;
-            let mut moved = false;
-            for _ in 0..30 {
-                let next = p2 + step;
-                if next > 0.0 {
-                    if let Ok(l) = lin(next) {
-                        if l.0 <= chi2 {
-                            (p2, chi2, grad, hess, e) = (next, l.0, l.1, l.2, l.3);
-                            moved = true;
-                            break;
-                        }
-                    }
+        let mut best = descend(start);
+        // A start that ends where chi-square rejects the fit may sit in a
+        // local minimum (or where no balance is): restart from weights
+        // spread over the range and keep the best.
+        let good = |b: &Result<(f64, f64, f64, SpringEquilibrium)>| {
+            b.as_ref()
+                .is_ok_and(|b| crate::invert::verdict::fit_accepted(b.1, n - 1))
+        };
+        if !good(&best) {
+            for k in -6..=6 {
+                let trial = descend(p1 * libm::pow(4.0, k as f64));
+                let better = match (&trial, &best) {
+                    (Ok(t), Ok(b)) => t.1 < b.1,
+                    (Ok(_), Err(_)) => true,
+                    _ => false,
+                };
+                if better {
+                    best = trial;
                 }
-                step *= 0.5;
-            }
-            if !moved || step.abs() <= 1e-14 * p2 {
-                break;
             }
         }
+        let (p2, chi2, hess, e) = best?;
         Ok(SpringFused {
             p2_n: p2,
             sigma_n: 1.0 / libm::sqrt(hess),
@@ -285,6 +369,69 @@ impl SpringScale {
             equilibrium: e,
         })
     }
+}
+
+/// Calls `root` with every root of `h` on `[z_lo, z_hi]` found on a grid
+/// of step `dz`: each sign change, refined by Brent's method, and each
+/// pair of roots so close that they fall in one cell (a local extremum of
+/// `h` between samples of one sign that crosses zero, found by golden
+/// section), which a sign-change scan alone would miss. `sample` sees
+/// every value of the grid.
+fn each_root(
+    h: impl Fn(f64) -> f64,
+    z_lo: f64,
+    z_hi: f64,
+    dz: f64,
+    mut root: impl FnMut(f64),
+    mut sample: impl FnMut(f64),
+) -> Result<()> {
+    let same = |x: f64, y: f64| x.is_finite() && y.is_finite() && (x > 0.0) == (y > 0.0);
+    let mut prev: Option<(f64, f64)> = None;
+    let (mut z, mut hz) = (z_lo, h(z_lo));
+    sample(hz);
+    while z < z_hi {
+        let zn = (z + dz).min(z_hi);
+        let hn = h(zn);
+        sample(hn);
+        if hz.is_finite() && hn.is_finite() && (hz > 0.0) != (hn > 0.0) {
+            root(brent(&h, z, zn, hz, hn, 1e-15)?);
+        } else if let Some((zp, hp)) = prev {
+            // zp, z, zn of one sign with |h| smallest at z: does h reach
+            // zero between them?
+            if same(hp, hz) && same(hz, hn) && hz.abs() < hp.abs() && hz.abs() <= hn.abs() {
+                let sg = if hz > 0.0 { 1.0 } else { -1.0 };
+                let (zm, fm) = extremum(|x| sg * h(x), zp, zn);
+                let hm = sg * fm;
+                if hm.is_finite() && (hm > 0.0) != (sg > 0.0) {
+                    root(brent(&h, zp, zm, hp, hm, 1e-15)?);
+                    root(brent(&h, zm, zn, hm, hn, 1e-15)?);
+                }
+            }
+        }
+        prev = Some((z, hz));
+        (z, hz) = (zn, hn);
+    }
+    Ok(())
+}
+
+/// The minimum of `f` on `[a, b]` by golden section (to 1e-13 of the
+/// interval): where and its value.
+fn extremum(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
+    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..80 {
+        if fc <= fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc <= fd { (c, fc) } else { (d, fd) }
 }
 
 #[cfg(test)]

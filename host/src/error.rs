@@ -63,7 +63,7 @@ impl From<CoreError> for CliError {
             CoreError::Invalid { .. } | CoreError::NoReadings | CoreError::Indeterminate => {
                 EXIT_INVALID
             }
-            CoreError::BelowRange | CoreError::OverRange => EXIT_RANGE,
+            CoreError::BelowRange | CoreError::OverRange | CoreError::Unstable => EXIT_RANGE,
             CoreError::NoConvergence => EXIT_OTHER,
         };
         let message = match e {

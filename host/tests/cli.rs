@@ -979,3 +979,71 @@ fn range_reports_every_steelyard_crossing_and_design_explains_no_friction() {
     let out = String::from_utf8(run(&args).stdout).unwrap();
     assert!(out.contains("zero width"), "{out}");
 }
+
+/// Issue 18, findings 2 and 3: every mode with a spring covers its whole
+/// stable domain (the right tip below the horizontal: 22.168410827047 N)
+/// and gives no weight to readings that no spring-held state fits (exit
+/// 3, never a bare weight or a complaint about a --p2 nobody gave).
+#[test]
+fn inversions_with_a_spring_cover_its_stable_domain_and_refuse_the_rest() {
+    let tilted = [
+        "invert",
+        "--alpha-deg",
+        "60",
+        "--p1",
+        "20",
+        "--b",
+        "2.88",
+        "--lbar",
+        "1.2",
+        "--spring-n-per-m",
+        "60.013754324094876",
+        "--spring-rest-m",
+        "0.5534972565063226",
+        "--a-eq",
+        "1.0386657429230826",
+        "--json",
+    ];
+    for mode in ["length", "fused"] {
+        let mut args = tilted.to_vec();
+        args.extend(["--mode", mode]);
+        let o = run(&args);
+        assert!(
+            o.status.success(),
+            "{mode}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let p2 = field(&String::from_utf8(o.stdout).unwrap(), "p2_n").unwrap();
+        assert!((p2 / 22.168410827047 - 1.0).abs() < 1e-9, "{mode}: {p2}");
+    }
+    let mut none = vec!["invert"];
+    none.extend(SCALE30);
+    none.extend([
+        "--a-eq",
+        "0.27824",
+        "--spring-n-per-m",
+        "400",
+        "--spring-rest-m",
+        "0.25",
+    ]);
+    for extra in [
+        &[][..],
+        &["--mode", "length"],
+        &["--psi0-deg", "8.2921", "--psie-deg", "128.2042"],
+        &[
+            "--psi0-deg",
+            "8.2921",
+            "--psie-deg",
+            "128.2042",
+            "--mode",
+            "angles",
+        ],
+    ] {
+        let mut args = none.clone();
+        args.extend(extra);
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(3), "{extra:?}: {err}");
+        assert!(!err.contains("--p2"), "{err}");
+    }
+}

@@ -198,12 +198,20 @@ pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
                 a_eq_m: scaled(readings.a_eq_m),
             },
         )?;
-        return Ok(Fused {
+        let f = Fused {
             sigma_n: f.sigma_n * c,
             friction_sigma_n: f.friction_sigma_n.map(|x| x * c),
             chi2: f.chi2 / c / c,
             ..f
-        });
+        };
+        // Sigmas so large that the weight's own overflows: the readings
+        // do not determine it.
+        let finite = f.sigma_n.is_finite() && f.friction_sigma_n.is_none_or(f64::is_finite);
+        return if finite {
+            Ok(f)
+        } else {
+            Err(Error::Indeterminate)
+        };
     }
     fused_unscaled(s, readings)
 }
