@@ -215,3 +215,21 @@ fn the_edges_of_issue_18_give_no_weight_or_the_right_one() {
     .unwrap();
     assert!((f.p2_n - 8.0).abs() < 1e-12 && f.chi2.is_finite(), "{f:?}");
 }
+
+/// Issue 18, finding 6: on a horizontal sleeve mode 2 reads the weight of
+/// an absurdly short left arm too (P2 = P1^2 a / ... in the parabola
+/// limit: at P1 5 N, B 0.1 N m^2, lbar 0.5 m, a_eq 1e-60 m weighs 1e-59 N,
+/// as 1e-50 m weighs 1e-49 N, which the solvers always reached).
+#[test]
+fn a_horizontal_sleeve_reads_the_shortest_arms() {
+    let s = Scale::new(core::f64::consts::FRAC_PI_2, 5.0, 0.1, 0.5, 0.1).unwrap();
+    for (a, p2) in [
+        (1e-50, 1e-49),
+        (1e-60, 1e-59),
+        (1e-100, 1e-99),
+        (1e-140, 1e-139),
+    ] {
+        let e = length(&s, a).unwrap();
+        assert!((e.value / p2 - 1.0).abs() < 1e-12, "{a}: {e:?}");
+    }
+}

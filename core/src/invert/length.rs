@@ -192,6 +192,14 @@ pub(crate) fn solve_right_q(s: &Scale, target: f64) -> Result<(f64, f64, Right)>
 }
 
 fn solve_right(s: &Scale, target: f64, t: Option<&Tables>) -> Result<(f64, f64, Right)> {
+    if s.is_horizontal() && target < 1e-20 {
+        // On a horizontal sleeve a right arm this short bends as a
+        // parabola to all digits: Lambda_R sqrt(sin q) = sqrt(2) q (1 +
+        // O(q)), and Newton on v = sqrt(q) would meet v^2 underflowing
+        // (a_eq of 1e-60 m weighs 1e-59 N there).
+        let q = target * core::f64::consts::FRAC_1_SQRT_2;
+        return Ok((q, libm::sin(q), right_at(s, Side::Near, libm::sqrt(q))));
+    }
     let (_, v_mid) = splits(s);
     let at_mid = t
         .and_then(|t| t.right_near.as_ref())
