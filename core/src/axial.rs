@@ -149,6 +149,35 @@ pub fn axial_state(s: &Scale, p2_n: f64, a_m: f64) -> Result<AxialState> {
 /// energy along the sliding coordinate. Positive: the frictionless
 /// equilibrium is unstable, and a perturbation grows like
 /// `exp(t sqrt(k / m))` for a sliding mass m.
+///
+/// Computed from the equilibrium's own arms (the differences delta =
+/// alpha - psi0 and q = psie - pi/2 it carries exactly), not re-solved
+/// from a_eq: where one arm is far shorter than the rod (a_eq within 1e-6
+/// of lbar, say), its length `lbar - a_eq` keeps only the digits a_eq's
+/// double leaves it, while its tip angle from the balance keeps them all.
 pub fn sliding_stiffness(s: &Scale, e: &Equilibrium) -> Result<f64> {
-    axial_state(s, e.p2_n, e.a_eq_m).map(|x| x.stiffness_n_per_m)
+    let (p1, p2, b) = (s.p1_n(), positive(e.p2_n, Quantity::P2)?, s.b_nm2());
+    let (c1, c2) = (libm::sqrt(b / p1), libm::sqrt(b / p2));
+    let left = if s.alpha_rad() == 0.0 {
+        0.0
+    } else {
+        let d = crate::arms::left_arm(s, e.psi0_rad, e.delta)
+            .arm
+            .dlength_dtip();
+        // dpsi0/da = 1 / (c1 dLambda_L/dpsi0).
+        if d.is_finite() {
+            -p1 * libm::sin(e.psi0_rad) / (c1 * d)
+        } else {
+            0.0
+        }
+    };
+    let r = crate::arms::right_from_half_eps(s, e.q, e.se, e.ce);
+    let dlr = -r.arm.dlength_dtip();
+    // dpsie/da = -1 / (c2 dLambda_R/dpsie); sin psie = 2 se ce.
+    let right = if dlr.is_finite() && dlr > 0.0 {
+        p2 * 2.0 * e.se * e.ce / (c2 * dlr)
+    } else {
+        0.0
+    };
+    crate::error::finite(left + right).map_err(|_| Error::NoConvergence)
 }

@@ -74,7 +74,7 @@ pub fn design_point(
     };
     let e = equilibrium(s, p2_n)?;
     let x = axial_state(s, p2_n, e.a_eq_m)?;
-    let kf = x.stiffness_n_per_m;
+    let kf = crate::axial::sliding_stiffness(s, &e)?;
     let (from, to) = resting_band(s, p2_n, e.a_eq_m, friction_n)?;
     let spring = k.and_then(|k| (k > kf).then(|| x.dforce_dp2 / (k - kf)));
     Ok(DesignPoint {
@@ -93,8 +93,7 @@ pub fn design_point(
 
 /// The sliding stiffness dF/da (N/m) at the balance of weight `p2_n` (N).
 pub fn sliding_stiffness(s: &Scale, p2_n: f64) -> Result<f64> {
-    let e = equilibrium(s, p2_n)?;
-    Ok(axial_state(s, p2_n, e.a_eq_m)?.stiffness_n_per_m)
+    crate::axial::sliding_stiffness(s, &equilibrium(s, p2_n)?)
 }
 
 /// The largest sliding stiffness over a range of weights: the smallest

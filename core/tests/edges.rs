@@ -233,3 +233,33 @@ fn a_horizontal_sleeve_reads_the_shortest_arms() {
         assert!((e.value / p2 - 1.0).abs() < 1e-12, "{a}: {e:?}");
     }
 }
+
+/// Issue 18, finding 5: the sliding stiffness at the balance near and at
+/// the horizontal, against tools/reference/stiffness_edges.py (mpmath, 60
+/// digits, no code shared). At 89.999999 deg dF/da's condition in 90 -
+/// alpha is 2.5e6, so about 1e-9 is due (the issue's figure of 8.3024e-5
+/// there disagrees with this reference, which matches core); at 90 deg
+/// with P2 = 1e9 N the right arm is 1.4e-6 m of a 100 m rod, and dF/da
+/// re-solved from a_eq kept only 3.9e-9 of it; from the balance's own
+/// tip angles it is right to rounding.
+#[test]
+fn the_sliding_stiffness_near_the_horizontal_matches_the_reference() {
+    use elastica_core::sliding_stiffness;
+    let c = (90.0f64 - 89.999999).to_radians();
+    let s = Scale::from_complement(c, 1000.0, 1000.0, 100.0, 0.1).unwrap();
+    let e = equilibrium(&s, 0.0018683758134016022).unwrap();
+    assert!(
+        (e.a_eq_m / 8.320_406_748_019_004e-8 - 1.0).abs() < 3e-9,
+        "{e:?}"
+    );
+    let k = sliding_stiffness(&s, &e).unwrap();
+    assert!((k / 8.355_310_156_088_262e-5 - 1.0).abs() < 3e-9, "{k}");
+    let s = Scale::new(core::f64::consts::FRAC_PI_2, 1000.0, 1000.0, 100.0, 0.1).unwrap();
+    let e = equilibrium(&s, 1e9).unwrap();
+    assert!(
+        (e.a_eq_m / 99.999_998_585_786_44 - 1.0).abs() < 1e-15,
+        "{e:?}"
+    );
+    let k = sliding_stiffness(&s, &e).unwrap();
+    assert!((k / 1_414_213_562.371_209_4 - 1.0).abs() < 1e-13, "{k}");
+}

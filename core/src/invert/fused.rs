@@ -163,21 +163,23 @@ fn linearise(s: &Scale, obs: &[Option<Observation>; 3], p2: f64) -> Result<Lin> 
 pub fn fused(s: &Scale, readings: &Readings) -> Result<Fused> {
     // No reading is known better than its own double rounding: a sigma
     // below 2 eps |value| is taken at that floor (else the fit's rounding
-    // alone would be thousands of sigmas).
-    let floor = |o: Option<Observation>| {
+    // alone would be thousands of sigmas). The value counts only up to the
+    // quantity's physical size (pi, lbar), so that a reading far off the
+    // rod stays far off it.
+    let floor = |o: Option<Observation>, size: f64| {
         o.map(|o| Observation {
             value: o.value,
             sigma: if o.sigma.is_finite() && o.sigma > 0.0 {
-                o.sigma.max(2.0 * f64::EPSILON * o.value.abs())
+                o.sigma.max(2.0 * f64::EPSILON * o.value.abs().min(size))
             } else {
                 o.sigma
             },
         })
     };
     let readings = &Readings {
-        psi0_rad: floor(readings.psi0_rad),
-        psie_rad: floor(readings.psie_rad),
-        a_eq_m: floor(readings.a_eq_m),
+        psi0_rad: floor(readings.psi0_rad, core::f64::consts::PI),
+        psie_rad: floor(readings.psie_rad, core::f64::consts::PI),
+        a_eq_m: floor(readings.a_eq_m, s.lbar_m()),
     };
     // Sigmas so small (or large) that their weights 1/sigma^2 overflow
     // (underflow): the fit in sigmas divided by the smallest one, which
