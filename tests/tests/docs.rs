@@ -58,3 +58,32 @@ fn the_documented_status_words_keep_the_rules_and_say_what_to_do() {
     }
     assert!(n >= 20, "{n} status words listed");
 }
+
+/// The repository stands on its own: its own PHYSICS.md (citing the paper
+/// and the lecture notes), which the code's comments refer to, and no
+/// document points outside it.
+#[test]
+fn the_documents_stand_on_their_own() {
+    let physics = doc("PHYSICS.md");
+    assert!(physics.contains("Proc. R. Soc. A") && physics.contains("CISM"));
+    for section in [
+        "## Stability in sliding",
+        "## Ways to read the weight",
+        "## Checks and errata",
+    ] {
+        assert!(physics.contains(section), "PHYSICS.md lacks {section}");
+    }
+    for name in [
+        "README.md",
+        "ARCHITECTURE.md",
+        "PROTOCOL.md",
+        "METROLOGY.md",
+        "BENCHMARKS.md",
+        "PHYSICS.md",
+    ] {
+        assert!(
+            !doc(name).contains("../shared"),
+            "{name} points outside the repository"
+        );
+    }
+}
