@@ -1,8 +1,9 @@
 //! Every inversion with a centring spring on random stable sprung
 //! equilibria across the domain (issue 18): the spring's mode 1 (angles
-//! and length), mode 2 (length) and fused fit recover the weight the
-//! equilibrium was built for, to their condition numbers, wherever the
-//! balance is stable, the right tip below the horizontal included.
+//! and length), mode 2 (length) and fused fit, and mode 3 (the right arm,
+//! which needs no spring), recover the weight the equilibrium was built
+//! for, to their condition numbers, wherever the balance is stable, the
+//! right tip below the horizontal included.
 
 use elastica_core::invert::{Observation, Readings};
 use elastica_core::range::p2_min;
@@ -55,6 +56,14 @@ proptest! {
             Ok(m2) => prop_assert!(rel(m2, p2) <= 1e-10 + 1e3 * eps * kappa2, "mode 2 {m2} for {p2} (kappa {kappa2})"),
             Err(Error::Indeterminate) => {}
             Err(e) => prop_assert!(false, "mode 2: {e:?} for {p2} at {a} (psie {})", x.psie_rad),
+        }
+
+        // Mode 3 needs no spring (the right arm alone): the same weight.
+        let m3 = elastica_core::invert::right_arm(&s, a, x.psie_rad);
+        // (A tip that rounds to pi is over range for it: no arm bends that far.)
+        if x.psie_rad >= core::f64::consts::FRAC_PI_2 && x.psie_rad < core::f64::consts::PI - 1e-9 {
+            let m3 = m3.unwrap();
+            prop_assert!(rel(m3.value, p2) <= 1e-12 + 64.0 * eps * m3.condition, "mode 3 {m3:?} for {p2}");
         }
 
         // The fused fit of all three, where the model's own equilibrium
