@@ -90,13 +90,26 @@ impl SpringScale {
     /// [`Error::NoConvergence`] when the spring is too soft to hold the rod
     /// anywhere near its rest.
     pub fn equilibrium(&self, p2_n: f64) -> Result<SpringEquilibrium> {
+        self.equilibrium_near(p2_n, self.rest)
+    }
+
+    /// As [`SpringScale::equilibrium`], the stable balance nearest the
+    /// length `near_m` (m) instead of the rest length: where a spring can
+    /// hold the rod stably at two lengths under one weight, the one the
+    /// rod is read at.
+    pub fn equilibrium_near(&self, p2_n: f64, near_m: f64) -> Result<SpringEquilibrium> {
         let p2 = positive(p2_n, Quantity::P2)?;
         let lbar = self.scale.lbar_m();
         let (lo, hi) = (lbar * 1e-9, lbar * (1.0 - 1e-9));
         let g = |a: f64| self.net(p2, a).map(|(f, _)| f);
-        // Walk out from the rest length to where G changes sign from
-        // positive (below) to negative (above): the stable root.
-        let a0 = crate::clamp(self.rest, lo, hi);
+        // Walk out from `near` to where G changes sign from positive
+        // (below) to negative (above): the stable root.
+        let near = if near_m.is_finite() {
+            near_m
+        } else {
+            self.rest
+        };
+        let a0 = crate::clamp(near, lo, hi);
         let g0 = g(a0)?;
         let mut step = 1e-3 * lbar;
         let bracket = loop {
@@ -280,8 +293,10 @@ impl SpringScale {
         if n == 0 {
             return Err(Error::NoReadings);
         }
+        // The balance the rod is read at: nearest the a_eq reading.
+        let near = obs[2].map_or(self.rest, |a| a.value);
         let lin = |p2: f64| -> Result<(f64, f64, f64, SpringEquilibrium)> {
-            let e = self.equilibrium(p2)?;
+            let e = self.equilibrium_near(p2, near)?;
             let pred = [e.psi0_rad, e.psie_rad, e.a_eq_m];
             let slope = [e.dpsi0_dp2, e.dpsie_dp2, e.da_dp2];
             let (mut chi2, mut grad, mut hess) = (0.0, 0.0, 0.0);

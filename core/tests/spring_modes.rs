@@ -66,9 +66,9 @@ proptest! {
             prop_assert!(rel(m3.value, p2) <= 1e-12 + 64.0 * eps * m3.condition, "mode 3 {m3:?} for {p2}");
         }
 
-        // The fused fit of all three, where the model's own equilibrium
-        // under P2 is this one (a spring can hold a rod at two lengths).
-        let eq = sp.equilibrium(p2);
+        // The fused fit of all three (the balance nearest the length read:
+        // a spring can hold a rod stably at two lengths under one weight).
+        let eq = sp.equilibrium_near(p2, a);
         prop_assume!(eq.is_ok_and(|e| (e.a_eq_m - a).abs() < 1e-9 * lbar));
         let o = |v: f64, sd: f64| Some(Observation { value: v, sigma: sd });
         let r = Readings { psi0_rad: o(x.psi0_rad, 1e-6), psie_rad: o(x.psie_rad, 1e-6), a_eq_m: o(a, 1e-7) };
@@ -109,5 +109,35 @@ fn a_reading_on_an_unstable_balance_is_refused() {
     if let Ok(p) = sp.length(a) {
         // Another weight rests stably at a; never the unstable 8 N.
         assert!(rel(p, p2) > 1e-6, "{p}");
+    }
+}
+
+/// Issue 18, finding 3: at alpha = 0 (the left arm hangs straight) the
+/// fused fit with a spring found 20.0 N for a truth of 84.214 N with a
+/// chi-square of 2.9e5 and said nothing; it now finds the weight, and the
+/// start that misled it is restarted from.
+#[test]
+fn the_fused_fit_with_a_spring_finds_the_weight_at_alpha_zero() {
+    let s = Scale::new(0.0, 20.0, 0.5, 0.6, 0.1).unwrap();
+    let pmin = p2_min(&s).unwrap().unwrap();
+    for (load, at) in [(1.5, 0.2), (4.2, 0.35), (6.0, 0.45)] {
+        let (p2, a) = (load * pmin, at);
+        let x = axial_state(&s, p2, a).unwrap();
+        let k = x.stiffness_n_per_m.max(0.0) + 2.0 * (x.stiffness_n_per_m.abs() + 20.0 / 0.6);
+        let k = k.max(1.1 * x.force_n.abs() / if x.force_n > 0.0 { a } else { 0.6 - a });
+        let sp = SpringScale::new(s, k, a - x.force_n / k).unwrap();
+        let o = |v: f64, sd: f64| {
+            Some(Observation {
+                value: v,
+                sigma: sd,
+            })
+        };
+        let r = Readings {
+            psi0_rad: o(x.psi0_rad, 1e-4),
+            psie_rad: o(x.psie_rad, 1e-4),
+            a_eq_m: o(a, 1e-5),
+        };
+        let f = sp.fused(&r).unwrap();
+        assert!(rel(f.p2_n, p2) < 1e-8 && f.chi2 < 1e-6, "{p2} N: {f:?}");
     }
 }
