@@ -138,30 +138,16 @@ pub fn spring_min_over_range(s: &Scale, lo_n: f64, hi_n: f64) -> Result<SpringOv
         }
     }
     // Golden section on [p(i-1), p(i+1)], in ln P2.
-    let (mut a, mut b) = (
+    let k_at = |x: f64| sliding_stiffness(s, libm::exp(x)).unwrap_or(f64::NEG_INFINITY);
+    let (x, neg_k) = crate::roots::golden_min(
+        |x| -k_at(x),
         libm::log(at(best_i.saturating_sub(1))),
         libm::log(at((best_i + 1).min(SPRING_SCAN - 1))),
+        1e-12,
     );
-    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
-    let k_at = |x: f64| sliding_stiffness(s, libm::exp(x)).unwrap_or(f64::NEG_INFINITY);
-    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-    let (mut kc, mut kd) = (k_at(c), k_at(d));
-    while b - a > 1e-12 {
-        if kc >= kd {
-            (b, d, kd) = (d, c, kc);
-            c = b - g * (b - a);
-            kc = k_at(c);
-        } else {
-            (a, c, kc) = (c, d, kd);
-            d = a + g * (b - a);
-            kd = k_at(d);
-        }
-    }
     let (mut out_p, mut out_k) = (at(best_i), best);
-    for (x, k) in [(c, kc), (d, kd)] {
-        if k > out_k {
-            (out_p, out_k) = (libm::exp(x), k);
-        }
+    if -neg_k > out_k {
+        (out_p, out_k) = (libm::exp(x), -neg_k);
     }
     Ok(SpringOverRange {
         spring_min_n_per_m: out_k,

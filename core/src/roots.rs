@@ -175,6 +175,36 @@ pub(crate) fn newton_accepting<F: FnMut(f64) -> (f64, f64)>(
     Err(Error::NoConvergence)
 }
 
+/// The minimum of `f` on `[a, b]` by golden-section search, until the
+/// bracket is narrower than `width`: where, and the value there (`f` is
+/// assumed unimodal on the bracket; elsewhere the lowest value it met
+/// near the end). At most 200 steps.
+pub(crate) fn golden_min<F: Fn(f64) -> f64>(
+    f: F,
+    mut a: f64,
+    mut b: f64,
+    width: f64,
+) -> (f64, f64) {
+    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..200 {
+        if b - a <= width {
+            break;
+        }
+        if fc <= fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc <= fd { (c, fc) } else { (d, fd) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

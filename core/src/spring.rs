@@ -415,7 +415,7 @@ fn each_root(
             // zero between them?
             if same(hp, hz) && same(hz, hn) && hz.abs() < hp.abs() && hz.abs() <= hn.abs() {
                 let sg = if hz > 0.0 { 1.0 } else { -1.0 };
-                let (zm, fm) = extremum(|x| sg * h(x), zp, zn);
+                let (zm, fm) = crate::roots::golden_min(|x| sg * h(x), zp, zn, 1e-13 * (zn - zp));
                 let hm = sg * fm;
                 if hm.is_finite() && (hm > 0.0) != (sg > 0.0) {
                     root(brent(&h, zp, zm, hp, hm, 1e-15)?);
@@ -427,26 +427,6 @@ fn each_root(
         (z, hz) = (zn, hn);
     }
     Ok(())
-}
-
-/// The minimum of `f` on `[a, b]` by golden section (to 1e-13 of the
-/// interval): where and its value.
-fn extremum(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
-    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
-    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..80 {
-        if fc <= fd {
-            (b, d, fd) = (d, c, fc);
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + g * (b - a);
-            fd = f(d);
-        }
-    }
-    if fc <= fd { (c, fc) } else { (d, fd) }
 }
 
 #[cfg(test)]
