@@ -86,9 +86,10 @@ impl Lcg {
     }
 }
 
-/// kill -9 at seeded moments while the device saves (SetConfig, a preset
-/// tare, TAC): after every restart the stored setting is there (no
-/// restart on factory defaults) and the flash file keeps its size.
+/// kill -9 at seeded points of the device's saves (SetConfig, a preset
+/// tare, TAC; the k-th change it makes to its flash file): after every
+/// restart the stored setting is there (no restart on factory defaults)
+/// and the flash file keeps its size.
 #[test]
 fn a_device_killed_during_saves_never_comes_back_empty() {
     let dir = temp_dir("kill");
@@ -139,7 +140,24 @@ fn a_device_killed_during_saves_never_comes_back_empty() {
                     .unwrap()
             })
             .collect();
-        std::thread::sleep(Duration::from_millis(rng.next(40)));
+        // Killed at the seeded k-th change the device makes to its flash
+        // file (in the middle of a save: an erase, the header, the
+        // payload, the CRC), watched without sleeping; or once every
+        // client is done, if fewer changes came.
+        let k = 1 + rng.next(6);
+        let mut seen = std::fs::read(&flash).unwrap();
+        let mut changes = 0;
+        while changes < k
+            && !clients
+                .iter_mut()
+                .all(|c| matches!(c.try_wait(), Ok(Some(_))))
+        {
+            let now = std::fs::read(&flash).unwrap_or_default();
+            if now != seen {
+                changes += 1;
+                seen = now;
+            }
+        }
         child.kill().unwrap();
         child.wait().unwrap();
         for c in clients.iter_mut() {
