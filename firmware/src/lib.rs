@@ -20,6 +20,7 @@ pub(crate) use log;
 
 pub mod app;
 pub mod drivers;
+pub mod legacy;
 pub mod pipeline;
 pub mod ram_flash;
 pub mod record;

@@ -1,77 +1,181 @@
-//! The stored record: the configuration followed by the zero and tare,
-//! in each format the firmware has written (older ones are read to
-//! migrate them; a record of the configuration alone still loads).
+//! The stored record as items of the log (`crate::storage`): every key
+//! of the schema (`elastica_proto::config_key`) under its own number, and
+//! the zero and tare under [`ZERO_N`], [`TARE_N`], [`ZERO_FLAGS`].
+//!
+//! Reading ([`decode`]): a setting the record lacks (or holds out of this
+//! firmware's domain) takes its default; a calibration key it lacks
+//! leaves the instrument uncalibrated ([`Decoded::missing`]), with no
+//! default B or offset ever used for a weight; an item this firmware does
+//! not know is kept by the store and written again.
 
-use crate::pipeline::config::{
-    CONFIG_BYTES, CONFIG_FORMAT, CONFIG_V1_BYTES, CONFIG_V2_BYTES, CONFIG_V3_BYTES,
-    CONFIG_V3_LATE_BYTES,
-};
-use crate::pipeline::zero::ZERO_TARE_BYTES;
 use crate::pipeline::{Config, ZeroTare};
+use crate::storage::{self, Items, MAX_ITEMS, Store};
+use elastica_proto::config_key::KEYS;
+use embedded_storage::nor_flash::NorFlash;
 
-/// Largest record (bytes).
-pub const RECORD_BYTES: usize = CONFIG_BYTES + ZERO_TARE_BYTES;
+/// Item of the zero (N).
+pub const ZERO_N: u8 = 0xF0;
+/// Item of the tare (N).
+pub const TARE_N: u8 = 0xF1;
+/// Item of the zero's and tare's flags: bit 0 zeroed, bit 1 tared.
+pub const ZERO_FLAGS: u8 = 0xF2;
 
-// The store must hold the largest record.
-const _: () = assert!(RECORD_BYTES <= crate::storage::MAX_PAYLOAD);
+// The zero's items lie beyond every key.
+const _: () = assert!(KEYS.len() < ZERO_N as usize);
+// A set of keys is a u64 mask.
+const _: () = assert!(KEYS.len() < 64);
 
-/// Writes the record in the current format ([`CONFIG_FORMAT`]) into
-/// `out`; its length, or `None` if `out` is too short.
-pub fn encode(c: &Config, z: &ZeroTare, out: &mut [u8]) -> Option<usize> {
-    let (head, tail) = out.get_mut(..RECORD_BYTES)?.split_at_mut(CONFIG_BYTES);
-    c.encode(head)?;
-    z.encode(tail)?;
-    Some(RECORD_BYTES)
+/// A set of configuration keys (bit `id`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct KeySet(pub u64);
+
+impl KeySet {
+    /// Every key of the schema.
+    pub const ALL: KeySet = KeySet(((1u128 << (KEYS.len() + 1)) - 2) as u64);
+    /// No key.
+    pub const NONE: KeySet = KeySet(0);
+
+    /// The set of one key.
+    pub const fn of(id: u8) -> KeySet {
+        if (id as usize) < 64 {
+            KeySet(1 << id)
+        } else {
+            KeySet(0)
+        }
+    }
+    /// Whether it holds key `id`.
+    pub const fn has(self, id: u8) -> bool {
+        (id as usize) < 64 && self.0 & (1 << id) != 0
+    }
+    /// Both sets.
+    pub const fn with(self, o: KeySet) -> KeySet {
+        KeySet(self.0 | o.0)
+    }
+    /// This set without `o`.
+    pub const fn without(self, o: KeySet) -> KeySet {
+        KeySet(self.0 & !o.0)
+    }
+    /// Whether it is empty.
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
 }
 
-/// Reads a record of `format`: the configuration (validated) and, if the
-/// record holds a valid one, the zero and tare. `None` for an unknown
-/// format, a wrong length or a configuration out of its domain.
-pub fn decode(format: u16, b: &[u8]) -> Option<(Config, Option<ZeroTare>)> {
-    let (n, config) = match format {
-        1 => (
-            CONFIG_V1_BYTES,
-            Config::decode_v1 as fn(&[u8]) -> Option<Config>,
-        ),
-        2 => (
-            CONFIG_V2_BYTES,
-            Config::decode_v2 as fn(&[u8]) -> Option<Config>,
-        ),
-        3 => (
-            v3_config_bytes(b.len())?,
-            Config::decode_v3 as fn(&[u8]) -> Option<Config>,
-        ),
-        CONFIG_FORMAT => (CONFIG_BYTES, Config::decode as fn(&[u8]) -> Option<Config>),
-        _ => return None,
-    };
-    let c = config(b.get(..n)?)?;
-    let rest = &b[n..];
-    let z = if rest.is_empty() {
-        None
-    } else {
-        Some(ZeroTare::decode(rest)?)
-    };
-    Some((c, z))
+/// The items of the zero and tare.
+pub fn zero_items(z: &ZeroTare) -> [(u8, f64); 3] {
+    let flags = u8::from(z.zeroed) | u8::from(z.tared) << 1;
+    [
+        (ZERO_N, z.zero_n),
+        (TARE_N, z.tare_n),
+        (ZERO_FLAGS, flags as f64),
+    ]
 }
 
-/// The configuration's share of a format-3 record of `len` bytes. Every
-/// firmware that wrote format 3 wrote the zero and tare after it, so a
-/// length that fits a layout with them is read so (firmware 0.3's 239
-/// bytes are its configuration and the zero and tare, not today's
-/// configuration alone).
-fn v3_config_bytes(len: usize) -> Option<usize> {
-    let layouts = [CONFIG_V3_BYTES, CONFIG_V3_BYTES + 1, CONFIG_V3_LATE_BYTES];
-    layouts
-        .iter()
-        .find(|&&n| n + ZERO_TARE_BYTES == len)
-        .or_else(|| layouts.iter().find(|&&n| n == len))
-        .copied()
+/// What a stored record holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decoded {
+    /// The configuration: the record's values, a setting it lacks at its
+    /// default, a calibration key it lacks at `fallback`'s value.
+    pub config: Config,
+    /// The zero and tare, if the record holds valid ones.
+    pub zero: Option<ZeroTare>,
+    /// The calibration keys the record lacks (or holds out of this
+    /// firmware's domain): while any is missing there is no weight.
+    pub missing: KeySet,
+}
+
+/// Reads the record in `items`. A calibration key it lacks takes
+/// `fallback`'s value so that the pipeline has a scale, and is
+/// [`Decoded::missing`]. When the values do not validate together the
+/// configuration is `fallback` and every calibration key missing.
+pub fn decode(items: &Items, fallback: &Config) -> Decoded {
+    let mut c = Config::default();
+    let mut missing = KeySet::NONE;
+    for k in KEYS {
+        let mut probe = c;
+        let ok = items
+            .get(k.id)
+            .is_some_and(|v| k.accepts(v) && probe.set_key(k.id, v).is_some());
+        if ok {
+            c = probe;
+        } else if k.calibration {
+            missing = missing.with(KeySet::of(k.id));
+            if let Some(v) = fallback.get_key(k.id) {
+                let _ = c.set_key(k.id, v);
+            }
+        }
+    }
+    if c.validate().is_err() {
+        let all_cal = KEYS
+            .iter()
+            .filter(|k| k.calibration)
+            .fold(KeySet::NONE, |s, k| s.with(KeySet::of(k.id)));
+        return Decoded {
+            config: *fallback,
+            zero: None,
+            missing: all_cal,
+        };
+    }
+    let zero = match (items.get(ZERO_N), items.get(TARE_N), items.get(ZERO_FLAGS)) {
+        (Some(zero_n), Some(tare_n), Some(f))
+            if zero_n.is_finite()
+                && tare_n.is_finite()
+                && (f == 0.0 || f == 1.0 || f == 2.0 || f == 3.0) =>
+        {
+            let f = f as u8;
+            Some(ZeroTare {
+                zero_n,
+                tare_n,
+                zeroed: f & 1 != 0,
+                tared: f & 2 != 0,
+            })
+        }
+        _ => None,
+    };
+    Decoded {
+        config: c,
+        zero,
+        missing,
+    }
+}
+
+/// The items of `c` for the keys in `keys`, and of `z` (the zero's last).
+pub fn items(c: &Config, keys: KeySet, z: &ZeroTare) -> impl Iterator<Item = (u8, f64)> {
+    let c = *c;
+    KEYS.into_iter()
+        .filter(move |k| keys.has(k.id))
+        .filter_map(move |k| Some((k.id, c.get_key(k.id)?)))
+        .chain(zero_items(z))
+}
+
+/// Every item of `c` and `z`: a whole record (a test's or a migration's).
+pub fn to_items(c: &Config, z: &ZeroTare) -> Items {
+    let mut s = Items::new();
+    for (id, v) in items(c, KeySet::ALL, z) {
+        // The schema's keys and the zero's fit (MAX_ITEMS is larger).
+        let _ = s.set(id, v);
+    }
+    s
+}
+
+/// Stores the whole record of `c` and `z` as one batch (a factory's
+/// store, a test's).
+pub fn write<F: NorFlash>(
+    store: &mut Store<F>,
+    c: &Config,
+    z: &ZeroTare,
+) -> Result<(), storage::Error<F::Error>> {
+    let mut changes = heapless::Vec::<(u8, f64), MAX_ITEMS>::new();
+    for item in to_items(c, z).iter() {
+        changes.push(item).map_err(|_| storage::Error::Full)?;
+    }
+    store.commit(&changes)
 }
 
 #[cfg(test)]
 mod tests {
-    extern crate std;
     use super::*;
+    use elastica_proto::config_key as key;
 
     fn zeroed_and_tared() -> ZeroTare {
         ZeroTare {
@@ -83,60 +187,67 @@ mod tests {
     }
 
     #[test]
-    fn round_trips_and_refuses_what_it_cannot_read() {
+    fn round_trips() {
         let c = Config {
             b_nm2: 0.0987,
+            homing: 2,
             ..Config::default()
         };
         let z = zeroed_and_tared();
-        let mut b = [0u8; RECORD_BYTES];
-        assert_eq!(encode(&c, &z, &mut b), Some(RECORD_BYTES));
-        assert_eq!(decode(CONFIG_FORMAT, &b), Some((c, Some(z))));
-        assert_eq!(decode(CONFIG_FORMAT, &b[..CONFIG_BYTES]), Some((c, None)));
-        assert_eq!(
-            decode(CONFIG_FORMAT, &b[..CONFIG_BYTES + 3]),
-            None,
-            "a torn zero"
-        );
-        assert_eq!(decode(9, &b), None);
-        assert_eq!(decode(1, &b), None, "not a format-1 layout");
-        assert_eq!(encode(&c, &z, &mut b[..10]), None);
+        let items = to_items(&c, &z);
+        assert_eq!(items.len(), KEYS.len() + 3);
+        let d = decode(&items, &Config::default());
+        assert_eq!((d.config, d.zero, d.missing), (c, Some(z), KeySet::NONE));
     }
 
-    /// Format 3's later layouts: with the spring (written as format 3
-    /// before the number was bumped) and with the homing but no spring; a
-    /// length of none of them is refused.
+    /// A setting missing takes its default; a calibration key missing
+    /// leaves the instrument uncalibrated; an unknown item is ignored.
     #[test]
-    fn format_3_in_every_layout_main_wrote() {
+    fn missing_keys_default_or_uncalibrate() {
         let c = Config {
             b_nm2: 0.0987,
-            homing: 1,
-            spring_n_per_m: 150.0,
+            stable_window_s: 0.9,
             ..Config::default()
         };
-        let z = zeroed_and_tared();
-        let mut b = [0u8; RECORD_BYTES];
-        encode(&c, &z, &mut b).unwrap();
-        // Today's record with only its first `floats` floats (26 or 28).
-        let layout = |floats: usize| {
-            let mut v = std::vec::Vec::new();
-            v.extend_from_slice(&b[..8 * floats]);
-            v.extend_from_slice(&b[8 * 29..CONFIG_BYTES]);
-            v.extend_from_slice(&b[CONFIG_BYTES..]);
-            v
+        let all = to_items(&c, &ZeroTare::default());
+        let without = |drop: u8| {
+            let mut s = Items::new();
+            for (id, v) in all.iter().filter(|&(id, _)| id != drop) {
+                s.set(id, v).unwrap();
+            }
+            s.set(200, 1.0).unwrap();
+            s
         };
-        let late = layout(28);
-        assert_eq!(late.len(), CONFIG_V3_LATE_BYTES + ZERO_TARE_BYTES);
-        assert_eq!(decode(3, &late), Some((c, Some(z))), "with the spring");
-        let homing = layout(26);
-        assert_eq!(homing.len(), CONFIG_V3_BYTES + 1 + ZERO_TARE_BYTES);
-        let want = Config {
-            spring_n_per_m: 0.0,
-            ..c
+        let fallback = Config {
+            b_nm2: 0.5,
+            ..Config::default()
         };
-        assert_eq!(decode(3, &homing), Some((want, Some(z))));
-        assert_eq!(decode(3, &b), None, "today's layout is format 4");
-        assert_eq!(decode(3, &b[..CONFIG_BYTES + 3]), None, "a torn zero");
-        assert_eq!(decode(3, &b[..100]), None);
+        let d = decode(&without(key::STABLE_WINDOW_S), &fallback);
+        assert_eq!(d.config.stable_window_s, Config::default().stable_window_s);
+        assert_eq!(d.config.b_nm2, 0.0987);
+        assert!(d.missing.is_empty());
+        let d = decode(&without(key::B_NM2), &fallback);
+        assert_eq!(d.missing, KeySet::of(key::B_NM2));
+        assert_eq!(d.config.stable_window_s, 0.9);
+        // A value out of this firmware's domain is as good as missing.
+        let mut s = without(0);
+        s.set(key::PSI0_OFFSET_RAD, 1e39).unwrap();
+        assert_eq!(
+            decode(&s, &fallback).missing,
+            KeySet::of(key::PSI0_OFFSET_RAD)
+        );
+        // No zero without all three of its items.
+        assert_eq!(decode(&without(ZERO_FLAGS), &fallback).zero, None);
+    }
+
+    #[test]
+    fn key_sets() {
+        assert!(KeySet::ALL.has(1) && KeySet::ALL.has(KEYS.len() as u8));
+        assert!(!KeySet::ALL.has(0) && !KeySet::ALL.has(KEYS.len() as u8 + 1));
+        assert!(!KeySet::of(200).has(200));
+        assert_eq!(
+            KeySet::of(3).with(KeySet::of(5)).without(KeySet::of(3)),
+            KeySet::of(5)
+        );
     }
 }

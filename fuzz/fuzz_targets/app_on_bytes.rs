@@ -1,22 +1,22 @@
-//! Any byte stream into the application, one byte at a time as a UART
-//! delivers them, with a sensor sample now and then: no panic, and what
-//! the device sends back is well-formed frames and, between delimiters,
-//! well-formed MT-SICS lines (printable ASCII closed by CR LF).
+//! Any byte stream into a weighing instrument (built once, cloned for
+//! each input: `common/weighing.rs`), one byte at a time as a UART
+//! delivers them, with its sensor sample every 16 bytes: no panic, and
+//! what the device sends back is well-formed frames and, between
+//! delimiters, well-formed MT-SICS lines (printable ASCII closed by CR
+//! LF). A stable weight is in force from the first byte, so requests
+//! reach the weighing paths: Zero, Tare, the stream with its guidance,
+//! every MT-SICS weight reply, configuration changes and their store.
 #![no_main]
 
-use elastica_firmware::app::App;
-use elastica_firmware::pipeline::config::CONFIG_FORMAT;
-use elastica_firmware::pipeline::{AngleSample, RawSample};
-use elastica_firmware::ram_flash::RamFlash;
-use elastica_firmware::storage::Store;
+#[path = "common/weighing.rs"]
+mod weighing;
+
 use elastica_proto::{Decoder, MAX_ENCODED};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(store) = Store::new(RamFlash::<2048, 1024>::new(), 0, 1024, CONFIG_FORMAT) else {
-        return;
-    };
-    let mut app = App::new(store, 1);
+    let w = weighing::weighing();
+    let mut app = w.app;
     let mut dec = Decoder::new();
     let mut run: Vec<u8> = Vec::new();
     let mut tx = [0u8; 16 * MAX_ENCODED];
@@ -41,25 +41,11 @@ fuzz_target!(|data: &[u8]| {
         }
     };
     for (i, &b) in data.iter().enumerate() {
-        let t = i as u32;
+        let t = w.now_ms.wrapping_add(i as u32);
         let n = app.on_bytes(t, &[b], &mut tx);
         check(&tx[..n]);
         if i % 16 == 0 {
-            let raw = RawSample {
-                psi0: Some(AngleSample {
-                    code: 631,
-                    valid: true,
-                }),
-                psie: Some(AngleSample {
-                    code: 6554 + (i % 3) as u16,
-                    valid: true,
-                }),
-                quad_count: 3000,
-                quad_invalid: 0,
-                home_switch: false,
-                quad_index: (i % 64 == 0).then_some(3000),
-            };
-            let n = app.on_sample(t, raw, &mut tx);
+            let n = app.on_sample(t, w.sample, &mut tx);
             check(&tx[..n]);
         }
     }

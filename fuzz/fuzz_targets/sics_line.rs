@@ -2,7 +2,14 @@
 //! number into the reply formatter: no panic; a text line is printable
 //! ASCII of at most MAX_LINE characters; a parsed preset tare is finite
 //! and not negative; every reply is one line of at most MAX_REPLY bytes.
+//! Then the input's lines as MT-SICS commands to a weighing instrument
+//! (built once, cloned for each input), 100 ms of samples between them:
+//! every reply (S, SI, SIR, Z, T, TA, ... with a weight) is printable
+//! ASCII lines closed by CR LF.
 #![no_main]
+
+#[path = "common/weighing.rs"]
+mod weighing;
 
 use elastica_proto::sics::{Command, Line, LineSplitter, MAX_LINE, MAX_REPLY, Shown, parse};
 use elastica_proto::unit::Unit;
@@ -30,6 +37,32 @@ fuzz_target!(|data: &[u8]| {
                     assert!(b.len() <= MAX_REPLY && b.ends_with(b"\r\n"));
                     assert_eq!(b.iter().filter(|&&c| c == b'\n').count(), 1);
                 }
+            }
+        }
+    }
+    let mut w = weighing::weighing();
+    let mut tx = [0u8; 4096];
+    let mut t = w.now_ms;
+    for line in data.split(|&c| c == b'\n').take(16) {
+        let mut cmd = line.to_vec();
+        cmd.extend_from_slice(b"\r\n");
+        let mut out = Vec::new();
+        for &b in &cmd {
+            let n = w.app.on_bytes(t, &[b], &mut tx);
+            out.extend_from_slice(&tx[..n]);
+        }
+        for _ in 0..10 {
+            t = t.wrapping_add(10);
+            let n = w.app.on_sample(t, w.sample, &mut tx);
+            out.extend_from_slice(&tx[..n]);
+        }
+        // A line that is a binary frame in disguise is not this target's:
+        // check only what is text (no frame delimiter sent).
+        if !out.contains(&0) {
+            for reply in out.split(|&c| c == b'\n').filter(|l| !l.is_empty()) {
+                assert_eq!(reply.last(), Some(&b'\r'), "{out:?}");
+                let text = &reply[..reply.len() - 1];
+                assert!(text.iter().all(|c| (0x20..0x7F).contains(c)), "{out:?}");
             }
         }
     }

@@ -410,7 +410,10 @@ pub enum ConfigCommand {
     /// Every key and calibration field into a TOML file.
     #[command(after_help = "Example:\n  elastica config pull --port /dev/pts/3 scale.toml")]
     Pull(ConfigFileArgs),
-    /// Set every key a TOML file names (all checked before the first is sent).
+    /// Set every key a TOML file names, all or nothing: checked whole (the
+    /// firmware's own validation, against the values the device holds for the
+    /// other keys) before anything is sent, then applied by the device as one
+    /// change, or refused with nothing applied.
     #[command(
         after_help = "Example (config/instrument.example.toml):\n  elastica config push --port /dev/pts/3 scale.toml"
     )]
@@ -559,12 +562,6 @@ pub struct CalibrateArgs {
     /// What to fit: b, offsets and/or alpha (comma-separated; alpha needs four or more weights).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "b,offsets")]
     pub fit: Vec<FitParam>,
-    /// Resolution of the angle encoders (bits).
-    #[arg(long, default_value_t = 14)]
-    pub bits: u8,
-    /// Sliding-length encoder count at a = 0.
-    #[arg(long, default_value_t = 1000)]
-    pub zero_count: i64,
     /// Where to write the result (TOML).
     #[arg(long, value_name = "FILE.toml", default_value = "calibration.toml")]
     pub out: std::path::PathBuf,

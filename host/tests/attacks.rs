@@ -260,6 +260,8 @@ fn a_config_set_that_timed_out_is_read_back() {
             let _slave = slave;
             let mut dec = Decoder::new();
             let mut value = 0.01;
+            let mut set_seen = false;
+            let defaults = elastica_firmware::pipeline::Config::default();
             let mut buf = [0u8; 256];
             let t0 = Instant::now();
             while t0.elapsed() < Duration::from_secs(20) {
@@ -270,16 +272,31 @@ fn a_config_set_that_timed_out_is_read_back() {
                 for &b in &buf[..n] {
                     let Some(Ok(f)) = dec.push(b) else { continue };
                     match f.msg {
-                        Message::SetConfig { value: v, .. } if applies => value = v,
+                        Message::SetConfig { value: v, .. } => {
+                            set_seen = true;
+                            if applies {
+                                value = v;
+                            }
+                        }
                         Message::GetConfig { key } => {
+                            // The host reads the whole configuration first
+                            // (to check the change whole), then, after the
+                            // stalled SetConfig, the key it set.
+                            let v = if key == elastica_proto::config_key::SCALE_INTERVAL_N {
+                                value
+                            } else {
+                                defaults.get_key(key).unwrap()
+                            };
                             let mut out = [0u8; MAX_ENCODED];
                             let reply = Frame {
                                 seq: f.seq,
-                                msg: Message::ConfigValue { key, value },
+                                msg: Message::ConfigValue { key, value: v },
                             };
                             let n = encode(&reply, &mut out).unwrap();
                             master.write_all(&out[..n]).unwrap();
-                            return;
+                            if set_seen {
+                                return;
+                            }
                         }
                         _ => {}
                     }
@@ -314,4 +331,84 @@ fn options_after_an_mt_sics_command_are_options() {
     let o = run(&["sics", "--port", &port, "TA", "-40", "g"]);
     assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "EL");
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// `config push` is all or nothing: a file whose values together are out
+/// of the instrument's domain is refused before anything is sent, and the
+/// values the device holds stay as they were (issue 19's three cases); a
+/// good file is applied whole, and `config pull` gives every key back.
+#[test]
+fn config_push_is_all_or_nothing() {
+    let (child, port) = device(&["--scenario", "step-load"]);
+    let _guard = Kill(child);
+    let dir = std::env::temp_dir().join(format!("elastica-push-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let get = |key: &str| -> f64 {
+        let (out, _) = ok(&["config", "get", "--port", &port, key, "--json"]);
+        common::json_num(&out, "value")
+    };
+    let before: Vec<(&str, f64)> = [
+        "scale_interval_n",
+        "gravity_mps2",
+        "spring_rest_m",
+        "lbar_m",
+    ]
+    .iter()
+    .map(|k| (*k, get(k)))
+    .collect();
+    for (name, body) in [
+        (
+            "spring beyond the rod",
+            "scale_interval_n = 0.02\ngravity_mps2 = 9.79\nspring_rest_m = 0.9\n",
+        ),
+        (
+            "an offset out of its domain",
+            "gravity_mps2 = 9.79\npsi0_offset_rad = 1e39\n",
+        ),
+        (
+            "a rod shorter than its spring's rest",
+            "spring_rest_m = 0.45\nlbar_m = 0.4\n",
+        ),
+    ] {
+        let file = dir.join("bad.toml");
+        std::fs::write(&file, body).unwrap();
+        let o = run(&["config", "push", "--port", &port, file.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(
+            err.contains("nothing was sent") || err.contains("out of its domain"),
+            "{name}: {err}"
+        );
+        for (k, v) in &before {
+            assert_eq!(get(k), *v, "{name}: {k} changed");
+        }
+    }
+    let file = dir.join("good.toml");
+    std::fs::write(
+        &file,
+        "scale_interval_n = 0.02\ngravity_mps2 = 9.79\npsie_noise_rad = 3e-4\n",
+    )
+    .unwrap();
+    ok(&["config", "push", "--port", &port, file.to_str().unwrap()]);
+    assert_eq!(get("scale_interval_n"), 0.02);
+    assert_eq!(get("gravity_mps2"), 9.79);
+    assert_eq!(get("psie_noise_rad"), 3e-4);
+    let pulled = dir.join("pulled.toml");
+    let (out, _) = ok(&[
+        "config",
+        "pull",
+        "--port",
+        &port,
+        pulled.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(
+        common::json_num(&out, "values"),
+        elastica_proto::config_key::KEYS.len() as f64
+    );
+    let text = std::fs::read_to_string(&pulled).unwrap();
+    assert!(text.contains("psie_noise_rad = 0.0003"), "{text}");
+    // What was pulled pushes back whole.
+    ok(&["config", "push", "--port", &port, pulled.to_str().unwrap()]);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -93,6 +93,27 @@ pub enum Message {
     /// Request: home the sliding length at the configured end stop, where
     /// the rod rests now (answered Ack once referenced, else Error 4).
     Home,
+    /// Request: open a configuration change of several keys, staged with
+    /// [`Message::ConfigStage`] and applied whole by
+    /// [`Message::ConfigCommit`] (answered Ack; a change already open is
+    /// dropped).
+    ConfigBegin,
+    /// Request: stage one value of the open change (answered ConfigValue
+    /// once it is staged; nothing is applied yet).
+    ConfigStage {
+        /// Configuration key.
+        key: u8,
+        /// New value (unit of the key).
+        value: f64,
+    },
+    /// Request: apply the open change whole: validated as one
+    /// configuration and stored as one batch, or refused with nothing
+    /// applied (Error 3 out of its domain, 4 no change open or another
+    /// count staged, 5 not stored).
+    ConfigCommit {
+        /// How many values the host staged (the device checks it).
+        count: u8,
+    },
     /// Reply to Identify.
     IdentifyReply {
         /// Firmware version (major, minor, patch).
@@ -222,6 +243,9 @@ pub mod kind {
     pub const MEASUREMENT_RAW: u8 = 0x91;
     pub const GUIDANCE: u8 = 0x92;
     pub const HOME: u8 = 0x0E;
+    pub const CONFIG_BEGIN: u8 = 0x0F;
+    pub const CONFIG_STAGE: u8 = 0x10;
+    pub const CONFIG_COMMIT: u8 = 0x11;
 }
 
 /// A bounds-checked little-endian writer.
@@ -357,7 +381,8 @@ impl Message {
             (_, Message::Error { of: e, .. }) => *e == of,
             (Message::Identify, Message::IdentifyReply { .. }) => true,
             (Message::GetConfig { key: k }, Message::ConfigValue { key, .. })
-            | (Message::SetConfig { key: k, .. }, Message::ConfigValue { key, .. }) => k == key,
+            | (Message::SetConfig { key: k, .. }, Message::ConfigValue { key, .. })
+            | (Message::ConfigStage { key: k, .. }, Message::ConfigValue { key, .. }) => k == key,
             (Message::Status, Message::StatusReply { .. }) => true,
             (Message::ReadCalibration, Message::CalibrationReply(_)) => true,
             (Message::SelfTest, Message::SelfTestReply { .. }) => true,
@@ -369,6 +394,8 @@ impl Message {
                 | Message::StreamStart { .. }
                 | Message::StreamStop
                 | Message::WriteCalibration(_)
+                | Message::ConfigBegin
+                | Message::ConfigCommit { .. }
                 | Message::Reset,
                 Message::Ack { of: a },
             ) => *a == of,
@@ -394,6 +421,9 @@ impl Message {
             Message::Reset => RESET,
             Message::LinkStats => LINK_STATS,
             Message::Home => HOME,
+            Message::ConfigBegin => CONFIG_BEGIN,
+            Message::ConfigStage { .. } => CONFIG_STAGE,
+            Message::ConfigCommit { .. } => CONFIG_COMMIT,
             Message::IdentifyReply { .. } => IDENTIFY_REPLY,
             Message::ConfigValue { .. } => CONFIG_VALUE,
             Message::Ack { .. } => ACK,
@@ -412,7 +442,9 @@ impl Message {
     pub(crate) fn write_payload(&self, w: &mut Writer) {
         match self {
             Message::GetConfig { key } => w.u8(*key),
-            Message::SetConfig { key, value } | Message::ConfigValue { key, value } => {
+            Message::SetConfig { key, value }
+            | Message::ConfigStage { key, value }
+            | Message::ConfigValue { key, value } => {
                 w.u8(*key);
                 w.f64(*value);
             }
@@ -435,6 +467,7 @@ impl Message {
                 w.bytes(&device_id.to_le_bytes());
             }
             Message::Ack { of } => w.u8(*of),
+            Message::ConfigCommit { count } => w.u8(*count),
             Message::Error { of, code } => {
                 w.u8(*of);
                 w.u8(*code);
@@ -491,6 +524,7 @@ impl Message {
             | Message::Reset
             | Message::LinkStats
             | Message::Home
+            | Message::ConfigBegin
             | Message::Unknown(_) => {}
         }
     }
@@ -530,6 +564,12 @@ impl Message {
             RESET => Message::Reset,
             LINK_STATS => Message::LinkStats,
             HOME => Message::Home,
+            CONFIG_BEGIN => Message::ConfigBegin,
+            CONFIG_STAGE => Message::ConfigStage {
+                key: r.u8()?,
+                value: r.f64()?,
+            },
+            CONFIG_COMMIT => Message::ConfigCommit { count: r.u8()? },
             IDENTIFY_REPLY => Message::IdentifyReply {
                 firmware: [r.u8()?, r.u8()?, r.u8()?],
                 protocol: r.u8()?,

@@ -8,12 +8,13 @@
 //! firmware's property tests hold every emitted word to them:
 //! * the range state is one of in range, under range, over range (bits 1
 //!   and 2 are never set together);
-//! * out of range there is no weight ([`NO_WEIGHT`]);
+//! * out of range, and uncalibrated, there is no weight ([`NO_WEIGHT`]);
 //! * [`STABLE`] only in range, with a weight, and with none of
 //!   [`FAULT_PSIE`], [`FAULT_A_EQ`], [`UNREFERENCED`], [`INCONSISTENT`],
 //!   [`SLIDING`];
 //! * in range, [`NO_WEIGHT`] comes with one of [`FAULT_PSIE`],
-//!   [`FAULT_A_EQ`], [`UNREFERENCED`], [`INCONSISTENT`] saying why, or
+//!   [`FAULT_A_EQ`], [`UNREFERENCED`], [`INCONSISTENT`], [`UNCALIBRATED`]
+//!   saying why, or
 //!   alone while the instrument starts (no right-tip reading yet, or its
 //!   weighing tables being built after start or a configuration change).
 //!
@@ -68,6 +69,12 @@ pub const STORE_DAMAGED: u16 = 1 << 13;
 /// (`max_friction_n`): a knock or a little more weight sets it running to
 /// an end stop. The weight is still good.
 pub const NEAR_BREAKAWAY: u16 = 1 << 14;
+/// The instrument is not calibrated: the stored record lacks a
+/// calibration key (a record of a firmware that did not know it, or one
+/// written in part), so no weight is given rather than one from a default
+/// B, offset or geometry. Setting the missing keys (`elastica calibrate`,
+/// `elastica config push`) ends it.
+pub const UNCALIBRATED: u16 = 1 << 15;
 
 /// One bit of the status word.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -83,7 +90,13 @@ pub struct Flag {
 }
 
 /// Every bit, most urgent first (the order in which their actions apply).
-pub const FLAGS: [Flag; 15] = [
+pub const FLAGS: [Flag; 16] = [
+    Flag {
+        bit: UNCALIBRATED,
+        name: "uncalibrated",
+        meaning: "the stored record lacks a calibration key: no weight",
+        action: "calibrate (elastica calibrate) or push a whole configuration (elastica config push)",
+    },
     Flag {
         bit: OVER_RANGE,
         name: "over_range",
@@ -184,18 +197,20 @@ pub const NOT_STABLE: u16 = UNDER_RANGE
     | UNREFERENCED
     | INCONSISTENT
     | SLIDING
-    | NO_WEIGHT;
+    | NO_WEIGHT
+    | UNCALIBRATED;
 
 /// Every bit the instrument defines.
-pub const ALL: u16 = (1 << 15) - 1;
+pub const ALL: u16 = u16::MAX;
 
 /// Whether a status word keeps the rules of the module docs.
 pub fn is_consistent(s: u16) -> bool {
     let out_of_range = s & (UNDER_RANGE | OVER_RANGE) != 0;
-    s & !ALL == 0
-        && s & (UNDER_RANGE | OVER_RANGE) != UNDER_RANGE | OVER_RANGE
+    // Every bit of the word is defined (ALL is all sixteen).
+    s & (UNDER_RANGE | OVER_RANGE) != UNDER_RANGE | OVER_RANGE
         && (!out_of_range || s & NO_WEIGHT != 0)
         && (s & STABLE == 0 || s & NOT_STABLE == 0)
+        && (s & UNCALIBRATED == 0 || s & NO_WEIGHT != 0)
 }
 
 /// The names of the set bits, in the order of [`FLAGS`].
@@ -238,7 +253,11 @@ mod tests {
         assert!(!is_consistent(STABLE | INCONSISTENT));
         assert!(!is_consistent(STABLE | FAULT_PSIE | NO_WEIGHT));
         assert!(is_consistent(NO_WEIGHT | UNREFERENCED | SLIDING));
-        assert!(!is_consistent(1 << 15));
+        assert!(
+            !is_consistent(UNCALIBRATED),
+            "uncalibrated without NO_WEIGHT"
+        );
+        assert!(is_consistent(UNCALIBRATED | NO_WEIGHT));
         assert!(is_consistent(STABLE | NEAR_BREAKAWAY));
         assert_eq!(action(STABLE | OVER_RANGE | NO_WEIGHT), "remove weight");
         assert_eq!(action(0), "wait: the reading is settling");

@@ -7,7 +7,6 @@
 mod common;
 use common::{SECTOR, SimFlash};
 use elastica_firmware::app::App;
-use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::pipeline::{Config, Status, ZeroTare};
 use elastica_firmware::record;
 use elastica_firmware::storage::Store;
@@ -16,7 +15,7 @@ use elastica_proto::error_code as code;
 use elastica_proto::{Calibration, Decoder, Frame, MAX_ENCODED, Message, encode};
 
 fn store(flash: SimFlash) -> Store<SimFlash> {
-    Store::new(flash, 0, 2 * SECTOR as u32, CONFIG_FORMAT).unwrap()
+    Store::new(flash, 0, 2 * SECTOR as u32).unwrap()
 }
 
 /// A device whose store holds a good calibration and a zero.
@@ -32,10 +31,8 @@ fn calibrated() -> (SimFlash, Config, ZeroTare) {
         zeroed: true,
         tared: false,
     };
-    let mut b = [0u8; record::RECORD_BYTES];
-    let n = record::encode(&good, &z, &mut b).unwrap();
     let mut s = store(SimFlash::new());
-    s.save(&b[..n]).unwrap();
+    record::write(&mut s, &good, &z).unwrap();
     (s.release(), good, z)
 }
 
@@ -328,13 +325,13 @@ fn reset_restarts_the_application() {
 #[test]
 fn a_damaged_record_is_reported_and_the_good_one_kept() {
     let (mut flash, good, _) = calibrated();
-    // Slot 1 with a header but no good CRC: a save cut short.
+    // A later batch (the defaults again) with a bit lost in its first
+    // unit: its commit no longer closes a batch of good values.
     let mut s = store(flash.clone());
-    let mut b = [0u8; record::RECORD_BYTES];
-    let n = record::encode(&Config::default(), &Default::default(), &mut b).unwrap();
-    s.save(&b[..n]).unwrap();
+    record::write(&mut s, &Config::default(), &Default::default()).unwrap();
     flash = s.release();
-    flash.mem[2 * SECTOR + 40] ^= 0xFF;
+    let batch = 16 * (1 + record::to_items(&good, &Default::default()).len() + 1);
+    flash.mem[batch + 5] ^= 0x01;
     let mut app = App::new(store(flash), 1);
     assert_eq!(app.pipeline().config(), &good, "the older good record");
     match only(ask(&mut app, 1, Message::SelfTest)) {
@@ -435,4 +432,186 @@ fn no_request_waits_for_the_table_build() {
     }
     assert!(idle > 100, "{idle} steps");
     assert!(tick(&mut app).p2_n.is_some() || tick(&mut app).p2_n.is_some());
+}
+
+/// A change of several keys is applied whole or not at all: ConfigCommit
+/// validates the configuration that results (cross-key checks included)
+/// and refuses it with nothing applied and nothing stored; a good one is
+/// stored as one batch and survives a restart whole.
+#[test]
+fn a_change_of_several_keys_is_all_or_nothing() {
+    let (flash, good, z) = calibrated();
+    let mut app = App::new(store(flash), 1);
+    let stage = |app: &mut App<SimFlash>, seq, key, value| {
+        only(ask(app, seq, Message::ConfigStage { key, value }))
+    };
+    // Staging without a change open, and a commit of nothing open.
+    assert_eq!(
+        stage(&mut app, 1, key::GRAVITY_MPS2, 9.79),
+        Message::Error {
+            of: 0x10,
+            code: code::BUSY
+        }
+    );
+    assert_eq!(
+        only(ask(&mut app, 2, Message::ConfigCommit { count: 0 })),
+        Message::Error {
+            of: 0x11,
+            code: code::BUSY
+        }
+    );
+    let bad: [&[(u8, f64)]; 2] = [
+        // Each value in its domain, the spring's rest beyond the rod.
+        &[
+            (key::SCALE_INTERVAL_N, 0.02),
+            (key::GRAVITY_MPS2, 9.79),
+            (key::SPRING_REST_M, 0.9),
+        ],
+        // A rod shorter than the spring's rest.
+        &[(key::SPRING_REST_M, 0.45), (key::LBAR_M, 0.4)],
+    ];
+    for change in bad {
+        let flash_before = app.into_store().release();
+        let bytes = flash_before.mem.clone();
+        app = App::new(store(flash_before), 1);
+        assert_eq!(
+            only(ask(&mut app, 3, Message::ConfigBegin)),
+            Message::Ack { of: 0x0F }
+        );
+        for &(k, v) in change {
+            assert_eq!(
+                stage(&mut app, 4, k, v),
+                Message::ConfigValue { key: k, value: v }
+            );
+        }
+        assert_eq!(app.pipeline().config(), &good, "staged, not applied");
+        let count = change.len() as u8;
+        assert_eq!(
+            only(ask(&mut app, 5, Message::ConfigCommit { count })),
+            Message::Error {
+                of: 0x11,
+                code: code::OUT_OF_RANGE
+            }
+        );
+        assert_eq!(app.pipeline().config(), &good);
+        assert_eq!(app.pipeline().zero_tare(), z, "nothing cleared either");
+        let flash = app.into_store().release();
+        assert_eq!(flash.mem, bytes, "nothing stored");
+        app = App::new(store(flash), 1);
+        assert_eq!(app.pipeline().config(), &good);
+    }
+    // A value out of its key's domain is refused as it is staged (1e39
+    // rad is no offset), and the change stays open with what it had.
+    assert_eq!(
+        only(ask(&mut app, 6, Message::ConfigBegin)),
+        Message::Ack { of: 0x0F }
+    );
+    assert_eq!(
+        stage(&mut app, 7, key::PSI0_OFFSET_RAD, 1e39),
+        Message::Error {
+            of: 0x10,
+            code: code::OUT_OF_RANGE
+        }
+    );
+    stage(&mut app, 8, key::GRAVITY_MPS2, 9.79);
+    stage(&mut app, 9, key::PSIE_NOISE_RAD, 3e-4);
+    // Another count than was staged: another client's change in between.
+    assert_eq!(
+        only(ask(&mut app, 10, Message::ConfigCommit { count: 3 })),
+        Message::Error {
+            of: 0x11,
+            code: code::BUSY
+        }
+    );
+    assert_eq!(app.pipeline().config(), &good);
+    only(ask(&mut app, 11, Message::ConfigBegin));
+    stage(&mut app, 12, key::GRAVITY_MPS2, 9.79);
+    stage(&mut app, 13, key::PSIE_NOISE_RAD, 3e-4);
+    assert_eq!(
+        only(ask(&mut app, 14, Message::ConfigCommit { count: 2 })),
+        Message::Ack { of: 0x11 }
+    );
+    let mut want = good;
+    want.gravity_mps2 = 9.79;
+    want.psie.noise_rad = 3e-4;
+    assert_eq!(app.pipeline().config(), &want);
+    assert_eq!(
+        app.pipeline().zero_tare(),
+        ZeroTare::default(),
+        "the noise clears it"
+    );
+    let app = App::new(store(app.into_store().release()), 1);
+    assert_eq!(app.pipeline().config(), &want, "stored whole");
+}
+
+/// A record that lacks a calibration key (here B) leaves the instrument
+/// uncalibrated: no weight, `uncalibrated` in the status, never the
+/// default B; setting the key ends it, and that is stored.
+#[test]
+fn a_record_without_b_gives_no_weight_until_b_is_set() {
+    use elastica_firmware::storage::Items;
+    let sc = elastica_sim::scenario("step-load").unwrap();
+    let good = elastica_firmware::sim_source::config_for(&sc.params);
+    let all = record::to_items(&good, &ZeroTare::default());
+    let mut partial = Items::new();
+    for (k, v) in all.iter().filter(|&(k, _)| k != key::B_NM2) {
+        partial.set(k, v).unwrap();
+    }
+    let changes: Vec<(u8, f64)> = partial.iter().collect();
+    let mut s = store(SimFlash::new());
+    s.commit(&changes).unwrap();
+    let mut app = App::new(store(s.release()), 1);
+    assert!(app.pipeline().uncalibrated());
+    let mut sim = elastica_sim::Simulator::new(sc.params, sc.timeline, 1).unwrap();
+    let mut tx = [0u8; 4096];
+    let mut weights = 0;
+    let mut last = None;
+    while let Ok(s) = sim.next_sample() {
+        if s.t_s > 3.0 {
+            break;
+        }
+        let raw = elastica_firmware::sim_source::raw_sample(&s);
+        app.on_sample(elastica_firmware::sim_source::now_ms(&s), raw, &mut tx);
+        let m = app.last().unwrap();
+        weights += m.p2_n.is_some() as u32;
+        last = Some(m);
+    }
+    assert_eq!(weights, 0, "no weight from a default B");
+    let m = last.unwrap();
+    assert_eq!(m.p2_n, None);
+    assert!(m.status.has(Status::UNCALIBRATED) && m.status.has(Status::NO_WEIGHT));
+    assert!(elastica_proto::status::is_consistent(m.status.0));
+    // Setting B calibrates it; other keys alone do not.
+    only(ask(
+        &mut app,
+        1,
+        Message::SetConfig {
+            key: key::GRAVITY_MPS2,
+            value: 9.79,
+        },
+    ));
+    assert!(app.pipeline().uncalibrated());
+    only(ask(
+        &mut app,
+        2,
+        Message::SetConfig {
+            key: key::B_NM2,
+            value: good.b_nm2,
+        },
+    ));
+    assert!(!app.pipeline().uncalibrated());
+    // And weights come (the tables rebuilt for the new B).
+    let mut weights = 0;
+    while let Ok(s) = sim.next_sample() {
+        if s.t_s > 6.0 {
+            break;
+        }
+        let raw = elastica_firmware::sim_source::raw_sample(&s);
+        app.on_sample(elastica_firmware::sim_source::now_ms(&s), raw, &mut tx);
+        weights += app.last().unwrap().p2_n.is_some() as u32;
+    }
+    assert!(weights > 100, "{weights} weights once calibrated");
+    let app = App::new(store(app.into_store().release()), 1);
+    assert!(!app.pipeline().uncalibrated(), "stored");
+    assert_eq!(app.pipeline().config().b_nm2, good.b_nm2);
 }

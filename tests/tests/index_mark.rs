@@ -8,7 +8,6 @@ mod common;
 use common::{SECTOR, SimFlash};
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
-use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::sim_source::{config_for, now_ms, raw_sample};
 use elastica_firmware::storage::Store;
 use elastica_sim::{EventKind, SimParams, Simulator, Timeline, scenario};
@@ -16,7 +15,7 @@ use elastica_sim::{EventKind, SimParams, Simulator, Timeline, scenario};
 type Scale = App<SimFlash, Box<FrictionInverter>>;
 
 fn app(flash: SimFlash, factory: elastica_firmware::pipeline::Config) -> Scale {
-    let store = Store::new(flash, 0, 2 * SECTOR as u32, CONFIG_FORMAT).unwrap();
+    let store = Store::new(flash, 0, 2 * SECTOR as u32).unwrap();
     App::with_factory(store, 1, Box::new(FrictionInverter::EMPTY), factory)
 }
 

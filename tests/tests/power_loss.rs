@@ -1,92 +1,157 @@
-//! The two-slot store on a simulated NOR flash that loses power at every
-//! possible step of a save: after the restart the old or the new record is
-//! read back, never garbage.
+//! The log store on a simulated NOR flash that loses power at every
+//! possible step of a commit: after the restart the state read back is
+//! the one before the commit or the one after, whole, never a mix and
+//! never nothing; a record of earlier firmware survives every cut of its
+//! migration.
 
-use elastica_firmware::storage::{MAX_PAYLOAD, Store};
+use elastica_firmware::storage::{Items, Store};
 
 mod common;
 use common::{SECTOR, SimFlash};
 
-fn payload(tag: u8, len: usize) -> Vec<u8> {
-    (0..len).map(|i| tag ^ (i as u8).wrapping_mul(13)).collect()
+const SIZE: u32 = 2 * SECTOR as u32;
+
+fn open(flash: SimFlash) -> Store<SimFlash> {
+    let mut s = Store::new(flash, 0, SIZE).unwrap();
+    s.reload().unwrap();
+    s
 }
 
-#[test]
-fn every_power_cut_leaves_the_old_or_the_new_record() {
-    for (old_len, new_len) in [(40, 72), (200, 8), (MAX_PAYLOAD, MAX_PAYLOAD)] {
-        let (old, new) = (payload(0xA5, old_len), payload(0x3C, new_len));
-        // A device that has saved twice before (so both slots hold records).
-        let mut base = Store::new(SimFlash::new(), 0, 2 * SECTOR as u32, 1).unwrap();
-        base.save(&payload(0x77, 16)).unwrap();
-        base.save(&old).unwrap();
-        let base = base.release();
-        let mut cuts = 0;
-        for budget in 0.. {
-            let mut f = base.clone();
-            f.budget = Some(budget);
-            let mut s = Store::new(f, 0, 2 * SECTOR as u32, 1).unwrap();
-            let done = s.save(&new).is_ok();
-            // Restart with full power and read back.
-            let mut f = s.release();
-            f.budget = None;
-            let mut s = Store::new(f, 0, 2 * SECTOR as u32, 1).unwrap();
-            let mut out = [0u8; MAX_PAYLOAD];
-            let n = s.load(&mut out).unwrap().expect("a record must survive");
-            let got = &out[..n];
-            assert!(
-                got == old.as_slice() || got == new.as_slice(),
-                "cut after {budget} steps: garbage"
-            );
-            if done {
-                assert_eq!(got, new.as_slice());
-                break;
-            }
-            cuts += 1;
-        }
+fn state(pairs: &[(u8, f64)]) -> Items {
+    let mut s = Items::new();
+    for &(k, v) in pairs {
+        s.set(k, v).unwrap();
+    }
+    s
+}
+
+/// Commits `change` on a copy of `base` cut after every step, and checks
+/// what a restart reads; the number of cuts.
+fn cut_everywhere(base: &SimFlash, change: &[(u8, f64)]) -> usize {
+    let before = open(base.clone()).items().clone();
+    let mut after = before.clone();
+    for &(k, v) in change {
+        after.set(k, v).unwrap();
+    }
+    for budget in 0.. {
+        let mut f = base.clone();
+        f.budget = Some(budget);
+        let mut s = open(f);
+        let done = s.commit(change).is_ok();
+        let mut f = s.release();
+        f.budget = None;
+        let s = open(f);
+        let got = s.items();
         assert!(
-            cuts > 2 * SECTOR / 1024 + new_len,
-            "every step was cut: {cuts}"
+            *got == before || *got == after,
+            "cut after {budget} steps: {got:?}"
         );
+        if done {
+            assert_eq!(*got, after);
+            return budget;
+        }
     }
+    unreachable!()
 }
 
 #[test]
-fn fresh_flash_has_no_record_and_saves_alternate() {
-    let mut s = Store::new(SimFlash::new(), 0, 2 * SECTOR as u32, 1).unwrap();
-    let mut out = [0u8; MAX_PAYLOAD];
-    assert_eq!(s.load(&mut out).unwrap(), None);
-    for i in 0..5u8 {
-        s.save(&[i; 10]).unwrap();
-        assert_eq!(s.load(&mut out).unwrap(), Some(10));
-        assert_eq!(&out[..10], &[i; 10]);
+fn every_cut_of_every_commit_leaves_the_old_or_the_new_state() {
+    let mut s = open(SimFlash::new());
+    let first: Vec<(u8, f64)> = (1..=10).map(|k| (k, k as f64 * 0.5)).collect();
+    s.commit(&first).unwrap();
+    let mut base = s.release();
+    let mut compactions = 0;
+    // Enough commits to fill the sector several times over: appends and
+    // compactions into the other sector alike.
+    for i in 0..150u32 {
+        let k = 1 + (i % 10) as u8;
+        let change = [(k, i as f64), (11 + (i % 3) as u8, -(i as f64))];
+        let steps = cut_everywhere(&base, &change);
+        // An append programs its three units; a compaction erases a
+        // sector and writes the whole state.
+        if steps > 3 * 16 {
+            compactions += 1;
+        }
+        let mut s = open(base);
+        s.commit(&change).unwrap();
+        base = s.release();
     }
-    // Another format version is not read back.
-    let mut other = Store::new(s.release(), 0, 2 * SECTOR as u32, 2).unwrap();
-    assert_eq!(other.load(&mut out).unwrap(), None);
+    // 128 units a sector, a whole state of 14, three units a commit.
+    assert!(compactions >= 3, "compactions seen: {compactions}");
+    let s = open(base);
+    assert_eq!(s.items().get(10), Some(149.0));
+    assert!(!s.damaged());
 }
 
 #[test]
-fn configuration_round_trips_through_the_store() {
-    use elastica_firmware::pipeline::Config;
-    use elastica_firmware::pipeline::config::{CONFIG_BYTES, CONFIG_FORMAT};
-    let mut c = Config {
-        b_nm2: 0.0987,
-        ..Config::default()
-    };
-    c.psie.offset_rad = -0.0123;
-    c.quad.zero_count = -42;
-    c.quad.direction = -1;
-    let mut buf = [0u8; CONFIG_BYTES];
-    assert_eq!(c.encode(&mut buf), Some(CONFIG_BYTES));
-    let mut s = Store::new(SimFlash::new(), 0, 2 * SECTOR as u32, CONFIG_FORMAT).unwrap();
-    s.save(&buf).unwrap();
-    let mut out = [0u8; MAX_PAYLOAD];
-    let n = s.load(&mut out).unwrap().unwrap();
-    assert_eq!(Config::decode(&out[..n]), Some(c));
-    // Corrupt values are refused rather than used.
-    buf[6 * 8 + 7] = 0x7F; // psi0 sigma -> a huge but finite value is fine...
-    buf[7] = 0xFF; // ...alpha with all exponent bits set: NaN
-    buf[6] = 0xFF;
-    assert_eq!(Config::decode(&buf), None);
-    assert_eq!(Config::decode(&buf[..10]), None);
+fn a_fresh_flash_holds_nothing_and_the_first_commit_everything() {
+    let mut s = open(SimFlash::new());
+    assert!(s.items().is_empty() && !s.has_log() && !s.damaged());
+    s.commit(&[(3, 0.1), (5, 0.01)]).unwrap();
+    // A change of nothing writes nothing.
+    let bytes = s.release().mem;
+    let mut s = open(SimFlash {
+        mem: bytes.clone(),
+        budget: None,
+    });
+    s.commit(&[(3, 0.1)]).unwrap();
+    assert_eq!(s.release().mem, bytes);
+    let s = open(SimFlash {
+        mem: bytes,
+        budget: None,
+    });
+    assert_eq!(*s.items(), state(&[(3, 0.1), (5, 0.01)]));
+    assert!(s.has_log());
+}
+
+/// Items this firmware does not know (a newer firmware's keys) are kept
+/// across appends and compactions.
+#[test]
+fn unknown_items_are_kept() {
+    let mut s = open(SimFlash::new());
+    s.commit(&[(3, 0.1), (200, 42.0)]).unwrap();
+    for i in 0..200 {
+        s.commit(&[(3, i as f64)]).unwrap();
+    }
+    let s = open(s.release());
+    assert_eq!(s.items().get(200), Some(42.0));
+    assert_eq!(s.items().get(3), Some(199.0));
+}
+
+/// A record of firmware 0.4 is adopted; the first commit writes the log
+/// into the other slot. Cut at any step, the old record is still whole
+/// (its slot never touched) or the log holds the new state.
+#[test]
+fn every_cut_of_a_migration_keeps_the_old_record() {
+    let payload = common::golden_payload("format4");
+    let mut base = SimFlash::new();
+    common::write_legacy(&mut base, 0, 4, 1, &payload);
+    let slot0 = base.mem[..SIZE as usize].to_vec();
+    let adopted = state(&[(3, 0.0987), (5, 0.02)]);
+    let mut done = false;
+    for budget in 0.. {
+        let mut f = base.clone();
+        f.budget = Some(budget);
+        let mut s = open(f);
+        assert!(!s.has_log());
+        let mut buf = [0u8; 384];
+        let r = s.legacy_record(0, &mut buf).unwrap().unwrap();
+        assert_eq!((r.slot, r.format, r.len), (0, 4, payload.len()));
+        s.adopt(adopted.clone(), r.slot);
+        let ok = s.commit(&[(5, 0.05)]).is_ok();
+        let mut f = s.release();
+        f.budget = None;
+        assert_eq!(f.mem[..SIZE as usize], slot0[..], "the old record's slot");
+        let s = open(f);
+        if s.has_log() {
+            assert_eq!(*s.items(), state(&[(3, 0.0987), (5, 0.05)]));
+        } else {
+            assert!(!ok);
+        }
+        if ok {
+            done = true;
+            break;
+        }
+    }
+    assert!(done);
 }

@@ -5,7 +5,6 @@
 mod common;
 use common::{SECTOR, SimFlash};
 use elastica_firmware::app::App;
-use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::pipeline::{AngleSample, RawSample};
 use elastica_firmware::storage::Store;
 use elastica_proto::{Calibration, Decoder, Frame, MAX_ENCODED, Message, encode};
@@ -56,7 +55,7 @@ fn step_load_session(seed: u64) -> (App<SimFlash>, Simulator, Host) {
 }
 
 fn store(flash: SimFlash) -> Store<SimFlash> {
-    Store::new(flash, 0, 2 * SECTOR as u32, CONFIG_FORMAT).unwrap()
+    Store::new(flash, 0, 2 * SECTOR as u32).unwrap()
 }
 
 /// Feeds the app simulator samples for `ms` milliseconds, returning the
@@ -309,23 +308,6 @@ fn zero_and_tare_survive_a_reboot_and_a_new_calibration_clears_them() {
 }
 
 #[test]
-fn a_record_of_the_configuration_alone_still_loads() {
-    use elastica_firmware::pipeline::Config;
-    use elastica_firmware::pipeline::config::CONFIG_BYTES;
-    let cfg = Config {
-        scale_interval_n: 0.05,
-        ..Config::default()
-    };
-    let mut b = [0u8; CONFIG_BYTES];
-    cfg.encode(&mut b).unwrap();
-    let mut s = store(SimFlash::new());
-    s.save(&b).unwrap();
-    let app = App::new(store(s.release()), 1);
-    assert_eq!(app.pipeline().config(), &cfg);
-    assert_eq!(app.pipeline().zero_tare(), Default::default());
-}
-
-#[test]
 fn a_tare_of_the_zeroed_load_still_counts_as_tared() {
     let (mut app, mut sim, mut host) = step_load_session(4);
     run(&mut app, &mut sim, &mut host, 1000);
@@ -399,9 +381,9 @@ fn set_scale_interval_and_restart(mut app: App<SimFlash>) -> App<SimFlash> {
 /// (firmware 0.1) is read and migrated, zero and tare included.
 #[test]
 fn a_record_of_firmware_0_1_keeps_its_calibration() {
+    use elastica_firmware::legacy::config::V1_BYTES;
     use elastica_firmware::pipeline::ZeroTare;
-    use elastica_firmware::pipeline::config::CONFIG_V1_BYTES;
-    let mut b = vec![0u8; CONFIG_V1_BYTES];
+    let mut b = vec![0u8; V1_BYTES];
     let q = core::f64::consts::TAU / 16384.0;
     let sigma = (2e-4f64 * 2e-4 + q * q / 12.0).sqrt();
     let floats = [
@@ -421,12 +403,12 @@ fn a_record_of_firmware_0_1_keeps_its_calibration() {
         zeroed: true,
         tared: false,
     };
-    let mut zb = [0u8; 17];
-    z.encode(&mut zb).unwrap();
-    b.extend_from_slice(&zb);
-    let mut old = Store::new(SimFlash::new(), 0, 2 * SECTOR as u32, 1).unwrap();
-    old.save(&b).unwrap();
-    let app = App::new(store(old.release()), 1);
+    b.extend_from_slice(&5.98f64.to_le_bytes());
+    b.extend_from_slice(&0f64.to_le_bytes());
+    b.push(1);
+    let mut old = SimFlash::new();
+    common::write_legacy(&mut old, 0, 1, 1, &b);
+    let app = App::new(store(old), 1);
     let c = app.pipeline().config();
     assert_eq!(
         (c.alpha_rad, c.b_nm2, c.scale_interval_n),
@@ -443,23 +425,17 @@ fn a_record_of_firmware_0_1_keeps_its_calibration() {
 /// A newest record that does not decode leaves the older one in force.
 #[test]
 fn a_newest_record_that_does_not_decode_falls_back_to_the_older() {
-    use elastica_firmware::pipeline::Config;
-    use elastica_firmware::record;
-    let good = Config {
-        b_nm2: 0.0987,
-        ..Config::default()
-    };
-    let mut b = [0u8; record::RECORD_BYTES];
-    let n = record::encode(&good, &Default::default(), &mut b).unwrap();
-    let mut s = store(SimFlash::new());
-    s.save(&b[..n]).unwrap();
+    let good = common::golden_payload("format4");
+    let mut flash = SimFlash::new();
+    common::write_legacy(&mut flash, 0, 4, 1, &good);
     // A record that passes its CRC but holds a NaN B (written by an older,
     // laxer firmware).
-    let mut bad = b;
+    let mut bad = good.clone();
     bad[16..24].copy_from_slice(&f64::NAN.to_le_bytes());
-    s.save(&bad[..n]).unwrap();
-    let app = App::new(store(s.release()), 1);
-    assert_eq!(app.pipeline().config(), &good);
+    common::write_legacy(&mut flash, 2 * SECTOR, 4, 2, &bad);
+    let app = App::new(store(flash), 1);
+    assert_eq!(app.pipeline().config().b_nm2, 0.0987, "the older record");
+    assert!(app.pipeline().zero_tare().tared);
 }
 
 /// A firmware update keeps the calibration of firmware 0.3 (issue 12):
@@ -477,9 +453,9 @@ fn a_record_of_firmware_0_3_keeps_its_calibration() {
         .map(|i| u8::from_str_radix(&V3[i..i + 2], 16).unwrap())
         .collect();
     assert_eq!(b.len(), 239);
-    let mut old = Store::new(SimFlash::new(), 0, 2 * SECTOR as u32, 3).unwrap();
-    old.save(&b).unwrap();
-    let app = App::new(store(old.release()), 1);
+    let mut old = SimFlash::new();
+    common::write_legacy(&mut old, 0, 3, 7, &b);
+    let app = App::new(store(old), 1);
     let c = *app.pipeline().config();
     assert_eq!(
         (c.b_nm2, c.capacity_n, c.gravity_mps2),

@@ -6,7 +6,6 @@
 mod common;
 use common::{SECTOR, SimFlash};
 use elastica_firmware::app::{App, REPEAT_MS, STABLE_TIMEOUT_MS};
-use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::pipeline::{AngleSample, Config, RawSample};
 use elastica_firmware::sim_source::{config_for, raw_sample};
 use elastica_firmware::storage::Store;
@@ -34,7 +33,7 @@ fn dev(name: &str, seed: u64) -> Dev {
 fn dev_with(name: &str, seed: u64, tweak: impl Fn(&mut Config)) -> Dev {
     let sc = scenario(name).unwrap();
     let sim = Simulator::new(sc.params, sc.timeline, seed).unwrap();
-    let store = Store::new(SimFlash::new(), 0, 2 * SECTOR as u32, CONFIG_FORMAT).unwrap();
+    let store = Store::new(SimFlash::new(), 0, 2 * SECTOR as u32).unwrap();
     let mut cfg = config_for(&sc.params);
     tweak(&mut cfg);
     let app = App::with_factory(
@@ -174,9 +173,9 @@ fn identification_commands_answer_as_the_manual_writes_them() {
     assert_eq!(d.ask("I1"), "I1 A \"0\" \"1.00\" \"1.00\" \"\" \"\"\r\n");
     // Capacity 12 N at standard gravity: 1223.66 g, shown in 1 g.
     assert_eq!(d.ask("I2"), "I2 A \"elastica-arm-scale 1224 g\"\r\n");
-    assert_eq!(d.ask("I3"), "I3 A \"0.3.0\"\r\n");
+    assert_eq!(d.ask("I3"), "I3 A \"0.4.0\"\r\n");
     assert_eq!(d.ask("I4"), "I4 A \"0E1A500000000001\"\r\n");
-    assert_eq!(d.ask("I5"), "I5 A \"EAS-0.3.0\"\r\n");
+    assert_eq!(d.ask("I5"), "I5 A \"EAS-0.4.0\"\r\n");
     assert_eq!(d.ask("@"), "I4 A \"0E1A500000000001\"\r\n");
     // Errors: unknown, lower case, parameters where none belong; not
     // ASCII, too long; a parameter the command cannot take.

@@ -12,7 +12,6 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
-use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::ram_flash::RamFlash;
 use elastica_firmware::sim_source::{now_ms, raw_sample};
 use elastica_firmware::storage::Store;
@@ -52,12 +51,7 @@ fn main() -> ! {
     // SAFETY: UART0 of the MPS2 memory map, driven only here.
     let mut uart = unsafe { uart::Uart::new(0x4000_4000) };
 
-    let Ok(store) = Store::new(
-        RamFlash::<{ 2 * SECTOR }, SECTOR>::new(),
-        0,
-        SECTOR as u32,
-        CONFIG_FORMAT,
-    ) else {
+    let Ok(store) = Store::new(RamFlash::<{ 2 * SECTOR }, SECTOR>::new(), 0, SECTOR as u32) else {
         halt()
     };
     // The per-scale tables (16 KiB) in a zero-initialised static, as on a

@@ -42,7 +42,6 @@ use defmt_rtt as _;
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
 use elastica_firmware::drivers::as5048a::As5048a;
-use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::pipeline::{AngleSample, Config, RawSample};
 use elastica_firmware::storage::Store;
 use elastica_firmware::tx_queue::TxQueue;
@@ -199,7 +198,7 @@ fn main() -> ! {
     tim2.ccer().modify(|_, w| w.cc3e().set_bit());
 
     let flash = BoardFlash::new(LockedFlash::new(dp.FLASH));
-    let Ok(store) = Store::new(flash, STORE_BASE, STORE_SLOT, CONFIG_FORMAT) else {
+    let Ok(store) = Store::new(flash, STORE_BASE, STORE_SLOT) else {
         halt()
     };
     // The per-scale tables (16 KiB) live in a zero-initialised static

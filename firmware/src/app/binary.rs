@@ -3,8 +3,10 @@
 
 use super::{App, FIRMWARE};
 use crate::pipeline::{Config, Status, ZeroTare};
+use crate::record::KeySet;
 use core::borrow::BorrowMut;
 use elastica_core::invert::FrictionInverter;
+use elastica_proto::config_key as key;
 use elastica_proto::error_code as code;
 use elastica_proto::{Calibration, Message};
 use embedded_storage::nor_flash::NorFlash;
@@ -30,7 +32,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             }
         }
         let (c, z) = (*self.pipeline.config(), self.pipeline.zero_tare());
-        if self.persist_with(&c, &z) {
+        if self.persist(&c, KeySet::NONE, &z) {
             Message::Ack { of }
         } else {
             Message::Error {
@@ -40,17 +42,17 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         }
     }
 
-    /// Applies a new configuration only once it is validated and stored:
-    /// a refused or unstored one changes nothing. The zero and tare are
+    /// Applies a new configuration only once it is validated and stored,
+    /// as one batch of the log: a refused or unstored one changes
+    /// nothing. `keys` are the keys the request set (a calibration key
+    /// the record lacked is stored only when set). The zero and tare are
     /// kept when only keys that do not clear them changed
     /// ([`Config::keeps_zero_tare`]: the display unit, the local gravity,
-    /// the baud rate, ...), and cleared otherwise.
-    fn configure(&mut self, c: Config, of: u8) -> Result<(), Message> {
-        self.configure_ref(&c, of)
-    }
-
+    /// the baud rate, ...), and cleared otherwise. Every request that
+    /// changes the configuration comes here: SetConfig, ConfigCommit,
+    /// WriteCalibration.
     #[inline(never)]
-    fn configure_ref(&mut self, c: &Config, of: u8) -> Result<(), Message> {
+    fn configure(&mut self, c: &Config, keys: KeySet, of: u8) -> Result<(), Message> {
         if c.validate().is_err() {
             return Err(Message::Error {
                 of,
@@ -63,7 +65,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         } else {
             ZeroTare::default()
         };
-        if !self.persist_with(c, &z) {
+        if !self.persist(c, keys, &z) {
             return Err(Message::Error {
                 of,
                 code: code::STORAGE,
@@ -73,6 +75,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             of,
             code: code::OUT_OF_RANGE,
         })?;
+        self.pipeline.set_uncalibrated(!self.missing.is_empty());
         if keep {
             self.pipeline.restore_zero_tare(z);
         }
@@ -91,8 +94,45 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 code: code::OUT_OF_RANGE,
             };
         }
-        match self.configure(c, of) {
+        match self.configure(&c, KeySet::of(key), of) {
             Ok(()) => Message::ConfigValue { key, value },
+            Err(e) => e,
+        }
+    }
+
+    /// ConfigStage: one value into the open change, checked against its
+    /// key's domain (the whole is checked at the commit).
+    #[inline(never)]
+    fn config_stage(&mut self, id: u8, value: f64, of: u8) -> Message {
+        let err = |code| Message::Error { of, code };
+        let Some((c, keys)) = self.pending.as_mut() else {
+            return err(code::BUSY);
+        };
+        let in_domain = key::by_id(id).is_some_and(|k| k.accepts(value));
+        if !in_domain || c.set_key(id, value).is_none() {
+            return err(code::OUT_OF_RANGE);
+        }
+        *keys = keys.with(KeySet::of(id));
+        Message::ConfigValue { key: id, value }
+    }
+
+    /// ConfigCommit: the open change applied whole, or nothing.
+    #[inline(never)]
+    fn config_commit(&mut self, count: u8, of: u8) -> Message {
+        let Some((c, keys)) = self.pending.take() else {
+            return Message::Error {
+                of,
+                code: code::BUSY,
+            };
+        };
+        if keys.0.count_ones() != count as u32 {
+            return Message::Error {
+                of,
+                code: code::BUSY,
+            };
+        }
+        match self.configure(&c, keys, of) {
+            Ok(()) => Message::Ack { of },
             Err(e) => e,
         }
     }
@@ -109,7 +149,18 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         c.psi0.offset_rad = k.psi0_offset_rad as f64;
         c.psie.offset_rad = k.psie_offset_rad as f64;
         c.quad.counts_per_m = k.quad_counts_per_m as f64;
-        match self.configure(c, of) {
+        let keys = [
+            key::ALPHA_RAD,
+            key::P1_N,
+            key::B_NM2,
+            key::LBAR_M,
+            key::PSI0_OFFSET_RAD,
+            key::PSIE_OFFSET_RAD,
+            key::QUAD_COUNTS_PER_M,
+        ]
+        .into_iter()
+        .fold(KeySet::NONE, |s, k| s.with(KeySet::of(k)));
+        match self.configure(&c, keys, of) {
             Ok(()) => Message::Ack { of },
             Err(e) => e,
         }
@@ -131,6 +182,12 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 None => err(code::OUT_OF_RANGE),
             },
             Message::SetConfig { key, value } => self.set_config(key, value, of),
+            Message::ConfigBegin => {
+                self.pending = Some((*self.pipeline.config(), KeySet::NONE));
+                ack
+            }
+            Message::ConfigStage { key, value } => self.config_stage(key, value, of),
+            Message::ConfigCommit { count } => self.config_commit(count, of),
             Message::Zero => {
                 let done = self.pipeline.zero();
                 self.zero_or_tare(done, of)

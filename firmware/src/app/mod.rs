@@ -13,9 +13,10 @@ mod binary;
 mod out;
 mod sics;
 
+use crate::legacy;
 use crate::pipeline::{Config, Measurement, Pipeline, RawSample, Status, ZeroTare};
-use crate::record;
-use crate::storage::{MAX_PAYLOAD, SlotState, Store};
+use crate::record::{self, KeySet};
+use crate::storage::{MAX_ITEMS, Store};
 use core::borrow::BorrowMut;
 use elastica_core::Scale;
 use elastica_core::invert::FrictionInverter;
@@ -30,7 +31,7 @@ pub use sics::{REPEAT_MS, STABLE_TIMEOUT_MS};
 pub const GUIDANCE_MS: u32 = 100;
 
 /// Firmware version reported by Identify and MT-SICS `I3`.
-pub const FIRMWARE: [u8; 3] = [0, 3, 0];
+pub const FIRMWARE: [u8; 3] = [0, 4, 0];
 
 /// The measurement stream a host asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,46 +48,59 @@ struct Loaded {
     cfg: Config,
     scale: Scale,
     zero: Option<ZeroTare>,
+    /// The calibration keys the stored record lacks.
+    missing: KeySet,
     /// The flash could be read.
     storage_ok: bool,
-    /// A slot holds something that is not a valid record, or the newest
-    /// record did not decode (the older one, or the defaults, in force).
+    /// The store holds a bad unit or sector, or a record of earlier
+    /// firmware that did not decode (the last good state, or the
+    /// defaults, in force).
     damaged: bool,
 }
 
-/// Reads the newest record that decodes, in any format the firmware has
-/// written; the older slot when the newer one does not decode; `factory`
-/// when there is none.
+/// Reads the stored state: the log's, else the newest record of earlier
+/// firmware that decodes (`crate::legacy`), else `factory`.
 fn load<F: NorFlash>(store: &mut Store<F>, factory: Config) -> Loaded {
-    let mut buf = [0u8; MAX_PAYLOAD];
-    let (mut storage_ok, mut damaged) = (true, false);
+    let mut storage_ok = store.reload().is_ok();
+    let mut damaged = store.damaged();
     let mut found = None;
-    for age in 0..2 {
-        match store.load_record(age, &mut buf) {
-            Ok(Some(r)) => match record::decode(r.format, &buf[..r.len]) {
-                Some(x) => {
-                    found = Some(x);
+    if store.has_log() {
+        found = Some(record::decode(store.items(), &factory));
+    } else if storage_ok {
+        let mut buf = [0u8; legacy::slots::MAX_PAYLOAD];
+        for age in 0..2 {
+            match store.legacy_record(age, &mut buf) {
+                Ok(Some(r)) => match legacy::decode(r.format, &buf[..r.len]) {
+                    Some((config, zero)) => {
+                        let z = zero.unwrap_or_default();
+                        store.adopt(record::to_items(&config, &z), r.slot);
+                        found = Some(record::Decoded {
+                            config,
+                            zero,
+                            missing: KeySet::NONE,
+                        });
+                        break;
+                    }
+                    None => damaged = true,
+                },
+                Ok(None) => break,
+                Err(_) => {
+                    storage_ok = false;
                     break;
                 }
-                None => damaged = true,
-            },
-            Ok(None) => break,
-            Err(_) => {
-                storage_ok = false;
-                break;
             }
         }
     }
-    match store.inspect() {
-        Ok(slots) => damaged |= slots.contains(&SlotState::Damaged),
-        Err(_) => storage_ok = false,
-    }
     crate::log!("start: stored configuration {=bool}", found.is_some());
-    let (cfg, zero) = found.unwrap_or((factory, None));
+    let d = found.unwrap_or(record::Decoded {
+        config: factory,
+        zero: None,
+        missing: KeySet::NONE,
+    });
     // A configuration that does not validate (decoding validates, so only
     // a factory one) gives way to the defaults, a valid scale (tested).
-    let (cfg, scale, zero) = match cfg.validate() {
-        Ok(s) => (cfg, s, zero),
+    let (cfg, scale, zero) = match d.config.validate() {
+        Ok(s) => (d.config, s, d.zero),
         Err(_) => match Config::default().validate() {
             Ok(s) => (Config::default(), s, None),
             Err(_) => unreachable_defaults(),
@@ -96,6 +110,7 @@ fn load<F: NorFlash>(store: &mut Store<F>, factory: Config) -> Loaded {
         cfg,
         scale,
         zero,
+        missing: d.missing,
         storage_ok,
         damaged,
     }
@@ -105,7 +120,10 @@ fn load<F: NorFlash>(store: &mut Store<F>, factory: Config) -> Loaded {
 ///
 /// `T` is the storage of the pipeline's per-scale tables (see
 /// [`Pipeline`]): by value by default, a `&'static mut FrictionInverter`
-/// on a board ([`App::with_tables`]).
+/// on a board ([`App::with_tables`]). It clones (with its flash and
+/// tables) where they do: a fuzz target builds one weighing instrument and
+/// clones it for each input.
+#[derive(Clone)]
 pub struct App<F, T = FrictionInverter> {
     pipeline: Pipeline<T>,
     store: Store<F>,
@@ -137,6 +155,12 @@ pub struct App<F, T = FrictionInverter> {
     after_text: bool,
     /// The latest Guidance message and when it was computed (ms).
     guide: Option<(u32, Message)>,
+    /// The calibration keys the stored record lacks: no weight while any
+    /// is missing.
+    missing: KeySet,
+    /// A configuration being staged key by key (ConfigBegin, ConfigSet),
+    /// with the keys set so far: applied whole by ConfigCommit.
+    pending: Option<(Config, KeySet)>,
 }
 
 impl<F: NorFlash> App<F> {
@@ -186,7 +210,10 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             sics: sics::Session::new(),
             after_text: false,
             guide: None,
+            missing: l.missing,
+            pending: None,
         };
+        app.pipeline.set_uncalibrated(!l.missing.is_empty());
         if let Some(z) = l.zero {
             app.pipeline.restore_zero_tare(z);
         }
@@ -203,6 +230,9 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             // Unreachable: `load` returns a validated configuration.
             return;
         }
+        self.missing = l.missing;
+        self.pending = None;
+        self.pipeline.set_uncalibrated(!l.missing.is_empty());
         if let Some(z) = l.zero {
             self.pipeline.restore_zero_tare(z);
         }
@@ -431,7 +461,6 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         self.dropped
     }
 
-    /// Saves `c` with the zero and tare `z`; whether it is stored.
     /// Stores the configuration with the index mark's length the pipeline
     /// has just learned (with the rod at rest). A failed save keeps it in
     /// force until the next start, when it is learned again. Its own
@@ -439,24 +468,31 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     #[inline(never)]
     fn store_learned_index(&mut self) {
         let (c, z) = (*self.pipeline.config(), self.pipeline.zero_tare());
-        if !self.persist_with(&c, &z) {
+        let keys = KeySet::of(elastica_proto::config_key::INDEX_A_M);
+        if !self.persist(&c, keys, &z) {
             crate::log!("the learned index mark was not stored");
         }
     }
 
-    fn persist_with(&mut self, c: &Config, z: &ZeroTare) -> bool {
-        let mut buf = [0u8; record::RECORD_BYTES];
-        let ok = match record::encode(c, z, &mut buf) {
-            Some(n) => self.store.save(&buf[..n]).is_ok(),
-            None => false,
-        };
+    /// Stores `c` and the zero and tare `z` as one batch of the log:
+    /// every key whose value changed, a calibration key the record lacks
+    /// only when `keys` sets it (it stays missing otherwise: no default is
+    /// ever stored as a calibration). Whether it is stored; the keys of
+    /// `keys` are no longer missing once it is.
+    fn persist(&mut self, c: &Config, keys: KeySet, z: &ZeroTare) -> bool {
+        let write = KeySet::ALL.without(self.missing).with(keys);
+        let mut changes = heapless::Vec::<(u8, f64), MAX_ITEMS>::new();
+        for item in record::items(c, write, z) {
+            if changes.push(item).is_err() {
+                return false;
+            }
+        }
+        let ok = self.store.commit(&changes).is_ok();
         if ok {
-            // A good save replaced the slot that was not the newest.
+            // A good save rewrote what was damaged.
             self.medium_damaged = false;
-            self.store_damaged = self
-                .store
-                .inspect()
-                .map_or(true, |s| s.contains(&SlotState::Damaged));
+            self.store_damaged = self.store.damaged();
+            self.missing = self.missing.without(keys);
         }
         ok
     }

@@ -153,7 +153,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// Stores the zero and tare in force; whether they are stored.
     fn persist_zero_tare(&mut self) -> bool {
         let (c, z) = (*self.pipeline.config(), self.pipeline.zero_tare());
-        self.persist_with(&c, &z)
+        self.persist(&c, crate::record::KeySet::NONE, &z)
     }
 
     /// The reply to a tare that took: its value, once it is stored.
@@ -367,7 +367,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     }
 }
 
-/// The firmware version as `I3` writes it (`0.3.0`).
+/// The firmware version as `I3` writes it (`0.4.0`).
 fn version() -> heapless::String<16> {
     let mut s = heapless::String::new();
     for (i, v) in super::FIRMWARE.iter().enumerate() {

@@ -114,6 +114,9 @@ pub struct Pipeline<T = FrictionInverter> {
     /// Whether the build of this configuration's tables has been started
     /// (the first sample starts it; each sample then does one step).
     build_started: bool,
+    /// The stored record lacks a calibration key: no weight
+    /// ([`Pipeline::set_uncalibrated`]).
+    uncalibrated: bool,
     /// Everything else, as a configuration starts it.
     st: State,
 }
@@ -249,6 +252,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         Pipeline {
             fit: tables,
             build_started: false,
+            uncalibrated: false,
             st: State::new(cfg, scale),
         }
     }
@@ -297,11 +301,27 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         &self.st.cfg
     }
 
+    /// Whether the configuration lacks calibration keys (the stored
+    /// record's, said by the application): then there is no weight and
+    /// the status says `uncalibrated`, whatever the sensors read.
+    pub fn set_uncalibrated(&mut self, uncalibrated: bool) {
+        if self.uncalibrated != uncalibrated {
+            self.uncalibrated = uncalibrated;
+            self.st.restart_stability();
+        }
+    }
+
+    /// Whether the configuration lacks calibration keys.
+    pub fn uncalibrated(&self) -> bool {
+        self.uncalibrated
+    }
+
     /// Processes one tick.
     pub fn on_sample(&mut self, t_ms: u32, raw: RawSample) -> Measurement {
         // One step of a table build per sample: the link is served between
         // steps, and the sensors' tracks keep running meanwhile.
         let building = self.build_step();
+        let uncalibrated = self.uncalibrated;
         let st = &mut self.st;
         st.length.update(
             raw.quad_count,
@@ -377,8 +397,11 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         status.set_if(Status::END_STOP, at_stop.is_some());
         let fit = w.fit.as_ref().ok();
         let gross = fit.map(|f| f.p2_n);
-        // The range state: exactly one.
-        let range = if st.psie.above() || gross.is_some_and(|g| g > st.d.over_n) {
+        // The range state: exactly one (none is known without a
+        // calibration: in range, no weight).
+        let range = if uncalibrated {
+            Range::In
+        } else if st.psie.above() || gross.is_some_and(|g| g > st.d.over_n) {
             Range::Over
         } else if st.psie.below() || at_stop == Some(Stop::Counterweight) {
             Range::Under
@@ -390,7 +413,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             }
         };
         status.set(range.bits());
-        if let Some(f) = fit {
+        if let Some(f) = fit.filter(|_| !uncalibrated) {
             let chi2_bad = f.dof > 0 && f.chi2 / f.dof as f64 > st.cfg.max_chi2;
             // Friction holds a rod at rest, not a sliding one.
             let held = held_force(&st.cfg, f);
@@ -406,9 +429,10 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
                 && held.abs() > NEAR_BREAKAWAY_FRACTION * st.cfg.max_friction_n;
             status.set_if(Status::NEAR_BREAKAWAY, near);
         }
-        let gross = gross.filter(|_| range == Range::In);
+        let gross = gross.filter(|_| range == Range::In && !uncalibrated);
+        status.set_if(Status::UNCALIBRATED, uncalibrated);
         let readable = a.is_some() && re.is_some();
-        if gross.is_none() && range == Range::In && readable && !building {
+        if gross.is_none() && range == Range::In && readable && !building && !uncalibrated {
             // The readings fit no state of the scale.
             status.set(Status::INCONSISTENT);
         }

@@ -38,6 +38,8 @@ impl Status {
     pub const STORE_DAMAGED: u16 = bits::STORE_DAMAGED;
     /// [`bits::NEAR_BREAKAWAY`].
     pub const NEAR_BREAKAWAY: u16 = bits::NEAR_BREAKAWAY;
+    /// [`bits::UNCALIBRATED`].
+    pub const UNCALIBRATED: u16 = bits::UNCALIBRATED;
 
     /// Whether `bit` is set.
     pub fn has(self, bit: u16) -> bool {

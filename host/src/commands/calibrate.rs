@@ -64,7 +64,7 @@ fn encoders(link: &mut Link) -> Result<Encoders, CliError> {
             ))),
         }
     };
-    let code = |bits: f64| std::f64::consts::TAU / (1u32 << (bits as u32).clamp(8, 16)) as f64;
+    let code = |bits: f64| elastica_firmware::pipeline::config::code_rad(bits as u8);
     let q0 = code(get(key::PSI0_BITS, "psi0_bits")?);
     let qe = code(get(key::PSIE_BITS, "psie_bits")?);
     let counts_per_m = get(key::QUAD_COUNTS_PER_M, "quad_counts_per_m")?;
@@ -403,20 +403,39 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
             "residuals implausible: rms {rms:.2e} rad against an expected {expected:.2e} rad; check the weights, their order and the pan weight"
         )));
     }
-    let new = Calibration {
-        alpha_rad: th[3],
-        b_nm2: th[0],
-        psi0_offset_rad: th[1] as f32,
-        psie_offset_rad: th[2] as f32,
-        ..cal
+    let sd = |k: usize| {
+        free.iter()
+            .position(|&f| f == k)
+            .map_or(0.0, |c| var[c].sqrt())
     };
+    // B, the offsets (in full precision) and what was fitted of alpha, with
+    // the offsets' uncertainties: one change, validated by the device
+    // whole and stored at once, or refused with nothing applied.
+    use elastica_proto::config_key as key;
+    let mut values = vec![(key::B_NM2, th[0])];
+    if fit_off {
+        values.extend([
+            (key::PSI0_OFFSET_RAD, th[1]),
+            (key::PSIE_OFFSET_RAD, th[2]),
+            (key::PSI0_OFFSET_SIGMA_RAD, sd(1)),
+            (key::PSIE_OFFSET_SIGMA_RAD, sd(2)),
+        ]);
+    }
+    if fit_alpha {
+        values.push((key::ALPHA_RAD, th[3]));
+    }
+    let now = super::config::read_config(&mut link)?;
+    super::config::with_values(&now, &values).map_err(|e| {
+        fail(format!(
+            "the calibration is out of the instrument's domain: {}",
+            e.message
+        ))
+    })?;
     // A new B and offsets change the weighing: the device clears its
     // zero and tare with them.
     let had_zero_tare = super::config::zero_or_tare_in_force(&mut link);
-    match link.request(Message::WriteCalibration(new), TIMEOUT)? {
-        Message::Ack { .. } => {}
-        m => return Err(fail(format!("the device refused the calibration: {m:?}"))),
-    }
+    super::config::commit(&mut link, &values)
+        .map_err(|e| fail(format!("the device refused the calibration: {}", e.message)))?;
     eprintln!(
         "stored on the instrument: B {:.6e} N m^2, offsets {:.3e} rad and {:.3e} rad (in force now; {} keeps a copy)",
         th[0],
@@ -427,11 +446,6 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     if had_zero_tare {
         eprintln!("{}", super::config::cleared_note("the calibration"));
     }
-    let sd = |k: usize| {
-        free.iter()
-            .position(|&f| f == k)
-            .map_or(0.0, |c| var[c].sqrt())
-    };
     // alpha is nearly degenerate with the offsets: say so when the data
     // leave it loose (0.2 deg is what a good inclinometer gives).
     if fit_alpha && sd(3) > 0.2f64.to_radians() {
@@ -459,6 +473,10 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     {
         header.push_str(&format!("# {name}: +- {:.2e} {unit}\n", sd(i)));
         table.insert((*name).into(), toml::Value::Float(th[i]));
+    }
+    if fit_off {
+        table.insert("psi0_offset_sigma_rad".into(), toml::Value::Float(sd(1)));
+        table.insert("psie_offset_sigma_rad".into(), toml::Value::Float(sd(2)));
     }
     let body = toml::to_string(&table)
         .map_err(|e| CliError::invalid(format!("cannot write TOML: {e}")))?;

@@ -5,25 +5,10 @@ use crate::cli::{ConfigCommand, ConfigFileArgs, ConfigGetArgs, ConfigSetArgs, Po
 use crate::error::CliError;
 use crate::link::{Link, TIMEOUT, reply_error};
 use crate::output::Report;
+use elastica_firmware::pipeline::Config;
 use elastica_proto::unit::Unit;
-use elastica_proto::{Message, config_key};
+use elastica_proto::{Message, config_key, error_code};
 use std::path::Path;
-
-/// Calibration fields in push/pull files, with their units.
-const CAL_FIELDS: [(&str, &str); 3] = [
-    (
-        "psi0_offset_rad",
-        "zero offset of the left-tip encoder (rad)",
-    ),
-    (
-        "psie_offset_rad",
-        "zero offset of the right-tip encoder (rad)",
-    ),
-    (
-        "quad_counts_per_m",
-        "scale of the sliding-length encoder (counts/m)",
-    ),
-];
 
 /// The key of a name, or the list of names.
 fn key_of(name: &str) -> Result<config_key::ConfigKey, CliError> {
@@ -75,10 +60,78 @@ fn open(p: &PortArgs) -> Result<Link, CliError> {
     Link::open_at(&p.port, p.baud)
 }
 
-fn read_cal(link: &mut Link) -> Result<elastica_proto::Calibration, CliError> {
-    match link.request(Message::ReadCalibration, TIMEOUT)? {
-        Message::CalibrationReply(c) => Ok(c),
-        m => Err(reply_error("read calibration", m)),
+/// The instrument's configuration, read key by key (a key its firmware
+/// does not know keeps this build's default).
+pub fn read_config(link: &mut Link) -> Result<Config, CliError> {
+    let mut c = Config::default();
+    for k in config_key::KEYS {
+        match link.request(Message::GetConfig { key: k.id }, TIMEOUT)? {
+            Message::ConfigValue { value, .. } => {
+                let _ = c.set_key(k.id, value);
+            }
+            Message::Error { .. } => {}
+            m => return Err(reply_error("config get", m)),
+        }
+    }
+    Ok(c)
+}
+
+/// `now` with `values` set, checked as the instrument checks it (the
+/// firmware's own `Config::validate`, cross-key checks included) before
+/// anything is sent.
+pub fn with_values(now: &Config, values: &[(u8, f64)]) -> Result<Config, CliError> {
+    let mut c = *now;
+    for &(id, v) in values {
+        let name = config_key::by_id(id).map_or("?", |k| k.name);
+        c.set_key(id, v)
+            .ok_or_else(|| CliError::invalid(format!("{name} = {v} is out of its domain")))?;
+    }
+    c.validate().map_err(|e| {
+        CliError::invalid(format!(
+            "the instrument would refuse this configuration: {e} (with the values it holds now for the other keys); nothing was sent"
+        ))
+    })?;
+    Ok(c)
+}
+
+/// Sets `values` on the instrument all at once: staged (ConfigBegin,
+/// ConfigStage) and applied by one ConfigCommit, which the device
+/// validates whole and stores as one batch, or refuses with nothing
+/// applied.
+pub fn commit(link: &mut Link, values: &[(u8, f64)]) -> Result<(), CliError> {
+    let unsupported = |m: Message| match m {
+        Message::Error { code, .. } if code == error_code::UNKNOWN_KIND => CliError::invalid(
+            "the instrument's firmware sets one key at a time only (no ConfigBegin): update it, or set the keys one by one with elastica config set",
+        ),
+        m => reply_error("config begin", m),
+    };
+    match link.request(Message::ConfigBegin, TIMEOUT)? {
+        Message::Ack { .. } => {}
+        m => return Err(unsupported(m)),
+    }
+    for &(key, value) in values {
+        match link.request(Message::ConfigStage { key, value }, TIMEOUT)? {
+            Message::ConfigValue { .. } => {}
+            m => {
+                let name = config_key::by_id(key).map_or("?", |k| k.name);
+                let e = reply_error(&format!("{name} = {value}"), m);
+                return Err(CliError {
+                    message: format!("{}; nothing was applied", e.message),
+                    ..e
+                });
+            }
+        }
+    }
+    let count = values.len() as u8;
+    match link.request(Message::ConfigCommit { count }, TIMEOUT)? {
+        Message::Ack { .. } => Ok(()),
+        m => {
+            let e = reply_error("the configuration", m);
+            Err(CliError {
+                message: format!("{}; nothing was applied", e.message),
+                ..e
+            })
+        }
     }
 }
 
@@ -108,6 +161,8 @@ fn set(a: &ConfigSetArgs) -> Result<Report, CliError> {
     let k = key_of(&a.key)?;
     let value = parse_value(&k, &a.value)?;
     let mut link = open(&a.port)?;
+    let now = read_config(&mut link)?;
+    with_values(&now, &[(k.id, value)])?;
     // Whether a zero or tare is in force that this key would clear.
     let had_zero_tare = k.clears_zero_tare && zero_or_tare_in_force(&mut link);
     let applied = match link.request(Message::SetConfig { key: k.id, value }, TIMEOUT) {
@@ -184,11 +239,11 @@ fn read_back_after_timeout(
     })
 }
 
-/// `config pull FILE`: every key and calibration field into a TOML file.
+/// `config pull FILE`: every key into a TOML file.
 fn pull(a: &ConfigFileArgs) -> Result<Report, CliError> {
     let mut link = open(&a.port)?;
     let mut header = String::from(
-        "# elastica instrument configuration (elastica config pull); `elastica config push` sets it again.\n",
+        "# elastica instrument configuration (elastica config pull); `elastica config push` sets it again, all at once.\n",
     );
     let mut table = toml::Table::new();
     for k in config_key::KEYS {
@@ -200,29 +255,19 @@ fn pull(a: &ConfigFileArgs) -> Result<Report, CliError> {
             m => return Err(reply_error("config get", m)),
         }
     }
-    let c = read_cal(&mut link)?;
-    let vals = [
-        c.psi0_offset_rad as f64,
-        c.psie_offset_rad as f64,
-        c.quad_counts_per_m as f64,
-    ];
-    for ((name, doc), v) in CAL_FIELDS.iter().zip(vals) {
-        header.push_str(&format!("# {name}: {doc}\n"));
-        table.insert((*name).into(), toml::Value::Float(v));
-    }
     let body = toml::to_string(&table)
         .map_err(|e| CliError::invalid(format!("cannot write TOML: {e}")))?;
     std::fs::write(&a.file, format!("{header}\n{body}"))
         .map_err(|e| CliError::invalid(format!("cannot write {}: {e}", a.file.display())))?;
     let mut r = Report::default();
     r.text("out", &a.file.display().to_string())
-        .int("values", (config_key::KEYS.len() + CAL_FIELDS.len()) as i64);
+        .int("values", config_key::KEYS.len() as i64);
     Ok(r)
 }
 
-/// Every (name, value) of a push file, checked before anything is sent:
-/// a file with one bad value changes nothing.
-fn read_push_file(path: &Path) -> Result<Vec<(String, f64)>, CliError> {
+/// Every (key, value) of a push file, each checked against its key's
+/// domain before anything is sent.
+fn read_push_file(path: &Path) -> Result<Vec<(u8, f64)>, CliError> {
     let shown = path.display();
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::invalid(format!("cannot read {shown}: {e}")))?;
@@ -231,87 +276,43 @@ fn read_push_file(path: &Path) -> Result<Vec<(String, f64)>, CliError> {
         .map_err(|e: toml::de::Error| CliError::invalid(format!("{shown}: {}", e.message())))?;
     let mut values = Vec::new();
     for (name, value) in &table {
-        let v = match (config_key::by_name(name), value) {
-            (Some(k), toml::Value::String(s)) => parse_value(&k, s)
-                .map_err(|e| CliError::invalid(format!("{shown}: {}", e.message)))?,
-            (k, _) => {
-                let v = value
-                    .as_float()
-                    .or_else(|| value.as_integer().map(|i| i as f64))
-                    .ok_or_else(|| {
-                        CliError::invalid(format!("{shown}: {name} must be a number"))
-                    })?;
-                let ok = match k {
-                    Some(k) => k.accepts(v),
-                    None if CAL_FIELDS.iter().any(|(c, _)| c == name) => v.is_finite(),
-                    None => {
-                        return Err(CliError::invalid(format!("{shown}: unknown key {name}")));
-                    }
-                };
-                if !ok {
+        let k = key_of(name).map_err(|e| CliError::invalid(format!("{shown}: {}", e.message)))?;
+        let text = match value {
+            toml::Value::String(s) => s.clone(),
+            v => match v.as_float().or_else(|| v.as_integer().map(|i| i as f64)) {
+                Some(x) => x.to_string(),
+                None => {
                     return Err(CliError::invalid(format!(
-                        "{shown}: {name} = {v} is out of its domain"
+                        "{shown}: {name} must be a number"
                     )));
                 }
-                v
-            }
+            },
         };
-        values.push((name.clone(), v));
+        let v = parse_value(&k, &text)
+            .map_err(|e| CliError::invalid(format!("{shown}: {}", e.message)))?;
+        values.push((k.id, v));
     }
     Ok(values)
 }
 
-/// `config push FILE`: set every key the file names.
+/// `config push FILE`: every key the file names, all or nothing: checked
+/// whole against the instrument's other values first (the firmware's own
+/// validation), then staged and committed as one change.
 fn push(a: &ConfigFileArgs) -> Result<Report, CliError> {
     let values = read_push_file(&a.file)?;
     let mut link = open(&a.port)?;
-    let mut cal = None;
-    let mut n = 0;
-    for (name, v) in values {
-        if let Some(k) = config_key::by_name(&name) {
-            match link.request(
-                Message::SetConfig {
-                    key: k.id,
-                    value: v,
-                },
-                TIMEOUT,
-            )? {
-                Message::ConfigValue { .. } => n += 1,
-                m => return Err(reply_error(&format!("config set {name}"), m)),
-            }
-        } else {
-            let mut c = match cal.take() {
-                Some(c) => c,
-                None => read_cal(&mut link)?,
-            };
-            match name.as_str() {
-                "psi0_offset_rad" => c.psi0_offset_rad = v as f32,
-                "psie_offset_rad" => c.psie_offset_rad = v as f32,
-                _ => c.quad_counts_per_m = v as f32,
-            }
-            cal = Some(c);
-            n += 1;
-        }
-    }
-    if let Some(c) = cal {
-        // The calibration carries the scale's parameters too: keep the
-        // values just set.
-        let now = read_cal(&mut link)?;
-        let c = elastica_proto::Calibration {
-            alpha_rad: now.alpha_rad,
-            p1_n: now.p1_n,
-            b_nm2: now.b_nm2,
-            lbar_m: now.lbar_m,
-            ..c
-        };
-        match link.request(Message::WriteCalibration(c), TIMEOUT)? {
-            Message::Ack { .. } => {}
-            m => return Err(reply_error("write calibration", m)),
-        }
+    let now = read_config(&mut link)?;
+    let new = with_values(&now, &values)
+        .map_err(|e| CliError::invalid(format!("{}: {}", a.file.display(), e.message)))?;
+    let clears = !now.keeps_zero_tare(&new);
+    let had_zero_tare = clears && zero_or_tare_in_force(&mut link);
+    commit(&mut link, &values)?;
+    if had_zero_tare {
+        eprintln!("{}", cleared_note(&a.file.display().to_string()));
     }
     let mut r = Report::default();
     r.text("file", &a.file.display().to_string())
-        .int("values_set", n);
+        .int("values_set", values.len() as i64);
     Ok(r)
 }
 

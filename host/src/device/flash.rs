@@ -196,7 +196,6 @@ impl NorFlash for FileFlash {
 mod tests {
     use super::*;
     use elastica_firmware::app::App;
-    use elastica_firmware::pipeline::config::CONFIG_FORMAT;
     use elastica_firmware::storage::Store;
     use elastica_proto::{Frame, MAX_ENCODED, Message, config_key as key, encode};
 
@@ -225,7 +224,7 @@ mod tests {
     }
 
     fn app(flash: FileFlash) -> App<FileFlash> {
-        let store = Store::new(flash, 0, SECTOR as u32, CONFIG_FORMAT).unwrap();
+        let store = Store::new(flash, 0, SECTOR as u32).unwrap();
         App::new(store, 7)
     }
 

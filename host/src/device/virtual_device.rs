@@ -8,7 +8,6 @@ use super::line_noise::LineNoise;
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
 use elastica_firmware::pipeline::Config;
-use elastica_firmware::pipeline::config::CONFIG_FORMAT;
 use elastica_firmware::sim_source::{config_for, raw_sample};
 use elastica_firmware::storage::Store;
 use elastica_firmware::tx_queue::TxQueue;
@@ -92,7 +91,7 @@ pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> 
     if let Some(note) = &damage {
         eprintln!("warning: {note}; reported as store_damaged until the next save");
     }
-    let store = Store::new(flash, 0, SECTOR as u32, CONFIG_FORMAT).map_err(|_| "flash geometry")?;
+    let store = Store::new(flash, 0, SECTOR as u32).map_err(|_| "flash geometry")?;
     // The virtual instrument comes calibrated to its simulated scale,
     // except in the calibration scenario, whose point is to calibrate a
     // device that does not know its B and offsets.

@@ -87,3 +87,38 @@ impl NorFlash for SimFlash {
         Ok(())
     }
 }
+
+/// Writes a record of earlier firmware (the two-slot store of firmware
+/// 0.1 to 0.4, `elastica_firmware::legacy::slots`) into the slot at
+/// `at`: what that firmware left in the flash.
+pub fn write_legacy(flash: &mut SimFlash, at: usize, format: u16, seq: u32, payload: &[u8]) {
+    let mut h = [0xFFu8; 16];
+    h[..4].copy_from_slice(&elastica_firmware::legacy::slots::MAGIC.to_le_bytes());
+    h[4..6].copy_from_slice(&format.to_le_bytes());
+    h[6..8].copy_from_slice(&(payload.len() as u16).to_le_bytes());
+    h[8..12].copy_from_slice(&seq.to_le_bytes());
+    let crc = elastica_proto::Crc32::new()
+        .update(&h)
+        .update(payload)
+        .finish();
+    let p = payload.len().div_ceil(16) * 16;
+    flash.mem[at..at + 16].copy_from_slice(&h);
+    flash.mem[at + 16..at + 16 + payload.len()].copy_from_slice(payload);
+    flash.mem[at + 16 + p..at + 20 + p].copy_from_slice(&crc.to_le_bytes());
+}
+
+/// The payload of a golden record of earlier firmware
+/// (`firmware/tests/golden/NAME.hex`, slot 0).
+pub fn golden_payload(name: &str) -> Vec<u8> {
+    let path = format!(
+        "{}/../firmware/tests/golden/{name}.hex",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let h = std::fs::read_to_string(&path).unwrap();
+    let b: Vec<u8> = (0..h.trim().len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&h[i..i + 2], 16).unwrap())
+        .collect();
+    let len = u16::from_le_bytes([b[6], b[7]]) as usize;
+    b[16..16 + len].to_vec()
+}

@@ -83,12 +83,11 @@ fn stack_used(sp: usize) -> usize {
 #[inline(never)]
 fn run_app() -> Option<u32> {
     use elastica_firmware::app::App;
-    use elastica_firmware::pipeline::config::CONFIG_FORMAT;
     use elastica_firmware::ram_flash::RamFlash;
     use elastica_firmware::storage::Store;
     use elastica_proto::config_key as key;
     use elastica_proto::{Frame, Message, encode};
-    let store = Store::new(RamFlash::<2048, 1024>::new(), 0, 1024, CONFIG_FORMAT).ok()?;
+    let store = Store::new(RamFlash::<2048, 1024>::new(), 0, 1024).ok()?;
     let tables = TABLES_A.try_take()?;
     let app = cortex_m::singleton!(
         : App<RamFlash<2048, 1024>, &'static mut FrictionInverter> = App::with_tables(store, 1, tables)
@@ -120,10 +119,9 @@ fn run_app() -> Option<u32> {
 #[inline(never)]
 fn make_app() -> bool {
     use elastica_firmware::app::App;
-    use elastica_firmware::pipeline::config::CONFIG_FORMAT;
     use elastica_firmware::ram_flash::RamFlash;
     use elastica_firmware::storage::Store;
-    let Ok(store) = Store::new(RamFlash::<2048, 1024>::new(), 0, 1024, CONFIG_FORMAT) else {
+    let Ok(store) = Store::new(RamFlash::<2048, 1024>::new(), 0, 1024) else {
         return false;
     };
     let Some(tables) = TABLES_B.try_take() else {

@@ -1,0 +1,121 @@
+//! The one validation of a configuration, used by every path (a
+//! pipeline, a stored record, a request, the host before it sends).
+
+use super::{Config, ConfigError};
+use elastica_core::Scale;
+use elastica_proto::config_key::KEYS;
+
+/// The fewest scale intervals e up to the capacity Max: OIML R76's
+/// smallest number of verification intervals n = Max/e for classes II
+/// to IIII (class I needs 50,000); a coarser e would show a few steps.
+pub const MIN_INTERVALS: f64 = 100.0;
+
+/// The largest flexibility B/(P1 lbar^2) the instrument's tables reach,
+/// short of core's `MAX_FLEXIBILITY` (core's `Scale` checks the lower
+/// end, `MIN_FLEXIBILITY`).
+pub const MAX_TABLE_FLEXIBILITY: f64 = 1e4;
+
+impl Config {
+    /// Checks every value against its domain, once for every path: each
+    /// configuration key against its range in
+    /// `elastica_proto::config_key`, the scale through core's `Scale`
+    /// (which it returns), the rod's flexibility up to
+    /// [`MAX_TABLE_FLEXIBILITY`], and the checks across keys (lengths
+    /// within the travel, the scale interval against the capacity and the
+    /// display). Nothing else decides whether a configuration may be used.
+    pub fn validate(&self) -> Result<Scale, ConfigError> {
+        for k in KEYS {
+            if !self.get_key(k.id).is_some_and(|v| k.accepts(v)) {
+                return Err(ConfigError::Field(k.name));
+            }
+        }
+        let scale = Scale::new(
+            self.alpha_rad,
+            self.p1_n,
+            self.b_nm2,
+            self.lbar_m,
+            self.l_star_m,
+        )?;
+        let f = |ok: bool, name: &'static str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(ConfigError::Field(name))
+            }
+        };
+        let group = self.b_nm2 / (self.p1_n * self.lbar_m * self.lbar_m);
+        f(group <= MAX_TABLE_FLEXIBILITY, "b_nm2")?;
+        // Lengths along the travel, 0 to lbar.
+        f(self.quad.noise_m <= self.lbar_m, "quad_noise_m")?;
+        f(self.end_margin_m <= 0.5 * self.lbar_m, "end_margin_m")?;
+        f(self.spring_rest_m <= self.lbar_m, "spring_rest_m")?;
+        f(self.index_a_m <= self.lbar_m, "index_a_m")?;
+        // The display interval against the capacity: at least
+        // MIN_INTERVALS intervals e up to Max, and every weight up to
+        // Max + 9 e (either sign) fits MT-SICS's weight field in the
+        // display unit.
+        f(
+            self.capacity_n / self.scale_interval_n >= MIN_INTERVALS,
+            "scale_interval_n",
+        )?;
+        f(
+            elastica_proto::sics::Shown::new(
+                self.scale_interval_n,
+                self.display_unit,
+                self.gravity_mps2,
+            )
+            .is_some_and(|s| s.fits(self.capacity_n + 9.0 * self.scale_interval_n)),
+            "display_unit",
+        )?;
+        Ok(scale)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refuses_every_value_out_of_its_domain() {
+        let c = Config::default();
+        assert!(c.validate().is_ok());
+        for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0] {
+            let mut d = c;
+            d.scale_interval_n = bad;
+            assert!(d.validate().is_err(), "scale interval {bad}");
+        }
+        let mut d = c;
+        d.stable_band_e = -1.0;
+        assert_eq!(d.validate(), Err(ConfigError::Field("stable_band_e")));
+        d = c;
+        d.psi0.bits = 17;
+        assert_eq!(d.validate(), Err(ConfigError::Field("psi0_bits")));
+        d = c;
+        d.quad.direction = 0;
+        assert_eq!(d.validate(), Err(ConfigError::Field("quad_direction")));
+        d = c;
+        d.b_nm2 = f64::NAN;
+        assert_eq!(d.validate(), Err(ConfigError::Field("b_nm2")));
+        // A stiffness 1e40 times the rod's scale: no weight it could give
+        // would be finite.
+        d.b_nm2 = 1e40;
+        assert!(d.validate().is_err());
+        d.b_nm2 = 2e4;
+        assert_eq!(
+            d.validate(),
+            Err(ConfigError::Field("b_nm2")),
+            "B/(P1 lbar^2) 1e4+"
+        );
+        // An inclination beyond the horizontal is the scale's to refuse.
+        d = c;
+        d.alpha_rad = 2.0;
+        assert_eq!(d.validate(), Err(ConfigError::Field("alpha_rad")));
+        // Across keys: the spring's rest beyond the travel.
+        d = c;
+        d.spring_rest_m = 0.6;
+        assert_eq!(d.validate(), Err(ConfigError::Field("spring_rest_m")));
+        d = c;
+        d.scale_interval_n = 0.2;
+        assert_eq!(d.validate(), Err(ConfigError::Field("scale_interval_n")));
+    }
+}
