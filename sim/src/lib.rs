@@ -7,7 +7,7 @@
 //!   friction and end stops.
 //! * [`sensors`]: N-bit absolute angle encoders at the tips and the
 //!   quadrature encoder on a, with noise, offset, rate and faults.
-//! * [`events`], [`scenario`]: timelines and the named scenarios.
+//! * [`events`], [`mod@scenario`]: timelines and the named scenarios.
 //! * [`simulator`]: everything advanced together, one trace row at a time.
 //! * [`trace`]: the CSV trace format (comment block, header, rows).
 //! * [`rng`]: the seeded PRNG (xoshiro256**).

@@ -172,9 +172,9 @@ impl<F: NorFlash> App<F> {
 }
 
 impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
-    /// Starts: the stored configuration if there is a valid one, else the
-    /// defaults. The store is made with format
-    /// [`crate::pipeline::config::CONFIG_FORMAT`]. `tables` is where the
+    /// Starts: the stored configuration if there is a valid one (the log
+    /// of `crate::storage`, or a record of earlier firmware), else the
+    /// defaults. `tables` is where the
     /// pipeline keeps its per-scale tables (what it holds does not matter:
     /// the first sample builds them there), e.g. a board's
     /// `ConstStaticCell<FrictionInverter>` of [`FrictionInverter::EMPTY`].

@@ -1,7 +1,7 @@
 //! The configuration layouts of formats 1 to 4, as firmware 0.1 to 0.3
 //! wrote them (little-endian). Frozen: read, never written.
 //!
-//! * 4: 29 f64 in [`FLOATS`] order, six bytes (psi0 bits, psie bits, the
+//! * 4: 29 f64 in their stored order, six bytes (psi0 bits, psie bits, the
 //!   three directions, the display unit), the zero count (i32), the baud
 //!   rate (u32) and the homing (u8): [`V4_BYTES`].
 //! * 3: firmware 0.3 wrote 26 floats, the six bytes, the zero count and

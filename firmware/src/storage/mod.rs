@@ -2,7 +2,7 @@
 //! tare on any `embedded-storage` NOR flash: an append-only log of
 //! (key, value) items in two sectors, as sequential-storage keeps one.
 //!
-//! * A change appends its items and then a commit unit ([`unit`]): the
+//! * A change appends its items and then a commit unit ([`mod@unit`]): the
 //!   batch counts only once its commit is written, so a cut leaves the
 //!   state before it or after it, never a mix (a `config push` of several
 //!   keys is one batch).

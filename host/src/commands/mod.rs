@@ -1,5 +1,5 @@
 //! One module per subcommand (zero, tare and home, one request each the
-//! same way, share `at_rest`); each turns arguments into a [`Report`].
+//! same way, share `at_rest`); each turns arguments into a [`Report`](crate::output::Report).
 
 pub mod at_rest;
 pub mod calibrate;

@@ -1,6 +1,6 @@
 //! MT-SICS, the Mettler-Toledo Standard Interface Command Set, as the
 //! instrument speaks it beside its binary protocol: the line splitter that
-//! tells a text line from a binary frame ([`line`]), the command parser
+//! tells a text line from a binary frame ([`mod@line`]), the command parser
 //! ([`command`]) and the reply formatter ([`reply`]). Sans-IO, no
 //! allocation, never panics; the device's side of each command (what a
 //! weight is, when it is stable) is the firmware's. PROTOCOL.md has the

@@ -1,13 +1,13 @@
 //! Configuration and calibration of the instrument (all units in names):
 //! the typed fields the pipeline reads, each one key of the schema
 //! `elastica_proto::config_key` ([`Config::field`] maps them), and its one
-//! validation ([`Config::validate`], in [`validate`]). The stored record
+//! validation ([`Config::validate`], in `validate.rs`). The stored record
 //! is the log of these keys (`crate::record`); the formats of older
 //! firmware are read by `crate::legacy`.
 
 mod validate;
 
-pub use validate::MIN_INTERVALS;
+pub use validate::{MAX_TABLE_FLEXIBILITY, MIN_INTERVALS};
 
 use elastica_proto::config_key::{self as key, KEYS};
 use elastica_proto::unit::Unit;
