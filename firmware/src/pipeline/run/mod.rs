@@ -1,0 +1,499 @@
+//! The per-sample state machine: [`Pipeline::on_sample`] orchestrates
+//! the stages (the sensors' tracks, the reference of the sliding length in
+//! `reference.rs`, the weighing in `weigh.rs`, the status in
+//! `classify.rs`, zero and tare by `ZeroTare`'s rules in `commands.rs`).
+
+mod classify;
+mod commands;
+mod reference;
+mod weigh;
+
+use reference::{home_stop, index_mark};
+use weigh::weigh;
+
+use super::angle::{AngleModel, AngleTrack};
+use super::config::{Config, ConfigError};
+use super::length::{LengthTrack, later};
+use super::stability::Stability;
+use super::status::Status;
+use super::zero::ZeroTare;
+use core::borrow::BorrowMut;
+use core::f64::consts::{FRAC_PI_2, PI};
+use elastica_core::invert::{FrictionFit, FrictionInverter, Observation};
+use elastica_core::{Error, Scale};
+use elastica_proto::status::NOT_STABLE;
+
+/// One new angle sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AngleSample {
+    /// The code.
+    pub code: u16,
+    /// False when the encoder reports no valid reading.
+    pub valid: bool,
+}
+
+/// What the sensors gave at one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RawSample {
+    /// A new left-tip sample, if one was taken this tick.
+    pub psi0: Option<AngleSample>,
+    /// A new right-tip sample, if one was taken this tick.
+    pub psie: Option<AngleSample>,
+    /// The quadrature position (counts).
+    pub quad_count: i32,
+    /// Invalid quadrature transitions since start.
+    pub quad_invalid: u32,
+    /// The board's end-stop switch at the home stop is closed: with the rod
+    /// at rest against the stop, the count is referenced there (with
+    /// `homing` 1 or 2).
+    pub home_switch: bool,
+    /// The count the hardware latched at the length encoder's index mark
+    /// since the last sample, if the rod passed it: with the mark's length
+    /// known (`index_a_m`) it references the count there; homed and not
+    /// yet known, it is learned there ([`Pipeline::take_learned_index`]).
+    pub quad_index: Option<i32>,
+}
+
+/// One output of the pipeline. A weight is never NaN: it is absent when it
+/// cannot be given, and the status says why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Time (ms).
+    pub t_ms: u32,
+    /// Net weight (N): gross minus zero minus tare.
+    pub p2_n: Option<f64>,
+    /// Gross weight on the pan (N).
+    pub gross_n: Option<f64>,
+    /// Standard deviation of the net weight (N): the readings' noise and
+    /// quantisation, the calibration, the zero's and tare's own.
+    pub sigma_n: Option<f64>,
+    /// Axial force the sleeve holds (N), when the left tip is read too.
+    pub friction_n: Option<f64>,
+    /// The sliding length the weight was read at (m).
+    pub a_eq_m: Option<f64>,
+    /// Status bits.
+    pub status: Status,
+}
+
+/// Guidance back to balance from the latest weighing: what holds the rod
+/// where it is and where it would balance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Guidance {
+    /// Axial force the sleeve holds, positive toward a longer left arm (N).
+    pub held_n: f64,
+    /// Its standard deviation (N).
+    pub held_sigma_n: f64,
+    /// The configured breakaway friction (N).
+    pub limit_n: f64,
+    /// From the rod's sliding length now to the frictionless balance of
+    /// the weight read (m), positive toward a longer left arm; `None` when
+    /// the weight has no balance on the travel.
+    pub to_balance_m: Option<f64>,
+    /// dF/da at the balance (N/m).
+    pub stiffness_n_per_m: Option<f64>,
+}
+
+/// The fraction of the breakaway friction above which a held rod is
+/// flagged `near_breakaway`.
+pub const NEAR_BREAKAWAY_FRACTION: f64 = 0.8;
+
+/// Why a command was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommandError {
+    /// Zero and tare need a stable weight.
+    NotStable,
+    /// There is no weight to zero or tare (out of range, a fault, starting).
+    NoWeight,
+    /// A tare that is negative, not finite or above the capacity (a
+    /// preset one, or the net weight on the pan below zero).
+    BadTare,
+    /// Home: the left tip says the rod is not against the home stop.
+    NotAtStop,
+}
+
+/// The measurement pipeline.
+///
+/// `T` holds the per-scale tables of the friction fit (16 KiB): by value
+/// by default, or a `&'static mut FrictionInverter` that a board keeps in
+/// a zero-initialised static, so that the tables are never a temporary on
+/// its stack.
+#[derive(Debug, Clone)]
+pub struct Pipeline<T = FrictionInverter> {
+    /// The friction-aware fit from per-scale tables (built with the
+    /// configuration; the same weights as core's exact fit).
+    fit: T,
+    /// Whether the build of this configuration's tables has been started
+    /// (the first sample starts it; each sample then does one step).
+    build_started: bool,
+    /// The stored record lacks a calibration key: no weight
+    /// ([`Pipeline::set_uncalibrated`]).
+    uncalibrated: bool,
+    /// Everything else, as a configuration starts it.
+    st: State,
+}
+
+/// What the configuration fixes, derived once.
+#[derive(Debug, Clone, Copy)]
+struct Derived {
+    psi0: AngleModel,
+    psie: AngleModel,
+    window_ms: u32,
+    band_n: f64,
+    /// Max + 9 e (N).
+    over_n: f64,
+    /// Standard deviation of a count's quantisation and the encoder's
+    /// noise (m).
+    sigma_a_m: f64,
+}
+
+/// What the sensors' stage found at one tick.
+#[derive(Debug, Clone, Copy)]
+struct Sensed {
+    r0: Option<Observation>,
+    re: Option<Observation>,
+    /// The sliding length, referenced and on a quiet encoder (m).
+    a: Option<f64>,
+    moving: bool,
+    /// A reading changed: weigh again.
+    dirty: bool,
+}
+
+/// The last weighing, kept while no reading changes.
+#[derive(Debug, Clone, Copy)]
+struct Weighing {
+    fit: Result<FrictionFit, Error>,
+    uses_psi0: bool,
+}
+
+/// The pipeline's state apart from its tables: what a configuration
+/// change starts over.
+#[derive(Debug, Clone)]
+struct State {
+    cfg: Config,
+    scale: Scale,
+    d: Derived,
+    psi0: AngleTrack,
+    psie: AngleTrack,
+    length: LengthTrack,
+    /// The last fitted sliding length (m): the next fit starts there.
+    last_a_fit: Option<f64>,
+    weighing: Option<Weighing>,
+    /// Whether the left tip entered the last weighing, and since when.
+    uses_psi0: bool,
+    uses_psi0_ms: u32,
+    zt: ZeroTare,
+    stability: Stability,
+    last_gross: Option<f64>,
+    last_stable: bool,
+    /// The sliding length the last weighing used (m).
+    last_a: Option<f64>,
+    /// An index mark's length learned and not yet taken for storing.
+    index_learned: bool,
+}
+
+impl State {
+    fn new(cfg: Config, scale: Scale) -> Self {
+        let tol = 0.1;
+        let d = Derived {
+            psi0: AngleModel::new(cfg.psi0, -tol, cfg.alpha_rad + tol, cfg.filter_s),
+            psie: AngleModel::new(
+                cfg.psie,
+                FRAC_PI_2.max(cfg.alpha_rad) - tol,
+                PI + tol,
+                cfg.filter_s,
+            ),
+            window_ms: libm::ceil(cfg.stable_window_s * 1e3) as u32,
+            band_n: cfg.stable_band_e * cfg.scale_interval_n,
+            over_n: cfg.capacity_n + 9.0 * cfg.scale_interval_n,
+            sigma_a_m: libm::sqrt(
+                1.0 / (12.0 * cfg.quad.counts_per_m * cfg.quad.counts_per_m)
+                    + cfg.quad.noise_m * cfg.quad.noise_m,
+            ),
+        };
+        State {
+            cfg,
+            scale,
+            d,
+            psi0: AngleTrack::new(),
+            psie: AngleTrack::new(),
+            // Homing after each start: no length until it is done.
+            length: if cfg.homing == 0 {
+                LengthTrack::new(cfg.quad)
+            } else {
+                LengthTrack::unreferenced()
+            },
+            last_a_fit: None,
+            weighing: None,
+            uses_psi0: false,
+            uses_psi0_ms: 0,
+            zt: ZeroTare::default(),
+            stability: Stability::new(),
+            last_gross: None,
+            last_stable: false,
+            last_a: None,
+            index_learned: false,
+        }
+    }
+
+    /// A command changed the weight's reference: stability starts over.
+    fn restart_stability(&mut self) {
+        self.stability.clear();
+        self.last_stable = false;
+    }
+}
+
+/// The validated scale of a configuration (what [`Pipeline::new`] checks).
+pub fn scale_of(cfg: &Config) -> Result<Scale, ConfigError> {
+    cfg.validate()
+}
+
+impl Pipeline {
+    /// A pipeline for this configuration ([`Config::validate`]d), its
+    /// tables built and held by value.
+    pub fn new(cfg: Config) -> Result<Self, ConfigError> {
+        let scale = cfg.validate()?;
+        let mut p = Pipeline::with_tables(cfg, scale, FrictionInverter::EMPTY);
+        p.fit.rebuild(&scale);
+        p.build_started = true;
+        Ok(p)
+    }
+}
+
+impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
+    /// A pipeline for a configuration already validated as `scale`, with
+    /// `tables` as the storage of its per-scale tables (their content does
+    /// not matter): the samples build them in place, one step each (about
+    /// 70 steps of a million instructions on a 100 MHz Cortex-M4F, 10 ms
+    /// each), and there is no weight until they stand.
+    pub fn with_tables(cfg: Config, scale: Scale, tables: T) -> Self {
+        Pipeline {
+            fit: tables,
+            build_started: false,
+            uncalibrated: false,
+            st: State::new(cfg, scale),
+        }
+    }
+
+    /// Takes a new configuration in place: the same as a new pipeline
+    /// (filters, zero and tare start over) but with the per-scale tables
+    /// rebuilt where they are, so that no 16 KiB pipeline is a temporary on
+    /// the instrument's stack. An invalid configuration changes nothing.
+    pub fn reconfigure(&mut self, cfg: Config) -> Result<(), ConfigError> {
+        let scale = cfg.validate()?;
+        let old = self.st.cfg;
+        let mut st = State::new(cfg, scale);
+        // A homing stays valid under a configuration that counts the same
+        // way (the same encoder scale and sense, still homing at that stop).
+        let same_count = old.quad.counts_per_m == cfg.quad.counts_per_m
+            && old.quad.direction == cfg.quad.direction
+            && old.homing == cfg.homing;
+        if cfg.homing != 0 && same_count {
+            st.length = st.length.with_reference_of(&self.st.length);
+        }
+        self.st = st;
+        self.fit.borrow_mut().start_build(&scale);
+        self.build_started = true;
+        Ok(())
+    }
+
+    /// Whether the weighing tables are being built (no weight meanwhile).
+    pub fn building(&self) -> bool {
+        !self.build_started || self.fit.borrow().building()
+    }
+
+    /// One step of a table build under way (an exact arm solution, at
+    /// most 350,000 instructions on a Cortex-M4F): what a board calls
+    /// while it has nothing else to do, so that the tables stand sooner
+    /// than one step per sample allows. Whether steps remain.
+    pub fn build_step(&mut self) -> bool {
+        if !self.build_started {
+            self.fit.borrow_mut().start_build(&self.st.scale);
+            self.build_started = true;
+        }
+        self.fit.borrow_mut().build_step()
+    }
+
+    /// The configuration in force.
+    pub fn config(&self) -> &Config {
+        &self.st.cfg
+    }
+
+    /// Whether the configuration lacks calibration keys (the stored
+    /// record's, said by the application): then there is no weight and
+    /// the status says `uncalibrated`, whatever the sensors read.
+    pub fn set_uncalibrated(&mut self, uncalibrated: bool) {
+        if self.uncalibrated != uncalibrated {
+            self.uncalibrated = uncalibrated;
+            self.st.restart_stability();
+        }
+    }
+
+    /// Whether the configuration lacks calibration keys.
+    pub fn uncalibrated(&self) -> bool {
+        self.uncalibrated
+    }
+
+    /// Processes one tick: the sensors' tracks and the length's
+    /// reference, the weighing, the status, then the net weight, its
+    /// sigma, stability and zero tracking.
+    pub fn on_sample(&mut self, t_ms: u32, raw: RawSample) -> Measurement {
+        // One step of a table build per sample: the link is served between
+        // steps, and the sensors' tracks keep running meanwhile.
+        let building = self.build_step();
+        let s = self.sense(t_ms, raw, building);
+        let w = self.weighing(t_ms, &s, building);
+        let st = &self.st;
+        let c = classify::classify(
+            &classify::Found {
+                psi0_fault: st.psi0.fault(&st.d.psi0) || st.psi0.below() || st.psi0.above(),
+                psie_fault: st.psie.fault(&st.d.psie),
+                a_fault: st.length.fault(),
+                referenced: st.length.referenced(),
+                moving: s.moving,
+                a: s.a,
+                psie_above: st.psie.above(),
+                psie_below: st.psie.below(),
+                fit: &w.fit,
+                readable: s.a.is_some() && s.re.is_some(),
+                building,
+                uncalibrated: self.uncalibrated,
+            },
+            &st.cfg,
+            st.d.over_n,
+        );
+        self.settle(t_ms, c, &w.fit)
+    }
+
+    /// The sensors' tracks at one tick, and the sliding length's reference
+    /// (the index mark, the end-stop switch, the weight's end stop told by
+    /// the readings).
+    fn sense(&mut self, t_ms: u32, raw: RawSample, building: bool) -> Sensed {
+        let st = &mut self.st;
+        st.length.update(
+            raw.quad_count,
+            raw.quad_invalid,
+            t_ms,
+            (st.cfg.lbar_m, st.cfg.end_margin_m),
+        );
+        if let Some(c) = raw.quad_index {
+            index_mark(st, c);
+        }
+        if raw.home_switch && st.cfg.homing != 0 && !st.length.moving(t_ms) {
+            // At rest against the home stop, its switch closed: referenced
+            // there, this count (not while the rod passes the switch's
+            // travel on its way in or out).
+            st.length
+                .reference_at(home_stop(st.cfg.homing), st.cfg.lbar_m, &st.cfg.quad);
+        }
+        let moving = st.length.moving(t_ms);
+        let mut dirty = st.weighing.is_none();
+        if let Some(s) = raw.psi0 {
+            st.psi0.update(s.code, s.valid, t_ms, moving, &st.d.psi0);
+            dirty = true;
+        }
+        if let Some(s) = raw.psie {
+            st.psie.update(s.code, s.valid, t_ms, moving, &st.d.psie);
+            dirty = true;
+        }
+        let r0 = st.psi0.reading(&st.d.psi0);
+        let re = st.psie.reading(&st.d.psie);
+        if dirty && !building && !st.length.referenced() {
+            self.try_reference_at_stop(t_ms, r0, re);
+        }
+        let st = &mut self.st;
+        let a = st.length.length().filter(|_| !st.length.fault());
+        dirty |= a != st.last_a;
+        st.last_a = a;
+        Sensed {
+            r0,
+            re,
+            a,
+            moving,
+            dirty,
+        }
+    }
+
+    /// The weighing of the readings, kept while none changes.
+    fn weighing(&mut self, t_ms: u32, s: &Sensed, building: bool) -> Weighing {
+        let st = &mut self.st;
+        if building {
+            // No weight from half-built tables (every fit would fall back
+            // to the exact one, 3.5 M instructions).
+            st.weighing = None;
+        } else if s.dirty {
+            st.weighing = Some(Weighing {
+                fit: weigh(self.fit.borrow(), st, s.r0, s.re, s.a),
+                uses_psi0: s.r0.is_some(),
+            });
+        }
+        let w = st.weighing.unwrap_or(Weighing {
+            fit: Err(Error::NoReadings),
+            uses_psi0: false,
+        });
+        if w.uses_psi0 != st.uses_psi0 {
+            st.uses_psi0 = w.uses_psi0;
+            st.uses_psi0_ms = t_ms;
+        }
+        w
+    }
+
+    /// The measurement from the classified weighing: the net weight and
+    /// its sigma, stability over the window, zero tracking while stable.
+    fn settle(
+        &mut self,
+        t_ms: u32,
+        c: classify::Classified,
+        fit: &Result<FrictionFit, Error>,
+    ) -> Measurement {
+        let st = &mut self.st;
+        let (mut status, gross) = (c.status, c.gross);
+        let fit = fit.as_ref().ok();
+        st.last_gross = gross;
+        let net = gross.map(|g| st.zt.net(g));
+        let sigma = fit.filter(|_| gross.is_some()).map(|f| {
+            let b = st.cfg.b_rel_sigma * f.p2_n;
+            libm::sqrt(f.sigma_n * f.sigma_n * st.zt.sigmas() + b * b)
+        });
+        if net.is_none() {
+            status.set(Status::NO_WEIGHT);
+        }
+        match net {
+            Some(n) => st.stability.push(n, t_ms, st.d.band_n),
+            None => st.stability.clear(),
+        }
+        // Settled: every reading the weight uses unchanged, on healthy
+        // sensors, for the window.
+        let mut since = later(st.length.since_ms(), st.psie.since_ms());
+        if st.uses_psi0 {
+            since = later(later(since, st.psi0.since_ms()), st.uses_psi0_ms);
+        }
+        let pending = st.psie.pending(&st.d.psie) || (st.uses_psi0 && st.psi0.pending(&st.d.psi0));
+        let window = st.d.window_ms;
+        let stable = net.is_some()
+            && status.0 & NOT_STABLE == 0
+            && !pending
+            && t_ms.wrapping_sub(since) >= window
+            && st.stability.held(t_ms, window);
+        st.last_stable = stable;
+        if stable {
+            status.set(Status::STABLE);
+            if let Some(g) = gross {
+                let band = st.cfg.zero_tracking_band_e * st.cfg.scale_interval_n;
+                st.zt.track(g, band, st.cfg.zero_tracking_gain);
+            }
+        }
+        status.set_if(Status::ZEROED, st.zt.zeroed);
+        status.set_if(Status::TARED, st.zt.tared);
+        Measurement {
+            t_ms,
+            p2_n: net,
+            gross_n: gross,
+            sigma_n: sigma,
+            friction_n: fit
+                .filter(|f| f.dof > 0 && c.at_stop.is_none())
+                .map(|f| f.friction_n),
+            a_eq_m: fit.map(|f| f.a_eq_m).filter(|_| gross.is_some()),
+            status,
+        }
+    }
+}

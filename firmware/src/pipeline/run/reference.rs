@@ -1,0 +1,174 @@
+//! The reference of the sliding length: homing at a stop (the `Home`
+//! request, the end-stop switch), the index mark (learned, then a
+//! reference wherever the rod passes it), and the weight's end stop told
+//! by the readings when the count was lost.
+
+use super::{CommandError, Pipeline, State};
+use crate::pipeline::length::Stop;
+use core::borrow::BorrowMut;
+use elastica_core::invert::{FrictionInverter, Observation, Readings};
+
+impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
+    /// With the length unreferenced and the rod at rest, whether it rests
+    /// against the weight's end stop (a = 0), and if so references the
+    /// count there. Two conditions, each ruling out what the other cannot:
+    /// the left tip reads closer to the sleeve angle than it would at a
+    /// probe length `a_p` (so a < a_p), and the axial force at `a_p` pulls
+    /// toward the stop harder than the sleeve's friction can hold (the
+    /// force grows with a, so no length below `a_p` can hold the rod
+    /// either). The counterweight's end needs no reference: no weight is
+    /// read there.
+    pub(super) fn try_reference_at_stop(
+        &mut self,
+        t_ms: u32,
+        r0: Option<Observation>,
+        re: Option<Observation>,
+    ) {
+        let st = &mut self.st;
+        let (Some(l), Some(e)) = (r0, re) else {
+            return;
+        };
+        let w = st.d.window_ms;
+        let settled = |since: u32| t_ms.wrapping_sub(since) >= w;
+        if !(settled(st.length.since_ms())
+            && settled(st.psi0.since_ms())
+            && settled(st.psie.since_ms()))
+            || st.length.fault()
+        {
+            return;
+        }
+        let inv = self.fit.borrow();
+        let c = &st.cfg;
+        let q = 1.0 / c.quad.counts_per_m;
+        let mut a_p = q;
+        while a_p < 0.25 * c.lbar_m {
+            let Some(p) = inv.psi0_at(a_p) else {
+                return;
+            };
+            if l.value - p > 4.0 * l.sigma {
+                break;
+            }
+            a_p *= 2.0;
+        }
+        if a_p >= 0.25 * c.lbar_m || c.alpha_rad - l.value > 4.0 * l.sigma {
+            return;
+        }
+        let r = Readings {
+            psi0_rad: None,
+            psie_rad: Some(e),
+            a_eq_m: Some(Observation {
+                value: a_p,
+                sigma: st.d.sigma_a_m,
+            }),
+        };
+        // The fit without the left tip: mode 3 at a_p, and the axial force
+        // of both arms there.
+        let Ok(f) = inv.fit(&r) else {
+            return;
+        };
+        if f.friction_n < -c.max_friction_n {
+            st.length.reference_at(Stop::Weight, c.lbar_m, &c.quad);
+            st.last_a_fit = None;
+        }
+    }
+
+    /// Homes the sliding length (the `Home` request): the rod rests
+    /// against the configured home stop now, so its count is referenced
+    /// there. Needs a configuration that homes (`homing` 1 or 2), a count
+    /// that has stood still for the stability window on a quiet encoder;
+    /// `NotStable` otherwise.
+    pub fn home(&mut self, t_ms: u32) -> core::result::Result<(), CommandError> {
+        // The check below needs the weighing tables.
+        if self.building() {
+            return Err(CommandError::NotStable);
+        }
+        let st = &mut self.st;
+        let settled = t_ms.wrapping_sub(st.length.since_ms()) >= st.d.window_ms;
+        if st.cfg.homing == 0 {
+            return Err(CommandError::NotAtStop);
+        }
+        if !settled || st.length.fault() || !st.length.has_count() {
+            return Err(CommandError::NotStable);
+        }
+        // At the weight's end stop the left arm is gone and its tip reads
+        // alpha: a healthy left encoder that reads clearly less (more than
+        // at 2 mm of arm, with 4 sigma to spare) says the rod is elsewhere.
+        if home_stop(st.cfg.homing) == Stop::Weight {
+            let reading = st.psi0.reading(&st.d.psi0);
+            let at_2mm = self.fit.borrow().psi0_at(2e-3);
+            if let (Some(r), Some(p)) = (reading, at_2mm) {
+                if st.cfg.alpha_rad - r.value > (st.cfg.alpha_rad - p) + 4.0 * r.sigma {
+                    return Err(CommandError::NotAtStop);
+                }
+            }
+        }
+        st.length
+            .reference_at(home_stop(st.cfg.homing), st.cfg.lbar_m, &st.cfg.quad);
+        st.last_a_fit = None;
+        st.restart_stability();
+        Ok(())
+    }
+
+    /// The index mark's length (m) once it has been learned (homed, then
+    /// over the mark) and the rod rests again: the application stores the
+    /// configuration, which holds it as `index_a_m`. Once per learning.
+    pub fn take_learned_index(&mut self, t_ms: u32) -> Option<f64> {
+        let st = &mut self.st;
+        if st.index_learned && !st.length.moving(t_ms) {
+            st.index_learned = false;
+            Some(st.cfg.index_a_m)
+        } else {
+            None
+        }
+    }
+
+    /// The sliding length (m) a count stands for under the reference in
+    /// force; `None` while not homed.
+    pub fn length_of(&self, count: i32) -> Option<f64> {
+        self.st.length.length_of(count)
+    }
+
+    /// Whether the sliding length is referenced (homed, or counting right
+    /// from start).
+    pub fn homed(&self) -> bool {
+        self.st.length.referenced()
+    }
+}
+
+/// The rod passed the length encoder's index mark, the hardware latching
+/// `count` there. With the mark's length known the count is referenced
+/// there (a reference lost to missed counts comes back; one that has
+/// drifted by more than half a count is put right); homed and not known,
+/// the mark's length is learned, for the application to store.
+pub(super) fn index_mark(st: &mut State, count: i32) {
+    if st.length.fault() {
+        return;
+    }
+    let known = st.cfg.index_a_m;
+    if known >= 0.0 {
+        let half = 0.5 / st.cfg.quad.counts_per_m;
+        let off = st
+            .length
+            .length_of(count)
+            .is_none_or(|a| (a - known).abs() > half);
+        if off {
+            st.length.reference_count(count, known, &st.cfg.quad);
+            st.last_a_fit = None;
+            st.restart_stability();
+        }
+    } else if let Some(a) = st.length.length_of(count) {
+        if (0.0..=st.cfg.lbar_m).contains(&a) {
+            st.cfg.index_a_m = a;
+            st.index_learned = true;
+        }
+    }
+}
+
+/// The end stop a `homing` key value homes at.
+pub(super) fn home_stop(homing: u8) -> Stop {
+    if homing == 2 {
+        Stop::Counterweight
+    } else {
+        Stop::Weight
+    }
+}
