@@ -270,6 +270,12 @@ pub struct SimDeviceArgs {
     /// and count both).
     #[arg(long, value_name = "T", value_parser = positive_seconds)]
     pub line_noise_every_s: Option<f64>,
+    /// Testing aid: simulated time follows stdin instead of the wall clock.
+    /// It stands still until a line `to T`, runs as fast as it can to T
+    /// simulated seconds, prints `clock T` and stands still there (still
+    /// answering); `free` hands it back to the wall clock (--speed).
+    #[arg(long)]
+    pub clock_stdin: bool,
 }
 
 /// A speed-up of simulated time over the wall clock: 0.01 to 1000.

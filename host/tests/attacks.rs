@@ -231,11 +231,20 @@ fn a_client_that_never_reads_gets_every_reply_whole_or_counted() {
     let dropped = loop {
         assert!(t0.elapsed() < Duration::from_secs(5), "no LinkStats reply");
         if let Ok(n) = p.read(&mut buf) {
+            // Replies still on their way come first (the device answers in
+            // order): counted too, whenever the line went quiet.
             if let Some(d) = buf[..n].iter().find_map(|&b| match dec.push(b) {
                 Some(Ok(Frame {
                     msg: Message::LinkStatsReply { dropped, .. },
                     ..
                 })) => Some(dropped),
+                Some(Ok(Frame {
+                    msg: Message::IdentifyReply { .. },
+                    ..
+                })) => {
+                    got += 1;
+                    None
+                }
                 _ => None,
             }) {
                 break d;

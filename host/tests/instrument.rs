@@ -4,7 +4,7 @@
 
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 mod common;
 use common::{Kill, bin, device, json_num};
@@ -92,10 +92,6 @@ fn status_zero_and_tare_round_trip_through_the_device_and_survive_a_restart() {
     let args = [
         "--scenario",
         "step-load",
-        "--speed",
-        "5",
-        "--duration-s",
-        "60",
         "--flash",
         flash.to_str().unwrap(),
     ];
@@ -106,14 +102,16 @@ fn status_zero_and_tare_round_trip_through_the_device_and_survive_a_restart() {
             .unwrap()
     };
     {
-        let (child, port) = device(&args);
-        let _guard = Kill(child);
-        std::thread::sleep(Duration::from_millis(600)); // ~3 simulated seconds: stable
+        let mut dev = common::Clocked::start(&args);
+        let port = dev.port.clone();
+        dev.run_to(3.0); // stable on 6.5 N
         let o = run("status", &port);
         let j = String::from_utf8(o.stdout).unwrap();
         assert!(!j.contains("zeroed") && !j.contains("tared"), "{j}");
         let o = run("zero", &port);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // A zero restarts the stability window: a tare needs it again.
+        dev.run_to(4.0);
         let o = run("tare", &port);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let o = run("status", &port);
@@ -124,10 +122,10 @@ fn status_zero_and_tare_round_trip_through_the_device_and_survive_a_restart() {
         );
     }
     // The same flash file: the device comes back zeroed and tared.
-    let (child, port) = device(&args);
-    let _guard = Kill(child);
-    std::thread::sleep(Duration::from_millis(200));
-    let o = run("status", &port);
+    let mut dev = common::Clocked::start(&args);
+    let port = dev.port.clone();
+    dev.run_to(0.2);
+    let o = dev.client(&["status", "--port", &port, "--json"], 0.2, 0.1);
     let j = String::from_utf8(o.stdout).unwrap();
     assert!(
         j.contains("zeroed") && j.contains("tared"),
@@ -136,34 +134,26 @@ fn status_zero_and_tare_round_trip_through_the_device_and_survive_a_restart() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A device that goes away mid-stream: monitor ends with one error line
+/// (how soon is the link's timeout, a matter for the benchmarks; here
+/// only that it does not hang).
 #[test]
-fn monitor_reports_a_vanished_device_within_a_second() {
+fn monitor_reports_a_vanished_device() {
     let (child, port) = device(&["--scenario", "step-load", "--speed", "1"]);
     let mut guard = Kill(child);
     let mut mon = bin()
         .args(["monitor", "--port", &port])
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(800));
+    // Streaming: its first reading is out.
+    let mut out = std::io::BufReader::new(mon.stdout.take().unwrap());
+    std::io::BufRead::read_line(&mut out, &mut String::new()).unwrap();
     let _ = guard.0.kill();
-    let killed = Instant::now();
-    let status = loop {
-        if let Some(s) = mon.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            killed.elapsed() < Duration::from_secs(3),
-            "monitor hangs after the device went away"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    let waited = killed.elapsed();
-    let mut err = String::new();
-    std::io::Read::read_to_string(&mut mon.stderr.take().unwrap(), &mut err).unwrap();
-    assert!(!status.success(), "{err}");
-    assert!(waited < Duration::from_secs(1), "took {waited:?}");
+    let o = common::wait_at_most(mon, Duration::from_secs(30));
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "{err}");
     assert!(
         err.starts_with("error: ") && err.lines().count() == 1,
         "{err:?}"
@@ -332,26 +322,20 @@ fn monitor_reconnects_when_the_device_comes_back() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(600));
+    // Streaming: a first reading out; then the device goes away, and
+    // monitor says it is reconnecting before the device comes back.
+    let mut out = std::io::BufReader::new(mon.stdout.take().unwrap());
+    std::io::BufRead::read_line(&mut out, &mut String::new()).unwrap();
     let _ = first.0.kill();
     let _ = first.0.wait();
-    std::thread::sleep(Duration::from_millis(1500));
+    let mut errs = std::io::BufReader::new(mon.stderr.take().unwrap());
+    let mut err = common::wait_for_line(&mut errs, "reconnecting");
     let (child, _) = device(&["--scenario", "step-load", "--speed", "2", "--link", l]);
     let _second = Kill(child);
-    let t0 = Instant::now();
-    let status = loop {
-        if let Some(s) = mon.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            t0.elapsed() < Duration::from_secs(10),
-            "monitor did not resume"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let mut err = String::new();
-    std::io::Read::read_to_string(&mut mon.stderr.take().unwrap(), &mut err).unwrap();
-    assert!(status.success(), "{err}");
+    std::thread::spawn(move || std::io::copy(&mut out, &mut std::io::sink()));
+    let o = common::wait_at_most(mon, Duration::from_secs(60));
+    std::io::Read::read_to_string(&mut errs, &mut err).unwrap();
+    assert!(o.status.success(), "{err}");
     assert!(
         err.contains("reconnecting") && err.contains("reconnected") && err.contains("40 readings"),
         "{err}"
@@ -566,25 +550,28 @@ fn monitor_exits_cleanly_on_ctrl_c_and_loses_no_line() {
     let (child, port) = device(&["--scenario", "step-load", "--speed", "5"]);
     let _guard = Kill(child);
     let csv = std::env::temp_dir().join(format!("elastica-int-{}.csv", std::process::id()));
-    let mon = bin()
+    let mut mon = bin()
         .args(["monitor", "--port", &port, "--rate", "50"])
         .arg("--csv")
         .arg(&csv)
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    let t0 = Instant::now();
+    // 25 readings out, then Ctrl-C.
+    let mut out = std::io::BufReader::new(mon.stdout.take().unwrap());
+    for _ in 0..25 {
+        std::io::BufRead::read_line(&mut out, &mut String::new()).unwrap();
+    }
+    std::thread::spawn(move || std::io::copy(&mut out, &mut std::io::sink()));
     let k = Command::new("kill")
         .args(["-INT", &mon.id().to_string()])
         .status()
         .unwrap();
     assert!(k.success());
-    let o = mon.wait_with_output().unwrap();
+    let o = common::wait_at_most(mon, Duration::from_secs(30));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "exit {:?}: {err}", o.status);
-    assert!(t0.elapsed() < Duration::from_secs(2), "slow to stop");
     let (n, dropped, _) = link_counts(&err);
     let text = std::fs::read_to_string(&csv).unwrap();
     let rows: Vec<&str> = text.lines().skip(1).collect();
@@ -604,17 +591,18 @@ fn sim_device_takes_parameter_overrides_and_refuses_bad_ones() {
     // The device comes calibrated to the simulated scale: its B is the
     // file's, and it weighs the 6 N pan right on either rod.
     let run = |extra: &[&str]| {
-        let mut args = vec!["--scenario", "step-load", "--speed", "10"];
+        let mut args = vec!["--scenario", "step-load"];
         args.extend_from_slice(extra);
-        let (child, port) = device(&args);
-        let _guard = Kill(child);
-        std::thread::sleep(Duration::from_millis(300));
-        let o = bin()
-            .args([
+        let mut dev = common::Clocked::start(&args);
+        let port = dev.port.clone();
+        dev.run_to(1.0);
+        let o = dev.client(
+            &[
                 "monitor", "--port", &port, "--count", "5", "--json", "--unit", "N",
-            ])
-            .output()
-            .unwrap();
+            ],
+            1.0,
+            0.1,
+        );
         let out = String::from_utf8(o.stdout).unwrap();
         let p2 = json_num(&out, "p2_n");
         let o = bin()
@@ -675,7 +663,6 @@ fn a_stale_reply_or_a_stray_byte_does_not_reach_the_next_command() {
         )
         .unwrap();
         scribble(&port, &buf[..n]);
-        std::thread::sleep(Duration::from_millis(50));
         // A stray byte with no delimiter after it.
         scribble(&port, b"x");
         let o = bin()

@@ -4,8 +4,16 @@
 //! `monitor`'s words and JSON.
 
 mod common;
-use common::{Kill, bin, device, json_num};
-use std::time::{Duration, Instant};
+use common::{Clocked, Kill, bin, device, json_num};
+
+/// `monitor ARGS` against `dev` standing at `from_s`, time running on in
+/// steps of `step_s` once it streams ([`Clocked::client`]): its stdout and
+/// stderr.
+fn stream(dev: &mut Clocked, args: &[&str], from_s: f64, step_s: f64) -> String {
+    let o = dev.client(args, from_s, step_s);
+    assert!(o.status.success(), "{}", text(&o));
+    text(&o)
+}
 
 fn run(args: &[&str]) -> std::process::Output {
     bin().args(args).output().unwrap()
@@ -19,9 +27,12 @@ fn text(o: &std::process::Output) -> String {
     )
 }
 
-/// `elastica status --json`: its text (for messages) and its object.
-fn status_json(port: &str) -> (String, serde_json::Value) {
-    let st = run(&["status", "--port", port, "--json"]);
+/// `elastica status --json` against `dev` standing at `from_s` (it takes
+/// one reading of the stream, at `from_s`: [`Clocked::client`]). Its text
+/// (for messages) and its object.
+fn status_json(dev: &mut Clocked, from_s: f64) -> (String, serde_json::Value) {
+    let port = dev.port.clone();
+    let st = dev.client(&["status", "--port", &port, "--json"], from_s, 0.1);
     let j = String::from_utf8_lossy(&st.stdout).to_string();
     let v = serde_json::from_str(j.trim()).unwrap_or_else(|e| panic!("{e}: {j}"));
     (j, v)
@@ -29,13 +40,12 @@ fn status_json(port: &str) -> (String, serde_json::Value) {
 
 #[test]
 fn an_instrument_that_homes_gives_no_weight_until_homed() {
-    // Sim time runs 4x: the hand reaches the weight's end stop near 5.2 s
-    // (1.3 s of wall clock) and slides the rod back from 8 s (2 s).
-    let (child, port) = device(&["--scenario", "homing", "--speed", "4"]);
-    let _g = Kill(child);
-    let t0 = Instant::now();
-    std::thread::sleep(Duration::from_millis(150));
-    let (j, v) = status_json(&port);
+    // The hand reaches the weight's end stop near 5.2 s of the scenario
+    // and slides the rod back from 8 s, to its balance by 10.5 s.
+    let mut dev = Clocked::start(&["--scenario", "homing"]);
+    let port = dev.port.clone();
+    dev.run_to(0.6);
+    let (j, v) = status_json(&mut dev, 0.6);
     assert!(v["homed"].as_str().unwrap().starts_with("no"), "{j}");
     assert!(
         v["status"].as_str().unwrap().contains("unreferenced"),
@@ -46,18 +56,20 @@ fn an_instrument_that_homes_gives_no_weight_until_homed() {
     let o = run(&["home", "--port", &port]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("push it there"), "{}", text(&o));
-    // At the stop (from 1.3 s of wall clock on): homed.
-    std::thread::sleep(Duration::from_millis(1600).saturating_sub(t0.elapsed()));
+    // At rest against the stop: homed.
+    dev.run_to(6.0);
     let o = run(&["home", "--port", &port, "--json"]);
     assert!(o.status.success(), "{}", text(&o));
-    let (j, v) = status_json(&port);
+    let (j, v) = status_json(&mut dev, 6.0);
     assert_eq!(v["homed"], "yes", "{j}");
-    // Back at the balance (from 10.5 s, 2.6 s of wall clock): weights, and
-    // the guidance in words.
-    std::thread::sleep(Duration::from_millis(3000).saturating_sub(t0.elapsed()));
-    let o = run(&["monitor", "--port", &port, "--count", "10", "--unit", "N"]);
-    let out = text(&o);
-    assert!(o.status.success(), "{out}");
+    // Back at the balance: weights, and the guidance in words.
+    dev.run_to(12.0);
+    let out = stream(
+        &mut dev,
+        &["monitor", "--port", &port, "--count", "10", "--unit", "N"],
+        12.0,
+        0.2,
+    );
     let last = out
         .lines()
         .rfind(|l| l.contains(" s "))
@@ -76,14 +88,13 @@ fn an_instrument_that_homes_gives_no_weight_until_homed() {
 
 #[test]
 fn monitor_guides_a_rod_that_ran_out_back_to_balance() {
-    // re-centre at 4x: the rod runs out at 3 s (0.75 s of wall clock),
-    // rests at the end stop until the hand moves it at 5 s (1.25 s).
-    let (child, port) = device(&["--scenario", "re-centre", "--speed", "4"]);
-    let _g = Kill(child);
-    std::thread::sleep(Duration::from_millis(1100));
-    let o = run(&["monitor", "--port", &port, "--count", "3", "--rate", "20"]);
-    let out = text(&o);
-    assert!(o.status.success(), "{out}");
+    // re-centre: the rod runs out at 3 s and rests at the end stop until
+    // the hand moves it at 5 s.
+    let mut dev = Clocked::start(&["--scenario", "re-centre"]);
+    let port = dev.port.clone();
+    dev.run_to(4.2);
+    let args = ["monitor", "--port", &port, "--count", "3", "--rate", "20"];
+    let out = stream(&mut dev, &args, 4.2, 0.05);
     // At the end stop: re-centre the rod, and where its balance is.
     assert!(out.contains("end_stop"), "{out}");
     assert!(out.contains("re-centre the rod"), "{out}");
@@ -92,25 +103,29 @@ fn monitor_guides_a_rod_that_ran_out_back_to_balance() {
         "{out}"
     );
     // JSON carries the guidance as numbers (null where there is none).
-    let o = run(&[
+    let args = [
         "monitor", "--port", &port, "--count", "3", "--rate", "20", "--json",
-    ]);
-    let out = String::from_utf8_lossy(&o.stdout).to_string();
-    let to = json_num(&out, "to_balance_m");
+    ];
+    let out = stream(&mut dev, &args, 4.5, 0.05);
+    let json = out
+        .lines()
+        .filter(|l| l.starts_with('{'))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let to = json_num(&json, "to_balance_m");
     assert!(
         to > 0.1,
         "from the weight's end stop toward a longer left arm: {out}"
     );
-    assert_eq!(json_num(&out, "limit_n"), 0.6, "{out}");
+    assert_eq!(json_num(&json, "limit_n"), 0.6, "{out}");
 }
 
 /// Zero refused on an overloaded scale says why and what to do.
 #[test]
 fn a_refused_zero_says_what_to_do() {
-    let (child, port) = device(&["--scenario", "overload", "--speed", "4"]);
-    let _g = Kill(child);
-    std::thread::sleep(Duration::from_millis(600)); // 40 N on the pan by 1 s
-    let o = run(&["zero", "--port", &port]);
+    let mut dev = Clocked::start(&["--scenario", "overload"]);
+    dev.run_to(2.4); // 40 N on the pan by 1 s
+    let o = run(&["zero", "--port", &dev.port]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let t = text(&o);
     assert!(
@@ -170,27 +185,16 @@ fn a_spring_stabilised_rod_weighs_the_sequence_by_itself() {
 /// `status` shows the stored mark.
 #[test]
 fn a_pass_over_the_stored_index_mark_homes_the_instrument() {
-    // index-mark at 4x: the hand slides the rod from 0.2 m at 0.5 s, over
-    // the mark (0.08 m) at 2.9 s (0.73 s of wall clock), to rest at 0.06 m
-    // from 3.3 s (0.83 s).
-    let (child, port) = device(&["--scenario", "index-mark", "--speed", "4"]);
-    let _g = Kill(child);
-    let t0 = Instant::now();
-    std::thread::sleep(Duration::from_millis(150));
-    let (j, v) = status_json(&port);
+    // index-mark: the hand slides the rod from 0.2 m at 0.5 s, over the
+    // mark (0.08 m) at 2.9 s, to rest at 0.06 m from 3.3 s.
+    let mut dev = Clocked::start(&["--scenario", "index-mark"]);
+    dev.run_to(0.6);
+    let (j, v) = status_json(&mut dev, 0.6);
     assert!(v["homed"].as_str().unwrap().starts_with("no"), "{j}");
     let mark = v["index_mark_m"].as_f64().unwrap();
     assert!((mark - 0.08005).abs() < 1e-9, "{j}");
-    std::thread::sleep(Duration::from_millis(1300).saturating_sub(t0.elapsed()));
-    // (A loaded machine may run the device behind its clock: a few tries.)
-    let (mut j, mut v) = status_json(&port);
-    for _ in 0..20 {
-        if v["homed"] == "yes" && v["weight_g"].is_number() {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-        (j, v) = status_json(&port);
-    }
+    dev.run_to(4.0);
+    let (j, v) = status_json(&mut dev, 4.0);
     assert_eq!(v["homed"], "yes", "{j}");
     assert!(v["weight_g"].as_f64().unwrap() > 600.0, "{j}");
 }

@@ -6,7 +6,7 @@
 //! (CSV appended, JSON that parses for every scenario).
 
 mod common;
-use common::{Kill, bin, device, json_num};
+use common::{Clocked, Kill, bin, device, json_num};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
@@ -89,23 +89,27 @@ impl Client {
         r.into_iter().next().unwrap()
     }
 
+    /// Sends a command line to `dev`, standing at `from_s`, and runs its
+    /// simulated time on in steps of 0.1 s until the one-line reply comes
+    /// (a command that waits for stability, after a zero or a new
+    /// configuration), at most 10 s on. The reply, and the time reached.
+    fn one_clocked(&mut self, dev: &mut Clocked, cmd: &str, from_s: f64) -> (String, f64) {
+        self.write(format!("{cmd}\r\n").as_bytes());
+        let mut t = from_s;
+        loop {
+            if let Some(l) = self.line(Duration::from_millis(50)) {
+                return (l, t);
+            }
+            assert!(t < from_s + 10.0, "no reply to {cmd:?} by {t} s");
+            t += 0.1;
+            dev.run_to(t);
+        }
+    }
+
     /// Discards what is on the line.
     fn drain(&mut self) {
         while self.line(Duration::from_millis(100)).is_some() {}
         self.pending.clear();
-    }
-}
-
-/// SI until the device's reading is stable (a loaded machine runs the
-/// virtual device behind its clock), at most 10 s; the stable line.
-fn stable_si(c: &mut Client) -> String {
-    let t0 = std::time::Instant::now();
-    loop {
-        let l = c.one("SI");
-        if l.starts_with("S S ") || t0.elapsed() > Duration::from_secs(10) {
-            return l;
-        }
-        std::thread::sleep(Duration::from_millis(50));
     }
 }
 
@@ -156,17 +160,10 @@ fn run_ok(args: &[&str]) -> String {
 
 #[test]
 fn every_command_answers_in_the_manuals_format() {
-    let (child, port) = device(&[
-        "--scenario",
-        "weight-sequence",
-        "--seed",
-        "3",
-        "--speed",
-        "4",
-    ]);
-    let _g = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "weight-sequence", "--seed", "3"]);
+    let port = dev.port.clone();
     let mut c = Client::open(&port);
-    std::thread::sleep(Duration::from_millis(400)); // 1.6 simulated s: settled
+    dev.run_to(1.2); // settled on the 6 N pan (6.2 N from 2 s)
     let i0 = c.ask("I0");
     assert_eq!(i0.len(), 16, "{i0:?}");
     assert_eq!(i0[0], "I0 B 0 \"I0\"\r\n");
@@ -189,7 +186,8 @@ fn every_command_answers_in_the_manuals_format() {
     let zi = c.one("ZI");
     assert!(zi == "ZI S\r\n" || zi == "ZI D\r\n", "{zi}");
     // T waits for the stability ZI restarted, then tares.
-    let t = weight(&c.one("T"), "T", 'S', "g");
+    let (t_line, now) = c.one_clocked(&mut dev, "T", 1.2);
+    let t = weight(&t_line, "T", 'S', "g");
     assert!(t.abs() <= 2.0, "{t}");
     assert_eq!(weight(&c.one("TA"), "TA", 'A', "g"), t);
     assert_eq!(c.one("TA 12.4 g"), format!("TA A {:>10} g\r\n", 12));
@@ -203,13 +201,13 @@ fn every_command_answers_in_the_manuals_format() {
     assert_eq!(c.one("XYZ"), "ES\r\n");
     c.write(b"S\x80\r\n");
     assert_eq!(c.replies("S\\x80"), ["ET\r\n"]);
-    // SIR: a reading every 100 ms until the next command (S I while the
-    // instrument restarted by @ has no weight yet).
+    // SIR: a reading every 100 ms of the device's time until the next
+    // command (S I while the instrument restarted by @ has no weight yet).
     c.write(b"SIR\r\n");
-    let t0 = Instant::now();
     let mut n = 0;
-    while t0.elapsed() < Duration::from_millis(1000) {
-        if let Some(l) = c.line(Duration::from_millis(300)) {
+    for i in 1..=10 {
+        dev.run_to(now + 0.1 * i as f64);
+        while let Some(l) = c.line(Duration::from_millis(20)) {
             assert!(
                 l.starts_with("S S ") || l.starts_with("S D ") || l == "S I\r\n",
                 "{l}"
@@ -217,16 +215,21 @@ fn every_command_answers_in_the_manuals_format() {
             n += 1;
         }
     }
-    assert!(n >= 5, "{n} readings in 1 s of wall clock (4 simulated s)");
+    assert!(
+        (9..=11).contains(&n),
+        "{n} readings in 1 s of the device's time"
+    );
     c.write(b"I4\r\n");
-    // Readings already on their way, then the I4 reply, then silence.
+    // Readings already on their way, then the I4 reply, then silence
+    // while the device's time runs on.
     loop {
         let l = c.line(Duration::from_secs(2)).expect("I4's reply");
         if l.starts_with("I4 A") {
             break;
         }
     }
-    assert!(c.line(Duration::from_millis(500)).is_none(), "SIR stopped");
+    dev.run_to(now + 1.5);
+    assert!(c.line(Duration::from_millis(50)).is_none(), "SIR stopped");
     drop(c);
     // The host tool's own command prints the same lines.
     let out = run_ok(&["sics", "--port", &port, "I4"]);
@@ -240,15 +243,16 @@ fn every_command_answers_in_the_manuals_format() {
 
 #[test]
 fn text_and_the_host_tool_take_turns_on_one_running_device() {
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "4"]);
-    let _g = Kill(child);
-    std::thread::sleep(Duration::from_millis(300));
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
+    dev.run_to(1.2); // settled on the 6 N pan (6.5 N from 2 s)
     {
         let mut c = Client::open(&port);
-        weight(&stable_si(&mut c), "S", 'S', "g");
+        weight(&c.one("SI"), "S", 'S', "g");
         assert!(c.one("I4").starts_with("I4 A"));
     }
-    let st = run_ok(&["status", "--port", &port, "--json"]);
+    let o = dev.client(&["status", "--port", &port, "--json"], 1.2, 0.1);
+    let st = String::from_utf8(o.stdout).unwrap();
     assert!(json_num(&st, "weight_g") > 600.0, "{st}");
     {
         let mut c = Client::open(&port);
@@ -257,20 +261,25 @@ fn text_and_the_host_tool_take_turns_on_one_running_device() {
         // A half line, then the host tool: its request goes through.
         c.write(b"S");
     }
-    let st = run_ok(&["status", "--port", &port, "--json"]);
+    let o = dev.client(&["status", "--port", &port, "--json"], 2.2, 0.1);
+    let st = String::from_utf8(o.stdout).unwrap();
     assert_eq!(json_num(&st, "protocol"), 1.0, "{st}");
     let cfg = run_ok(&["config", "get", "--port", &port, "b_nm2", "--json"]);
     assert_eq!(json_num(&cfg, "value"), 0.1);
     let mut c = Client::open(&port);
     c.drain();
-    weight(&stable_si(&mut c), "S", 'S', "g");
+    dev.run_to(4.0); // settled on 6.5 N
+    weight(&c.one("SI"), "S", 'S', "g");
 }
 
 #[test]
 fn ten_thousand_random_lines_each_get_one_well_formed_reply() {
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "10"]);
-    let _g = Kill(child);
-    std::thread::sleep(Duration::from_millis(300));
+    // Started on the test's clock, then on the wall's at 10x: S, Z and
+    // T wait for stability as they do at the bench.
+    let mut dev = Clocked::start(&["--scenario", "step-load", "--speed", "10"]);
+    let port = dev.port.clone();
+    dev.run_to(3.0);
+    dev.free();
     let mut c = Client::open(&port);
     c.drain();
     // A fixed xorshift: the same 10,000 lines every run. A third are
@@ -360,22 +369,16 @@ fn ten_thousand_random_lines_each_get_one_well_formed_reply() {
 #[test]
 fn grams_match_the_true_mass_and_follow_the_gravity_key() {
     // step-load: the 6 N pan, 6.5 N from 2 s on.
-    let (child, port) = device(&[
-        "--scenario",
-        "step-load",
-        "--speed",
-        "2",
-        "--duration-s",
-        "120",
-    ]);
-    let _g = Kill(child);
-    std::thread::sleep(Duration::from_millis(2000)); // 4 simulated s
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
+    dev.run_to(4.0);
     let mut c = Client::open(&port);
     let g0 = 9.806_65;
     let s = weight(&c.one("S"), "S", 'S', "g");
     let truth = 6.5 / g0 * 1000.0;
     drop(c);
-    let st = run_ok(&["status", "--port", &port, "--json"]);
+    let o = dev.client(&["status", "--port", &port, "--json"], 4.0, 0.1);
+    let st = String::from_utf8(o.stdout).unwrap();
     let sigma = json_num(&st, "sigma_g");
     // The reading's sigma, and the rounding to the 1 g display interval.
     assert!(
@@ -389,7 +392,9 @@ fn grams_match_the_true_mass_and_follow_the_gravity_key() {
     // At the equator's 9.7803 m/s^2 the same weight is more mass.
     run_ok(&["config", "set", "--port", &port, "gravity_mps2", "9.7803"]);
     let mut c = Client::open(&port);
-    let s2 = weight(&c.one("S"), "S", 'S', "g");
+    // The new configuration rebuilds the tables: S waits for them.
+    let (s2, now) = c.one_clocked(&mut dev, "S", 5.0);
+    let s2 = weight(&s2, "S", 'S', "g");
     let truth2 = 6.5 / 9.7803 * 1000.0;
     assert!(
         (s2 - truth2).abs() <= 3.0 * sigma + 0.5,
@@ -400,7 +405,8 @@ fn grams_match_the_true_mass_and_follow_the_gravity_key() {
     drop(c);
     run_ok(&["config", "set", "--port", &port, "display_unit", "kg"]);
     let mut c = Client::open(&port);
-    let kg = weight(&c.one("S"), "S", 'S', "kg");
+    let (kg, _) = c.one_clocked(&mut dev, "S", now);
+    let kg = weight(&kg, "S", 'S', "kg");
     assert!((kg - truth2 / 1000.0).abs() <= 0.002, "{kg} kg");
     let i2 = c.one("I2");
     assert_eq!(

@@ -4,7 +4,7 @@
 
 use crate::cli::DemoArgs;
 use crate::device::flash::FileFlash;
-use crate::device::virtual_device::{DeviceOptions, open_pty, run};
+use crate::device::virtual_device::{Clock, DeviceOptions, open_pty, run};
 use crate::error::{CliError, EXIT_OTHER};
 use crate::link::Link;
 use crate::link::TIMEOUT;
@@ -58,6 +58,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
         stop_after_s: Some(end + 2.0),
         line_noise_every_s: None,
         params: None,
+        clock: Clock::Wall,
     };
     let device = std::thread::spawn(move || run(pty, &opts, FileFlash::in_memory()));
     println!(

@@ -2,7 +2,7 @@
 
 use crate::cli::SimDeviceArgs;
 use crate::device::flash::FileFlash;
-use crate::device::virtual_device::{DeviceOptions, open_pty, run};
+use crate::device::virtual_device::{Clock, DeviceOptions, open_pty, run};
 use crate::error::{CliError, EXIT_OTHER};
 use crate::output::Report;
 use std::io::Write;
@@ -47,6 +47,11 @@ pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
         stop_after_s: a.duration_s,
         line_noise_every_s: a.line_noise_every_s,
         params: Some(params),
+        clock: if a.clock_stdin {
+            Clock::Stdin
+        } else {
+            Clock::Wall
+        },
     };
     run(pty, &o, flash).map_err(CliError::invalid)?;
     Ok(Report::default())

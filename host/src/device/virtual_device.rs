@@ -32,6 +32,62 @@ pub struct DeviceOptions {
     pub line_noise_every_s: Option<f64>,
     /// The simulated scale's parameters (none: the scenario's own).
     pub params: Option<elastica_sim::SimParams>,
+    /// Whose clock the simulated time follows.
+    pub clock: Clock,
+}
+
+/// Whose clock the simulated time follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clock {
+    /// The wall clock, times `speed`.
+    Wall,
+    /// The controlling process's: simulated time stands still until a
+    /// line `to T` on stdin, then runs as fast as it can to T simulated
+    /// seconds, prints `clock T` on stdout and stands still there again
+    /// (requests are answered meanwhile, at that time); `free` hands it
+    /// back to the wall clock. What a test drives, so that it meets a
+    /// scenario's window exactly, however loaded the machine.
+    Stdin,
+}
+
+/// Where the simulated time goes next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pace {
+    /// Paced to the wall clock from `start`, simulated `from_s` then.
+    Wall { start: Instant, from_s: f64 },
+    /// As fast as it can up to this simulated time (s).
+    Until(f64),
+    /// Standing still.
+    Held,
+}
+
+/// A line of the stdin clock: `to T` or `free`.
+fn clock_line(line: &str) -> Option<Result<f64, ()>> {
+    let line = line.trim();
+    if line == "free" {
+        return Some(Err(()));
+    }
+    let t: f64 = line.strip_prefix("to ")?.trim().parse().ok()?;
+    (t.is_finite() && t >= 0.0).then_some(Ok(t))
+}
+
+/// The stdin clock's requests, read on their own thread.
+fn stdin_clock() -> std::sync::mpsc::Receiver<Result<f64, ()>> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::stdin().lines() {
+            let Ok(line) = line else { break };
+            match clock_line(&line) {
+                Some(r) => {
+                    if tx.send(r).is_err() {
+                        break;
+                    }
+                }
+                None => eprintln!("clock: {line:?} is neither `to T` (seconds) nor `free`"),
+            }
+        }
+    });
+    rx
 }
 
 /// A pty pair: the device's end and the path a client opens.
@@ -82,6 +138,35 @@ fn drain(q: &mut TxQueue<TX_QUEUE>, master: &mut TTYPort) {
     }
 }
 
+/// Bytes from the host into the application, its replies queued. With
+/// the stdin clock, `tap` (a decoder of its own) says each binary request
+/// on stdout as `request 0xKK` when the application takes it, so that the
+/// test driving the clock knows when a client has asked (e.g. started its
+/// stream) before it lets time run.
+fn serve<F: embedded_storage::nor_flash::NorFlash>(
+    master: &mut TTYPort,
+    app: &mut App<F>,
+    out: &mut TxQueue<TX_QUEUE>,
+    now_ms: u32,
+    (rx, tx): (&mut [u8], &mut [u8]),
+    tap: &mut Option<elastica_proto::Decoder>,
+) {
+    if master.bytes_to_read().unwrap_or(0) > 0 {
+        if let Ok(n) = master.read(rx) {
+            // One byte at a time, as a UART delivers them: every reply has
+            // the whole buffer, however many requests came at once.
+            for &b in &rx[..n] {
+                let m = app.on_bytes(now_ms, &[b], tx);
+                queue(out, app, &tx[..m]);
+                if let Some(Some(Ok(f))) = tap.as_mut().map(|d| d.push(b)) {
+                    println!("request {:#04x}", f.msg.kind());
+                    std::io::stdout().flush().ok();
+                }
+            }
+        }
+    }
+}
+
 /// Runs the device on `flash` until the stop time (or forever).
 pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> {
     let sc = scenario(&o.scenario).ok_or_else(|| format!("unknown scenario {:?}", o.scenario))?;
@@ -117,37 +202,80 @@ pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> 
         .set_timeout(Duration::ZERO)
         .map_err(|e| e.to_string())?;
     let mut out = TxQueue::<TX_QUEUE>::new();
-    let start = Instant::now();
     let mut rx = [0u8; 1024];
     let mut tx = [0u8; 4096];
     let mut noise = o.line_noise_every_s.map(|s| LineNoise::new(s, o.seed));
+    let (mut pace, requests) = match o.clock {
+        Clock::Wall => (
+            Pace::Wall {
+                start: Instant::now(),
+                from_s: 0.0,
+            },
+            None,
+        ),
+        Clock::Stdin => (Pace::Held, Some(stdin_clock())),
+    };
+    let mut tap = requests.as_ref().map(|_| elastica_proto::Decoder::new());
     loop {
-        // Pace simulated time to the wall clock.
         let t_sim = sim.time_s();
         if o.stop_after_s.is_some_and(|t| t_sim >= t) {
             break;
         }
-        let due = Duration::from_secs_f64(t_sim / o.speed.max(1e-3));
-        if let Some(wait) = due.checked_sub(start.elapsed()) {
+        if let Some(r) = &requests {
+            if let Ok(req) = r.try_recv() {
+                pace = match req {
+                    Ok(t) => Pace::Until(t),
+                    Err(()) => Pace::Wall {
+                        start: Instant::now(),
+                        from_s: t_sim,
+                    },
+                };
+            }
+        }
+        let now_ms = (t_sim * 1000.0).round() as u32;
+        let ahead = match pace {
+            // Pace simulated time to the wall clock.
+            Pace::Wall { start, from_s } => {
+                let due = Duration::from_secs_f64((t_sim - from_s) / o.speed.max(1e-3));
+                due.checked_sub(start.elapsed())
+            }
+            Pace::Until(t) if t_sim + 5e-7 >= t => {
+                println!("clock {t:.3}");
+                std::io::stdout().flush().ok();
+                pace = Pace::Held;
+                Some(Duration::from_millis(1))
+            }
+            Pace::Until(_) => None,
+            Pace::Held => Some(Duration::from_millis(1)),
+        };
+        if let Some(wait) = ahead {
             // Ahead of time: the weighing tables first (after start or a
-            // new configuration), as a board does between samples.
+            // new configuration), as a board does between samples; and a
+            // device standing still keeps answering, at its time.
+            if pace == Pace::Held {
+                serve(
+                    &mut master,
+                    &mut app,
+                    &mut out,
+                    now_ms,
+                    (&mut rx, &mut tx),
+                    &mut tap,
+                );
+                drain(&mut out, &mut master);
+            }
             if !app.background() {
                 std::thread::sleep(wait.min(Duration::from_millis(5)));
             }
             continue;
         }
-        let now_ms = (t_sim * 1000.0).round() as u32;
-        // Bytes from the host.
-        if master.bytes_to_read().unwrap_or(0) > 0 {
-            if let Ok(n) = master.read(&mut rx) {
-                // One byte at a time, as a UART delivers them: every reply
-                // has the whole buffer, however many requests came at once.
-                for &b in &rx[..n] {
-                    let m = app.on_bytes(now_ms, &[b], &mut tx);
-                    queue(&mut out, &mut app, &tx[..m]);
-                }
-            }
-        }
+        serve(
+            &mut master,
+            &mut app,
+            &mut out,
+            now_ms,
+            (&mut rx, &mut tx),
+            &mut tap,
+        );
         // One sensor tick.
         let s = sim.next_sample().map_err(|e| e.to_string())?;
         let raw = raw_sample(&s);

@@ -48,3 +48,184 @@ impl Drop for Kill {
         let _ = self.0.wait();
     }
 }
+
+/// A virtual instrument whose simulated time the test drives
+/// (`sim-device --clock-stdin`): it stands still until [`Clocked::run_to`],
+/// so a test meets a scenario's window exactly, however loaded the
+/// machine, and never sleeps for it.
+pub struct Clocked {
+    child: Child,
+    stdin: std::process::ChildStdin,
+    stdout: BufReader<std::process::ChildStdout>,
+    /// The binary requests the device has said it took (`request 0xKK`),
+    /// not yet waited for.
+    requests: Vec<u8>,
+    /// The client's end of the pty.
+    pub port: String,
+}
+
+impl Clocked {
+    /// Starts one, standing still at 0 s.
+    pub fn start(args: &[&str]) -> Clocked {
+        let mut child = bin()
+            .arg("sim-device")
+            .arg("--clock-stdin")
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let stdin = child.stdin.take().unwrap();
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        stdout.read_line(&mut line).unwrap();
+        let port = line
+            .trim()
+            .strip_prefix("port: ")
+            .unwrap_or_else(|| panic!("first line was {line:?}"))
+            .to_string();
+        Clocked {
+            child,
+            stdin,
+            stdout,
+            requests: Vec::new(),
+            port,
+        }
+    }
+
+    /// Runs simulated time to `t_s` (s) and returns once the device
+    /// stands there.
+    pub fn run_to(&mut self, t_s: f64) {
+        use std::io::Write;
+        writeln!(self.stdin, "to {t_s}").unwrap();
+        self.stdin.flush().unwrap();
+        while self.next_line() != Some(0) {}
+    }
+
+    /// The device's next line: `Some(0)` for its clock standing, the kind
+    /// of a request it took (kept for [`Clocked::wait_request`]).
+    fn next_line(&mut self) -> Option<u8> {
+        let mut line = String::new();
+        assert!(
+            self.stdout.read_line(&mut line).unwrap() > 0,
+            "the device ended"
+        );
+        if line.starts_with("clock ") {
+            return Some(0);
+        }
+        let kind = line
+            .trim()
+            .strip_prefix("request 0x")
+            .and_then(|k| u8::from_str_radix(k, 16).ok())?;
+        self.requests.push(kind);
+        None
+    }
+
+    /// Returns once the device has taken a binary request of `kind`
+    /// (its clock standing meanwhile).
+    pub fn wait_request(&mut self, kind: u8) {
+        loop {
+            if let Some(i) = self.requests.iter().position(|&k| k == kind) {
+                self.requests.drain(..=i);
+                return;
+            }
+            self.next_line();
+        }
+    }
+
+    /// Hands the device back to the wall clock.
+    pub fn free(&mut self) {
+        use std::io::Write;
+        writeln!(self.stdin, "free").unwrap();
+        self.stdin.flush().unwrap();
+    }
+
+    /// Stops it (as a pulled plug: killed).
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Drop for Clocked {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+impl Clocked {
+    /// Runs simulated time on in steps of `step_s` while `client` runs
+    /// (up to `until_s`): what a streaming client needs once it has said it
+    /// streams ([`wait_for_line`]), the readings then all taken at known
+    /// simulated times. Whether the client ended.
+    pub fn run_while(
+        &mut self,
+        client: &mut Child,
+        from_s: f64,
+        step_s: f64,
+        until_s: f64,
+    ) -> bool {
+        let mut t = from_s;
+        while t < until_s {
+            if client.try_wait().unwrap().is_some() {
+                return true;
+            }
+            t += step_s;
+            self.run_to(t);
+        }
+        client.try_wait().unwrap().is_some()
+    }
+}
+
+/// Reads `from` line by line until one contains `what`; every line read,
+/// joined. Panics if `from` ends first.
+pub fn wait_for_line(from: &mut impl BufRead, what: &str) -> String {
+    let mut all = String::new();
+    loop {
+        let mut line = String::new();
+        assert!(
+            from.read_line(&mut line).unwrap() > 0,
+            "ended before {what:?}: {all}"
+        );
+        all.push_str(&line);
+        if line.contains(what) {
+            return all;
+        }
+    }
+}
+
+/// Waits for `child` to end, at most `limit` (a guard against a hang, not
+/// a timing the test relies on).
+pub fn wait_at_most(child: Child, limit: std::time::Duration) -> std::process::Output {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child.wait_with_output());
+    });
+    rx.recv_timeout(limit)
+        .unwrap_or_else(|_| panic!("still running after {limit:?}: it hangs"))
+        .unwrap()
+}
+
+impl Clocked {
+    /// Runs `elastica ARGS`, a command that reads the stream (`status`,
+    /// `monitor`), against the device standing at `from_s`: once the
+    /// device has taken its StreamStart, simulated time runs on in steps of
+    /// `step_s` until the command ends (at most 30 s on), so its readings
+    /// are the scenario's from `from_s` on, however slow the machine. Its
+    /// output.
+    pub fn client(&mut self, args: &[&str], from_s: f64, step_s: f64) -> std::process::Output {
+        let mut child = bin()
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        self.wait_request(elastica_proto::kind::STREAM_START);
+        assert!(
+            self.run_while(&mut child, from_s, step_s, from_s + 30.0),
+            "{args:?} still runs 30 s on"
+        );
+        child.wait_with_output().unwrap()
+    }
+}
