@@ -4,6 +4,11 @@
 //! Bulirsch routines fed the complementary modulus) as well as its
 //! Legendre-form ones. Run: `cargo bench -p elastica-core --bench elliptic`.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+// criterion_group! makes a public function without documentation.
+#![allow(missing_docs)]
+
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use elastica_core::elliptic::{ellip_e_inc, ellip_f, ellip_k, k_minus_f};
 use std::f64::consts::FRAC_PI_2;

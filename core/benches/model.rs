@@ -4,6 +4,11 @@
 //! crate (the Rust twin of tools/bench/mode2_scipy.py).
 //! Run: `cargo bench -p elastica-core --bench model`.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+// criterion_group! makes a public function without documentation.
+#![allow(missing_docs)]
+
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use elastica_core::invert::{self, Observation, Readings};
 use elastica_core::range::p2_min;

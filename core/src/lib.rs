@@ -29,11 +29,7 @@
 //! Nothing here panics on any input: failures are typed [`Error`]s, and no
 //! weight is ever NaN or infinite.
 #![no_std]
-#![deny(missing_docs)]
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
-)]
+// Lints: the workspace's [lints] table (Cargo.toml).
 
 mod arm;
 mod arms;

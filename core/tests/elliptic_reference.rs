@@ -5,6 +5,9 @@
 //! 4 ulp for K, E, F, E(phi) and K - F; 4 eps * max(1, |u|) absolute for
 //! sn, cn, dn and am.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use elastica_core::elliptic::{ellip_e, ellip_e_inc, ellip_f, ellip_k, jacobi, k_minus_f};
 
 #[path = "common/elliptic_table.rs"]

@@ -2,6 +2,9 @@
 //! domain of the round-trip tests, with noisy readings of rods held off
 //! equilibrium by friction.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use elastica_core::invert::{FrictionInverter, Observation, Readings, fused_with_friction};
 use elastica_core::range::p2_min;
 use elastica_core::{Error, Scale, axial_state, equilibrium};

@@ -1,6 +1,9 @@
 //! The figures and claims of section 7 of the notes, and the reference
 //! values recorded in PHYSICS.md.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use elastica_core::range::{p2_min, steelyard_crossover};
 use elastica_core::{Error, Scale, equilibrium, sensitivity, steelyard_sensitivity};
 

@@ -9,6 +9,9 @@
 //! C = 32 and kappa the mode's reported condition number, which is below
 //! 1e-12 wherever kappa < 140 (well conditioned).
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use elastica_core::invert::{self, Observation, Readings};
 use elastica_core::range::p2_min;
 use elastica_core::{Scale, equilibrium};

@@ -3,6 +3,9 @@
 //! equilibria, moments, sensitivity, minimum weights, and every inversion
 //! fed the reference readings.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 mod common;
 use common::{rel, scale_reference};
 use elastica_core::invert::{self, Observation, Readings};

@@ -6,6 +6,9 @@
 //! stability. Finding: Pi has a MAXIMUM at the frictionless equilibrium, so
 //! the scale is unstable in sliding and only sleeve friction holds the rod.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 mod common;
 use common::scale_reference;
 use elastica_core::{Scale, axial_state, equilibrium, sliding_stiffness};

@@ -2,11 +2,7 @@
 //! host-testable: drivers on embedded-hal 1.0 traits and (next) the sans-IO
 //! measurement application.
 #![no_std]
-#![deny(missing_docs)]
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
-)]
+// Lints: the workspace's [lints] table (Cargo.toml).
 
 /// Logs through defmt with the `defmt` feature, and compiles to nothing
 /// without it.

@@ -8,6 +8,9 @@
 //! and must load forever. The log format (5) is checked byte for byte
 //! besides, so that a change of its layout cannot go unnoticed.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use elastica_firmware::app::App;
 use elastica_firmware::pipeline::config::{AngleCal, LengthCal};
 use elastica_firmware::pipeline::{Config, ZeroTare};

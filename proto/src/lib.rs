@@ -6,16 +6,9 @@
 //! [`Message::Unknown`]; only encoding into a too-small buffer fails, and
 //! it fails with an error. The format is specified in `PROTOCOL.md`.
 #![no_std]
-#![deny(missing_docs)]
-#![cfg_attr(
-    not(test),
-    deny(
-        clippy::unwrap_used,
-        clippy::expect_used,
-        clippy::panic,
-        clippy::indexing_slicing
-    )
-)]
+// Lints: the workspace's [lints] table (Cargo.toml), and here the one
+// only proto keeps, every byte coming from the wire.
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 pub mod cobs;
 pub mod config_key;

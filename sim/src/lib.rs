@@ -17,7 +17,7 @@
 //! `elastica_core::axial_state`. The rod rests only where static friction
 //! holds the axial force.
 #![no_std]
-#![deny(missing_docs)]
+// Lints: the workspace's [lints] table (Cargo.toml).
 
 pub mod events;
 pub mod mechanics;

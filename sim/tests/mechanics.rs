@@ -1,6 +1,9 @@
 //! The sliding dynamics against what the force law predicts independently
 //! of the integrator (core's axial_state, root finding, linear theory).
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use elastica_core::{Scale, axial_state, equilibrium, sliding_stiffness};
 use elastica_sim::mechanics::{Loads, Motion, Rod, moving_mass, step};
 use elastica_sim::{SimParams, Simulator, Timeline};

@@ -1,6 +1,9 @@
 //! Sensor models measured from long traces against their configured
 //! values, and the quadrature edge sequence decoded back to the position.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use elastica_sim::sensors::{angle_code, code_angle};
 use elastica_sim::{EventKind, Fault, Sample, SensorId, SimParams, Simulator, Timeline, scenario};
 

@@ -1,6 +1,9 @@
 //! Scenarios and the trace format: reproducible from (name, seed), every
 //! parameter recorded, every column with its unit.
 
+// Helpers outside #[test] functions fail a test by unwrapping too.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use elastica_sim::trace::{COLUMNS, VERSION, write_header, write_row};
 use elastica_sim::{NAMES, Simulator, scenario};
 
