@@ -248,34 +248,24 @@ pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> 
             Pace::Until(_) => None,
             Pace::Held => Some(Duration::from_millis(1)),
         };
+        // Bytes from the host at each sample, and all the while a device
+        // standing still keeps answering, at its time.
+        let held = pace == Pace::Held;
+        if ahead.is_none() || held {
+            let bufs = (&mut rx[..], &mut tx[..]);
+            serve(&mut master, &mut app, &mut out, now_ms, bufs, &mut tap);
+        }
         if let Some(wait) = ahead {
-            // Ahead of time: the weighing tables first (after start or a
-            // new configuration), as a board does between samples; and a
-            // device standing still keeps answering, at its time.
-            if pace == Pace::Held {
-                serve(
-                    &mut master,
-                    &mut app,
-                    &mut out,
-                    now_ms,
-                    (&mut rx, &mut tx),
-                    &mut tap,
-                );
+            if held {
                 drain(&mut out, &mut master);
             }
+            // Ahead of time: the weighing tables first (after start or a
+            // new configuration), as a board does between samples.
             if !app.background() {
                 std::thread::sleep(wait.min(Duration::from_millis(5)));
             }
             continue;
         }
-        serve(
-            &mut master,
-            &mut app,
-            &mut out,
-            now_ms,
-            (&mut rx, &mut tx),
-            &mut tap,
-        );
         // One sensor tick.
         let s = sim.next_sample().map_err(|e| e.to_string())?;
         let raw = raw_sample(&s);
