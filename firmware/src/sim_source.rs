@@ -70,6 +70,7 @@ pub fn config_for(p: &elastica_sim::SimParams) -> crate::pipeline::Config {
     c.spring_rest_m = r.spring_rest_m;
     // An index mark learned before (the simulated one's true length).
     if p.quad.index_at_m >= 0.0 {
+        c.quad_index = 1;
         let q = &p.quad;
         c.index_a_m =
             ((libm::floor(q.index_at_m * q.counts_per_m) + 0.5) / q.counts_per_m).min(r.lbar_m);

@@ -83,6 +83,8 @@ fn written() -> Config {
         spring_n_per_m: 120.0,
         spring_rest_m: 0.2,
         index_a_m: 0.3,
+        // No format before the log stored it: today's default.
+        quad_index: 0,
     }
 }
 
@@ -205,9 +207,10 @@ fn format_1_of_firmware_0_1_keeps_its_calibration() {
 
 /// The log (format 5) as this firmware writes it: a first save on an
 /// erased flash writes the whole record as the first batch of sector 0.
-/// The bytes are checked exactly (`ELASTICA_WRITE_GOLDEN=1` writes the
-/// file anew, for a deliberate change of the layout, which must then keep
-/// reading the old file too).
+/// The bytes are checked exactly. A new key changes them (one more item):
+/// keep the old file under a name of its own, with a test that it still
+/// loads (as `format5-38keys.hex` below), and write the new one with
+/// `ELASTICA_WRITE_GOLDEN=1`.
 #[test]
 fn format_5_the_log_byte_for_byte() {
     use elastica_firmware::record;
@@ -268,4 +271,12 @@ fn the_first_save_migrates_a_record_into_the_log() {
         zero_tare(),
         "a stability band keeps the zero and tare"
     );
+}
+
+/// The log as firmware 0.4 first wrote it, with 38 keys (before
+/// `quad_index`): it loads with everything, the key it lacks (a setting)
+/// at its default.
+#[test]
+fn format_5_of_38_keys_takes_the_default_of_a_newer_setting() {
+    check("format5-38keys", written(), zero_tare());
 }

@@ -107,9 +107,10 @@ impl ConfigKey {
 }
 
 /// The baud rates a board offers.
-pub const BAUD_RATES: [f64; 8] = [
-    1200.0, 2400.0, 4800.0, 9600.0, 19200.0, 38400.0, 57600.0, 115200.0,
-];
+///
+/// 1200 baud is none: at the STM32's 96 to 100 MHz bus clock its divisor
+/// does not fit USART's 16-bit BRR.
+pub const BAUD_RATES: [f64; 7] = [2400.0, 4800.0, 9600.0, 19200.0, 38400.0, 57600.0, 115200.0];
 
 /// The sense of rotation or counting: +1 or -1.
 const SENSE: [f64; 2] = [-1.0, 1.0];
@@ -168,8 +169,8 @@ keys! {
         .only(&[0.0, 1.0, 2.0, 3.0, 4.0]).keeps();
     /// Baud rate of the board's serial line (8N1), in force from the next
     /// start.
-    BAUD = 13: ConfigKey::real("baud", "baud", 115200.0, (1200.0, 115200.0),
-        "baud rate of the board's serial line, 8N1, from the next start (1200 to 115200)")
+    BAUD = 13: ConfigKey::real("baud", "baud", 115200.0, (2400.0, 115200.0),
+        "baud rate of the board's serial line, 8N1, from the next start (2400 to 115200)")
         .only(&BAUD_RATES).keeps();
     /// Resolution of the left-tip angle encoder (bits, 8 to 16).
     PSI0_BITS = 14: ConfigKey::real("psi0_bits", "bits", 14.0, (8.0, 16.0),
@@ -257,6 +258,12 @@ keys! {
     /// Zero tracking gain (1).
     ZERO_TRACKING_GAIN = 38: ConfigKey::real("zero_tracking_gain", "1", 0.01, (0.0, 1.0),
         "zero tracking: fraction of the zero error corrected per sample, 0 (off) to 1 (1)").keeps();
+    /// Whether the sliding-length encoder has an index mark: 0 none (the
+    /// index input is ignored, as a floating pin would give noise edges),
+    /// 1 one mark on the scale.
+    QUAD_INDEX = 39: ConfigKey::real("quad_index", "code", 0.0, (0.0, 1.0),
+        "index mark of the sliding-length encoder: 0 none (its input ignored), 1 one mark on the scale")
+        .only(&[0.0, 1.0]).whole();
 }
 
 /// The key of this name.

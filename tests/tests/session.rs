@@ -484,3 +484,22 @@ fn a_record_of_firmware_0_3_keeps_its_calibration() {
     assert_eq!((d.b_nm2, d.baud, d.quad.zero_count), (0.0987, 9600, 1234));
     assert_eq!(d.scale_interval_n, 0.05);
 }
+
+/// A record of earlier firmware set to 1200 baud, a rate this firmware no
+/// longer offers (it does not fit the STM32's divisor): the baud rate
+/// takes its default, the calibration, zero and tare are kept.
+#[test]
+fn a_record_at_1200_baud_keeps_its_calibration() {
+    let mut b = common::golden_payload("format4");
+    let baud = 8 * 29 + 6 + 4;
+    b[baud..baud + 4].copy_from_slice(&1200u32.to_le_bytes());
+    let mut flash = SimFlash::new();
+    common::write_legacy(&mut flash, 0, 4, 1, &b);
+    let app = App::new(store(flash), 1);
+    let c = app.pipeline().config();
+    assert_eq!(
+        (c.baud, c.b_nm2, c.psi0.offset_rad),
+        (115_200, 0.0987, 0.012)
+    );
+    assert!(app.pipeline().zero_tare().tared);
+}

@@ -15,6 +15,7 @@
 
 use crate::pipeline::config::code_rad;
 use crate::pipeline::{Config, config::LengthCal};
+use elastica_proto::config_key::KEYS;
 use elastica_proto::unit::Unit;
 
 /// The f64 fields of formats 2 to 4, in their stored order (a format
@@ -112,7 +113,7 @@ fn decode_floats(b: &[u8], n: usize) -> Option<Config> {
             c.homing = *h;
         }
     }
-    c.validate().ok().map(|_| c)
+    checked(c)
 }
 
 /// Reads a format-1 configuration (firmware 0.1): its calibration is
@@ -161,5 +162,18 @@ pub fn decode_v1(b: &[u8]) -> Option<Config> {
         direction: i16::from_le_bytes([b[o + 10], b[o + 11]]) as i8,
         noise_m: noise(f(11), 1.0 / f(9)),
     };
+    checked(c)
+}
+
+/// A decoded configuration as this firmware takes it: a setting out of
+/// its domain (a value this firmware no longer offers, as 1200 baud) at
+/// its default, the calibration as it was; `None` when it does not
+/// validate then (a calibration value out of its domain, a NaN B).
+fn checked(mut c: Config) -> Option<Config> {
+    for k in KEYS.iter().filter(|k| !k.calibration) {
+        if !c.get_key(k.id).is_some_and(|v| k.accepts(v)) {
+            let _ = c.set_key(k.id, k.default);
+        }
+    }
     c.validate().ok().map(|_| c)
 }

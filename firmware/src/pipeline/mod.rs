@@ -43,6 +43,12 @@
 //! * **End stops**: within `end_margin_m` of either end. At the weight's
 //!   end (a = 0) the whole rod is the right arm and the weight is read as
 //!   anywhere else; the held force is the stop's, not the sleeve's.
+//! * **Reference inputs**: the end-stop switch homes only once it has read
+//!   closed for [`HOME_SWITCH_SAMPLES`] in a row with the rod at rest, and,
+//!   while the length is referenced, only near the home stop; the index
+//!   input counts only with an index configured (`quad_index`), and, while
+//!   referenced, a capture more than [`INDEX_WINDOW_COUNTS`] from the
+//!   mark's expected place is a noise edge.
 //! * **Faults**: [`angle`] and [`length`] say when each encoder is
 //!   faulty; counts lost while the rod ran leave the length
 //!   unreferenced until the rod rests against the weight's end stop (told
@@ -64,8 +70,8 @@ pub mod zero;
 
 pub use config::{Config, ConfigError};
 pub use run::{
-    AngleSample, CommandError, Guidance, Measurement, NEAR_BREAKAWAY_FRACTION, Pipeline, RawSample,
-    scale_of,
+    AngleSample, CommandError, Guidance, HOME_SWITCH_SAMPLES, INDEX_WINDOW_COUNTS, Measurement,
+    NEAR_BREAKAWAY_FRACTION, Pipeline, RawSample, scale_of,
 };
 pub use status::{Range, Status};
 pub use zero::ZeroTare;

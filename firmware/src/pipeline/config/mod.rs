@@ -116,6 +116,10 @@ pub struct Config {
     /// after homing and stored; negative when none is known
     /// (`elastica_proto::config_key::INDEX_A_M`).
     pub index_a_m: f64,
+    /// Whether the length encoder has an index mark
+    /// (`elastica_proto::config_key::QUAD_INDEX`): 0 none, its input
+    /// ignored; 1 one mark on the scale.
+    pub quad_index: u8,
 }
 
 /// A configuration value out of its domain.
@@ -242,6 +246,7 @@ impl Default for Config {
             spring_n_per_m: 0.0,
             spring_rest_m: 0.0,
             index_a_m: 0.0,
+            quad_index: 0,
         };
         for k in KEYS {
             // Every default is in its key's domain (the schema's test), so
@@ -297,6 +302,7 @@ impl Config {
             key::END_MARGIN_M => Real(&mut self.end_margin_m),
             key::ZERO_TRACKING_BAND_E => Real(&mut self.zero_tracking_band_e),
             key::ZERO_TRACKING_GAIN => Real(&mut self.zero_tracking_gain),
+            key::QUAD_INDEX => Byte(&mut self.quad_index),
             _ => return None,
         })
     }

@@ -8,7 +8,9 @@ mod commands;
 mod reference;
 mod weigh;
 
-use reference::{home_stop, index_mark};
+pub use reference::{HOME_SWITCH_SAMPLES, INDEX_WINDOW_COUNTS};
+
+use reference::{home_switch, index_mark};
 use weigh::weigh;
 
 use super::angle::{AngleModel, AngleTrack};
@@ -189,6 +191,8 @@ struct State {
     last_a: Option<f64>,
     /// An index mark's length learned and not yet taken for storing.
     index_learned: bool,
+    /// Samples in a row the end-stop switch has read closed.
+    switch_run: u16,
 }
 
 impl State {
@@ -232,6 +236,7 @@ impl State {
             last_stable: false,
             last_a: None,
             index_learned: false,
+            switch_run: 0,
         }
     }
 
@@ -378,13 +383,11 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         if let Some(c) = raw.quad_index {
             index_mark(st, c);
         }
-        if raw.home_switch && st.cfg.homing != 0 && !st.length.moving(t_ms) {
-            // At rest against the home stop, its switch closed: referenced
-            // there, this count (not while the rod passes the switch's
-            // travel on its way in or out).
-            st.length
-                .reference_at(home_stop(st.cfg.homing), st.cfg.lbar_m, &st.cfg.quad);
-        }
+        // At rest against the home stop, its switch held closed:
+        // referenced there (not while the rod passes the switch's travel on
+        // its way in or out, nor on a noisy sample).
+        let moving = st.length.moving(t_ms);
+        home_switch(st, raw.home_switch, moving);
         let moving = st.length.moving(t_ms);
         let mut dirty = st.weighing.is_none();
         if let Some(s) = raw.psi0 {

@@ -140,18 +140,28 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
 /// there (a reference lost to missed counts comes back; one that has
 /// drifted by more than half a count is put right); homed and not known,
 /// the mark's length is learned, for the application to store.
+///
+/// Only with an index configured (`quad_index` 1): without one the input
+/// may float and its noise edges mean nothing. Referenced, a capture is
+/// taken only within [`INDEX_WINDOW_COUNTS`] of where the mark is
+/// expected (a count or two of drift is put right; further off it is a
+/// noise edge, ignored).
 pub(super) fn index_mark(st: &mut State, count: i32) {
-    if st.length.fault() {
+    if st.cfg.quad_index == 0 || st.length.fault() {
         return;
     }
     let known = st.cfg.index_a_m;
+    let q = 1.0 / st.cfg.quad.counts_per_m;
     if known >= 0.0 {
-        let half = 0.5 / st.cfg.quad.counts_per_m;
-        let off = st
-            .length
-            .length_of(count)
-            .is_none_or(|a| (a - known).abs() > half);
-        if off {
+        let take = match st.length.length_of(count) {
+            // Lost: the mark references it again.
+            None => true,
+            Some(a) => {
+                let off = (a - known).abs();
+                off > 0.5 * q && off <= INDEX_WINDOW_COUNTS * q
+            }
+        };
+        if take {
             st.length.reference_count(count, known, &st.cfg.quad);
             st.last_a_fit = None;
             st.restart_stability();
@@ -161,6 +171,39 @@ pub(super) fn index_mark(st: &mut State, count: i32) {
             st.cfg.index_a_m = a;
             st.index_learned = true;
         }
+    }
+}
+
+/// How far (counts) from where a referenced length expects it an index
+/// capture is still the mark.
+pub const INDEX_WINDOW_COUNTS: f64 = 4.0;
+
+/// How many samples in a row the end-stop switch must read closed before
+/// it homes (a single noisy sample does not).
+pub const HOME_SWITCH_SAMPLES: u16 = 20;
+
+/// The end-stop switch at the home stop, this sample: closed for
+/// [`HOME_SWITCH_SAMPLES`] in a row with the rod at rest, it references
+/// the count at the stop; while the length is referenced, only when it
+/// reads the rod near that stop (within twice the end margin and 8
+/// counts), so that a stray closure elsewhere moves nothing.
+pub(super) fn home_switch(st: &mut State, closed: bool, moving: bool) {
+    st.switch_run = if closed {
+        st.switch_run.saturating_add(1)
+    } else {
+        0
+    };
+    if st.switch_run < HOME_SWITCH_SAMPLES || st.cfg.homing == 0 || moving {
+        return;
+    }
+    let stop = home_stop(st.cfg.homing);
+    let at = match stop {
+        Stop::Weight => 0.0,
+        Stop::Counterweight => st.cfg.lbar_m,
+    };
+    let near = 2.0 * st.cfg.end_margin_m + 8.0 / st.cfg.quad.counts_per_m;
+    if st.length.length().is_none_or(|a| (a - at).abs() <= near) {
+        st.length.reference_at(stop, st.cfg.lbar_m, &st.cfg.quad);
     }
 }
 
