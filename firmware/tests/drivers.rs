@@ -117,3 +117,67 @@ fn sixteen_bit_counter_extends_across_wraps() {
     }
     assert_eq!(e.value(), 300_000);
 }
+
+/// The magnet watch reads at its fixed rate, takes a field that is too
+/// weak (or a failed read) as a bad magnet, and marks that encoder's
+/// samples invalid until the diagnostics are good again.
+#[test]
+fn a_bad_magnet_makes_its_samples_invalid() {
+    use elastica_firmware::drivers::as5048a::{Diagnostics, MagnetWatch};
+    use elastica_firmware::pipeline::AngleSample;
+    let mut w = MagnetWatch::new();
+    assert!(w.due(5));
+    assert!(!w.due(104));
+    assert!(w.due(105));
+    let mut wrap = MagnetWatch::new();
+    assert!(
+        wrap.due(u32::MAX - 10) && !wrap.due(u32::MAX) && wrap.due(89),
+        "across the wrap"
+    );
+    let good = Diagnostics {
+        agc: 0x40,
+        ready: true,
+        cordic_overflow: false,
+        field_high: false,
+        field_low: false,
+    };
+    let s = AngleSample {
+        code: 1234,
+        valid: true,
+    };
+    assert_eq!(w.ok(), None);
+    assert!(w.vet(s).valid, "not read yet: taken as it is");
+    w.update::<()>(Ok(Diagnostics {
+        field_low: true,
+        ..good
+    }));
+    assert_eq!(w.ok(), Some(false));
+    assert_eq!(
+        w.vet(s),
+        AngleSample {
+            code: 1234,
+            valid: false
+        }
+    );
+    w.update::<()>(Ok(good));
+    assert!(w.vet(s).valid);
+    w.update(Err(()));
+    assert!(!w.vet(s).valid, "a failed read is a bad magnet");
+    for bad in [
+        Diagnostics {
+            ready: false,
+            ..good
+        },
+        Diagnostics {
+            cordic_overflow: true,
+            ..good
+        },
+        Diagnostics {
+            field_high: true,
+            ..good
+        },
+    ] {
+        assert!(!bad.magnet_ok(), "{bad:?}");
+    }
+    assert!(good.magnet_ok());
+}

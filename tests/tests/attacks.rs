@@ -615,3 +615,73 @@ fn a_record_without_b_gives_no_weight_until_b_is_set() {
     assert!(!app.pipeline().uncalibrated(), "stored");
     assert_eq!(app.pipeline().config().b_nm2, good.b_nm2);
 }
+
+/// A magnet the board reads as bad: SelfTest fails its bit (6 for the
+/// right tip) while the other passes (5); the encoder's samples, vetted
+/// invalid, give a fault and no weight.
+#[test]
+fn a_bad_magnet_is_reported_and_gives_no_weight() {
+    use elastica_firmware::drivers::as5048a::{Diagnostics, MagnetWatch};
+    let sc = elastica_sim::scenario("step-load").unwrap();
+    let cfg = elastica_firmware::sim_source::config_for(&sc.params);
+    let mut s = store(SimFlash::new());
+    record::write(&mut s, &cfg, &ZeroTare::default()).unwrap();
+    let mut app = App::new(store(s.release()), 1);
+    match only(ask(&mut app, 1, Message::SelfTest)) {
+        Message::SelfTestReply { passed, failed } => {
+            assert_eq!((passed | failed) & 0b110_0000, 0, "not read: neither bit")
+        }
+        m => panic!("{m:?}"),
+    }
+    let mut watch = MagnetWatch::new();
+    let weak = Diagnostics {
+        agc: 255,
+        ready: true,
+        cordic_overflow: false,
+        field_high: false,
+        field_low: true,
+    };
+    let mut sim = elastica_sim::Simulator::new(sc.params, sc.timeline, 1).unwrap();
+    let mut tx = [0u8; 4096];
+    let (mut weights, mut faulted) = (0, 0);
+    while let Ok(smp) = sim.next_sample() {
+        if smp.t_s > 4.0 {
+            break;
+        }
+        let now = elastica_firmware::sim_source::now_ms(&smp);
+        // The magnet is lost at 2.5 s.
+        if watch.due(now) {
+            watch.update::<()>(Ok(if smp.t_s < 2.5 {
+                Diagnostics {
+                    field_low: false,
+                    agc: 60,
+                    ..weak
+                }
+            } else {
+                weak
+            }));
+            app.report_magnets(Some(true), watch.ok());
+        }
+        let mut raw = elastica_firmware::sim_source::raw_sample(&smp);
+        raw.psie = raw.psie.map(|a| watch.vet(a));
+        app.on_sample(now, raw, &mut tx);
+        let m = app.last().unwrap();
+        if smp.t_s > 3.0 {
+            weights += m.p2_n.is_some() as u32;
+            faulted += m.status.has(Status::FAULT_PSIE) as u32;
+        }
+    }
+    assert_eq!(weights, 0, "a weight from an encoder without its magnet");
+    assert!(faulted > 100, "{faulted}");
+    match only(ask(&mut app, 2, Message::SelfTest)) {
+        Message::SelfTestReply { passed, failed } => {
+            assert_eq!(
+                passed & 0b110_0000,
+                0b010_0000,
+                "the left tip's magnet passes"
+            );
+            assert_eq!(failed & 0b110_0000, 0b100_0000, "the right tip's fails");
+        }
+        m => panic!("{m:?}"),
+    }
+}

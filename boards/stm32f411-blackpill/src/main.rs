@@ -4,8 +4,10 @@
 //! measurement logic. Pinout and flashing: README.md in this folder.
 //!
 //! * Angles: two AS5048A on SPI1 (PA5 SCK, PA6 MISO, PA7 MOSI; chip
-//!   selects PB0 for psi0, PB1 for psie), SPI mode 1 at 1 MHz, one read of
-//!   each per millisecond.
+//!   selects PB0 for psi0, PB1 for psie), SPI mode 1 at 781 kHz (1 MHz
+//!   asked, 100 MHz / 128), one read of each per millisecond; each one's
+//!   diagnostics (the magnet) every 100 ms, its samples invalid while the
+//!   magnet is bad.
 //! * Sliding length: the quadrature encoder on TIM2 in encoder mode (PA15
 //!   channel 1, PB3 channel 2), a 32-bit hardware counter: no edge is
 //!   missed at any speed the rod can move. (The hardware counts x4 and has
@@ -20,14 +22,17 @@
 //!   at power-up, so there is no weight until the rod has been pushed
 //!   against the stop (or `elastica home`).
 //! * Index mark of the length encoder (Z, if it has one): PB10, TIM2's
-//!   channel 3 capturing the count at the mark. Homed once at a stop, the
+//!   channel 3 capturing the count at the mark, pulled up and filtered,
+//!   used only with `quad_index` 1. Homed once at a stop, the
 //!   instrument learns the mark's length and stores it (`index_a_m`);
 //!   after later starts one pass over the mark homes it.
-//! * Store: flash sectors 6 and 7 (two power-fail-safe slots).
+//! * Store: flash sectors 6 and 7, the firmware's append-only log (an
+//!   erase only when a sector fills).
 //! * Log: defmt over RTT (`probe-rs run` prints it).
 //! * Watchdog: the IWDG, fed every pass of the main loop, 8 s period (a
-//!   flash sector erase stalls the CPU for up to 2 s; the per-scale tables
-//!   are built a step at a time whenever the loop is idle).
+//!   128 KiB sector erase at x8 stalls the CPU for up to 4 s, once in some
+//!   2,000 saves; the per-scale tables are built a step at a time whenever
+//!   the loop is idle), stopped while a debugger halts the core.
 //! * Clock: 25 MHz crystal, 100 MHz core; SysTick counts milliseconds.
 #![no_std]
 #![no_main]
@@ -41,7 +46,7 @@ use cortex_m_rt::{entry, exception};
 use defmt_rtt as _;
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
-use elastica_firmware::drivers::as5048a::As5048a;
+use elastica_firmware::drivers::as5048a::{As5048a, MagnetWatch};
 use elastica_firmware::pipeline::{AngleSample, Config, RawSample};
 use elastica_firmware::storage::Store;
 use elastica_firmware::tx_queue::TxQueue;
@@ -144,6 +149,9 @@ fn main() -> ! {
         halt()
     };
     let mut watchdog = IndependentWatchdog::new(dp.IWDG);
+    // A debugger halting the core stops the watchdog too: a breakpoint
+    // does not reset the board.
+    watchdog.stop_on_debug(&dp.DBGMCU, true);
     watchdog.start(WATCHDOG_MS.millis());
 
     let rcc = dp.RCC.constrain();
@@ -189,12 +197,20 @@ fn main() -> ! {
     let home_switch = gpiob.pb4.into_pull_up_input();
     // The encoder's index mark (Z) on PB10, TIM2's channel 3 in input
     // capture: the hardware latches the count at the mark's rising edge,
-    // at any speed.
-    let _index = gpiob.pb10.into_alternate::<1>();
-    // SAFETY: `qei` owns TIM2 and uses its channels 1 and 2 only; channel
-    // 3's capture registers are touched here and in the loop alone.
+    // at any speed. Pulled up, so that an unwired Z does not float (the
+    // firmware ignores it anyway unless `quad_index` is 1).
+    let _index = gpiob.pb10.into_alternate::<1>().internal_pull_up(true);
+    // SAFETY: `qei` owns TIM2 and has set its channels 1 and 2 as the
+    // encoder's inputs; their filters, and channel 3's capture registers,
+    // are touched here and (the capture) in the loop alone.
     let tim2 = unsafe { &*pac::TIM2::ptr() };
-    tim2.ccmr2_input().modify(|_, w| w.cc3s().ti3());
+    // Input filters: an edge counts once the input has held for 8 timer
+    // clocks (80 ns at 100 MHz: glitches on a long cable are dropped, the
+    // fastest quadrature edges of the rod are microseconds apart).
+    tim2.ccmr1_input()
+        .modify(|_, w| w.ic1f().fck_int_n8().ic2f().fck_int_n8());
+    tim2.ccmr2_input()
+        .modify(|_, w| w.cc3s().ti3().ic3f().set(0b0011));
     tim2.ccer().modify(|_, w| w.cc3e().set_bit());
 
     let flash = BoardFlash::new(LockedFlash::new(dp.FLASH));
@@ -233,6 +249,10 @@ fn main() -> ! {
     let mut out = [0u8; 1024];
     let mut queue = TxQueue::<2048>::new();
     let (mut code0, mut code_e) = (0u16, 0u16);
+    // The magnets, read every 100 ms (a missing or misplaced magnet sets
+    // no error flag on the angle reads): an encoder's samples are invalid
+    // while its magnet is bad, and SelfTest says which.
+    let (mut magnet0, mut magnet_e) = (MagnetWatch::new(), MagnetWatch::new());
     let mut last_sample = MILLIS.load(Ordering::Relaxed);
     loop {
         watchdog.feed();
@@ -247,6 +267,7 @@ fn main() -> ! {
         if app.take_reset() {
             // Let the Ack go out, then restart the chip.
             while !queue.is_empty() {
+                watchdog.feed();
                 queue.drain(|b| tx.write(b).is_ok());
             }
             while tx.flush().is_err() {}
@@ -259,9 +280,14 @@ fn main() -> ! {
             app.background();
         } else {
             last_sample = now;
+            if magnet0.due(now) {
+                magnet0.update(enc_psi0.diagnostics());
+                magnet_e.update(enc_psie.diagnostics());
+                app.report_magnets(magnet0.ok(), magnet_e.ok());
+            }
             let raw = RawSample {
-                psi0: Some(sample(&mut enc_psi0, &mut code0)),
-                psie: Some(sample(&mut enc_psie, &mut code_e)),
+                psi0: Some(magnet0.vet(sample(&mut enc_psi0, &mut code0))),
+                psie: Some(magnet_e.vet(sample(&mut enc_psie, &mut code_e))),
                 // TIM2 counts in 32 bits: the count read as signed.
                 quad_count: qei.count() as i32,
                 quad_invalid: 0,

@@ -237,21 +237,25 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             Message::SelfTest => {
                 // Bit 0: the flash reads; 1: the stored records are intact
                 // and the configuration in force validates; 2-4: no fault
-                // on psi0, psie, a_eq in the latest sample.
+                // on psi0, psie, a_eq in the latest sample; 5-6: the
+                // magnets of psi0 and psie, as the board read their
+                // diagnostics (neither bit when it has not).
                 let s = self.last.map_or(Status::default(), |m| m.status);
                 let checks = [
-                    self.storage_ok,
-                    !self.store_damaged && self.pipeline.config().validate().is_ok(),
-                    !s.has(Status::FAULT_PSI0),
-                    !s.has(Status::FAULT_PSIE),
-                    !s.has(Status::FAULT_A_EQ),
+                    Some(self.storage_ok),
+                    Some(!self.store_damaged && self.pipeline.config().validate().is_ok()),
+                    Some(!s.has(Status::FAULT_PSI0)),
+                    Some(!s.has(Status::FAULT_PSIE)),
+                    Some(!s.has(Status::FAULT_A_EQ)),
+                    self.magnets[0],
+                    self.magnets[1],
                 ];
                 let (mut passed, mut failed) = (0u8, 0u8);
                 for (i, ok) in checks.iter().enumerate() {
-                    if *ok {
-                        passed |= 1 << i
-                    } else {
-                        failed |= 1 << i
+                    match ok {
+                        Some(true) => passed |= 1 << i,
+                        Some(false) => failed |= 1 << i,
+                        None => {}
                     }
                 }
                 Message::SelfTestReply { passed, failed }

@@ -158,6 +158,9 @@ pub struct App<F, T = FrictionInverter> {
     /// The calibration keys the stored record lacks: no weight while any
     /// is missing.
     missing: KeySet,
+    /// The magnets of the two angle encoders as the board last read their
+    /// diagnostics (`None`: not read, e.g. no such register).
+    magnets: [Option<bool>; 2],
     /// A configuration being staged key by key (ConfigBegin, ConfigSet),
     /// with the keys set so far: applied whole by ConfigCommit.
     pending: Option<(Config, KeySet)>,
@@ -211,6 +214,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             after_text: false,
             guide: None,
             missing: l.missing,
+            magnets: [None, None],
             pending: None,
         };
         app.pipeline.set_uncalibrated(!l.missing.is_empty());
@@ -260,6 +264,14 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     pub fn report_store_damage(&mut self) {
         self.medium_damaged = true;
         self.store_damaged = true;
+    }
+
+    /// What the board read of the angle encoders' magnets (psi0, psie:
+    /// `None` not read): reported by SelfTest (bits 5 and 6). The board
+    /// also gives the pipeline that encoder's samples as invalid while its
+    /// magnet is bad (`drivers::as5048a::MagnetWatch::vet`).
+    pub fn report_magnets(&mut self, psi0: Option<bool>, psie: Option<bool>) {
+        self.magnets = [psi0, psie];
     }
 
     /// A frame the board could not send (its transmit queue full): counted

@@ -49,6 +49,76 @@ pub struct Diagnostics {
     pub field_low: bool,
 }
 
+impl Diagnostics {
+    /// Whether the magnet is where it should be: offset compensation
+    /// finished, no CORDIC overflow, the field neither too strong nor too
+    /// weak. A missing, weak or misplaced magnet sets no error flag on the
+    /// angle reads: only this says so.
+    pub fn magnet_ok(&self) -> bool {
+        self.ready && !self.cordic_overflow && !self.field_high && !self.field_low
+    }
+}
+
+/// When to read one encoder's diagnostics, and what they said: read at a
+/// fixed rate ([`MagnetWatch::PERIOD_MS`]), and the encoder's samples
+/// taken as invalid while its magnet is reported bad (a failed read of the
+/// register counts as bad: the encoder is not answering as it should).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MagnetWatch {
+    next_ms: Option<u32>,
+    ok: Option<bool>,
+}
+
+impl MagnetWatch {
+    /// How often the diagnostics are read (ms).
+    pub const PERIOD_MS: u32 = 100;
+
+    /// Nothing read yet.
+    pub const fn new() -> Self {
+        MagnetWatch {
+            next_ms: None,
+            ok: None,
+        }
+    }
+
+    /// Whether a read is due at `now_ms` (the first call, then every
+    /// [`MagnetWatch::PERIOD_MS`]).
+    pub fn due(&mut self, now_ms: u32) -> bool {
+        match self.next_ms {
+            Some(t) if (now_ms.wrapping_sub(t) as i32) < 0 => false,
+            _ => {
+                self.next_ms = Some(now_ms.wrapping_add(Self::PERIOD_MS));
+                true
+            }
+        }
+    }
+
+    /// Takes the outcome of a diagnostics read.
+    pub fn update<E>(&mut self, read: Result<Diagnostics, E>) {
+        self.ok = Some(read.is_ok_and(|d| d.magnet_ok()));
+    }
+
+    /// The magnet's state: `None` before the first read.
+    pub fn ok(&self) -> Option<bool> {
+        self.ok
+    }
+
+    /// An angle sample as the pipeline is to take it: invalid while the
+    /// magnet is reported bad.
+    pub fn vet(&self, s: crate::pipeline::AngleSample) -> crate::pipeline::AngleSample {
+        crate::pipeline::AngleSample {
+            valid: s.valid && self.ok != Some(false),
+            ..s
+        }
+    }
+}
+
+impl Default for MagnetWatch {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// Adds the even-parity bit 15 to a 15-bit word.
 pub const fn with_parity(w: u16) -> u16 {
     let w = w & 0x7FFF;

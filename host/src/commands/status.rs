@@ -11,13 +11,30 @@ use elastica_proto::{Message, config_key, status};
 use std::time::{Duration, Instant};
 
 /// The device's checks (SelfTest bits), in bit order.
-const CHECKS: [&str; 5] = [
+const CHECKS: [&str; 7] = [
     "flash",
     "stored records",
     "left-tip encoder",
     "right-tip encoder",
     "length encoder",
+    "left-tip magnet",
+    "right-tip magnet",
 ];
+
+/// The angle encoders' magnets as SelfTest says (bits 5 and 6): what a
+/// builder checks first at bring-up.
+fn magnets(passed: u8, failed: u8) -> String {
+    let one = |bit: u8| {
+        if failed & (1 << bit) != 0 {
+            "BAD (no field, too weak or too strong, or not yet compensated: check the magnet's placement and gap)"
+        } else if passed & (1 << bit) != 0 {
+            "ok"
+        } else {
+            "not read (the board reads no diagnostics)"
+        }
+    };
+    format!("left tip {}, right tip {}", one(5), one(6))
+}
 
 /// The latest reading: the running stream's next one, or (no stream) one
 /// from a stream started and stopped for it.
@@ -120,7 +137,8 @@ pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
     r.num("gravity_mps2", shown.g_mps2, "m/s^2");
     // The device's own checks and its link counters (a device too old for
     // a request answers it with an error: left out).
-    if let Message::SelfTestReply { failed, .. } = link.request(Message::SelfTest, TIMEOUT)? {
+    if let Message::SelfTestReply { passed, failed } = link.request(Message::SelfTest, TIMEOUT)? {
+        r.text("magnets", &magnets(passed, failed));
         let bad: Vec<&str> = CHECKS
             .iter()
             .enumerate()
