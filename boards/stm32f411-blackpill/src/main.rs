@@ -54,10 +54,9 @@ use embedded_hal::spi::SpiDevice;
 use embedded_hal_bus::spi::RefCellDevice;
 use embedded_hal_nb::serial::Read as _;
 use embedded_hal_nb::serial::Write as _;
-use flash::BoardFlash;
+use flash::{BoardFlash, board_flash};
 use panic_probe as _;
 use static_cell::ConstStaticCell;
-use stm32f4xx_hal::flash::LockedFlash;
 use stm32f4xx_hal::gpio::PinState;
 use stm32f4xx_hal::hal_02::Qei as _;
 use stm32f4xx_hal::qei::Qei;
@@ -213,7 +212,7 @@ fn main() -> ! {
         .modify(|_, w| w.cc3s().ti3().ic3f().set(0b0011));
     tim2.ccer().modify(|_, w| w.cc3e().set_bit());
 
-    let flash = BoardFlash::new(LockedFlash::new(dp.FLASH));
+    let flash = board_flash(dp.FLASH);
     let Ok(store) = Store::new(flash, STORE_BASE, STORE_SLOT) else {
         halt()
     };
