@@ -4,8 +4,8 @@
 //! measurement logic. Pinout and flashing: README.md in this folder.
 //!
 //! * Angles: two AS5048A on SPI1 (PA5 SCK, PA6 MISO, PA7 MOSI; chip
-//!   selects PB0 for psi0, PB1 for psie), SPI mode 1 at 781 kHz (1 MHz
-//!   asked, 100 MHz / 128), one read of each per millisecond; each one's
+//!   selects PB0 for psi0, PB1 for psie), SPI mode 1 at 750 kHz (1 MHz
+//!   asked, 96 MHz / 128), one read of each per millisecond; each one's
 //!   diagnostics (the magnet) every 100 ms, its samples invalid while the
 //!   magnet is bad.
 //! * Sliding length: the quadrature encoder on TIM2 in encoder mode (PA15
@@ -33,7 +33,12 @@
 //!   128 KiB sector erase at x8 stalls the CPU for up to 4 s, once in some
 //!   2,000 saves; the per-scale tables are built a step at a time whenever
 //!   the loop is idle), stopped while a debugger halts the core.
-//! * Clock: 25 MHz crystal, 100 MHz core; SysTick counts milliseconds.
+//! * Clock: 25 MHz crystal (the 16 MHz HSI if it does not start), 96 MHz
+//!   core with the PLL's 48 MHz ready for USB; SysTick counts
+//!   milliseconds.
+//! * Heartbeat: the LED on PC13 toggles every 500 ms; blinking fast, the
+//!   board stopped on a fault the log names (an F411 with less than
+//!   512 KiB of flash, a store that does not fit).
 #![no_std]
 #![no_main]
 
@@ -153,8 +158,20 @@ fn main() -> ! {
     watchdog.stop_on_debug(&dp.DBGMCU, true);
     watchdog.start(WATCHDOG_MS.millis());
 
+    // 96 MHz from the 25 MHz crystal (or the 16 MHz HSI when it does not
+    // start: the HAL would wait for it forever), with the PLL's 48 MHz
+    // ready for USB.
+    let hse = hse_starts(&dp.RCC);
     let rcc = dp.RCC.constrain();
-    let clocks = rcc.cfgr.use_hse(25.MHz()).sysclk(100.MHz()).freeze();
+    let cfgr = if hse {
+        rcc.cfgr.use_hse(25.MHz())
+    } else {
+        rcc.cfgr
+    };
+    let clocks = cfgr.sysclk(96.MHz()).require_pll48clk().freeze();
+    if !hse {
+        defmt::warn!("no 25 MHz crystal: running on the internal oscillator (1 % clock)");
+    }
     cp.SYST.set_clock_source(SystClkSource::Core);
     cp.SYST.set_reload(clocks.hclk().raw() / 1000 - 1);
     cp.SYST.clear_current();
@@ -163,6 +180,24 @@ fn main() -> ! {
 
     let gpioa = dp.GPIOA.split();
     let gpiob = dp.GPIOB.split();
+    // The heartbeat: the blue LED on PC13 (active low), toggled every
+    // 500 ms while the loop runs; blinking fast, the board stopped on a
+    // fault it names in the log.
+    let mut led = dp
+        .GPIOC
+        .split()
+        .pc13
+        .into_push_pull_output_in_state(PinState::High);
+    // This image and its store need the F411CE's 512 KiB (a 256 KiB
+    // F411CC has no sectors 6 and 7).
+    let kib = flash_kib();
+    if kib < 512 {
+        defmt::error!(
+            "{=u16} KiB of flash: this image needs an STM32F411CE (512 KiB)",
+            kib
+        );
+        fail(&mut led, &mut watchdog);
+    }
 
     let mode = Mode {
         polarity: Polarity::IdleLow,
@@ -204,7 +239,7 @@ fn main() -> ! {
     // are touched here and (the capture) in the loop alone.
     let tim2 = unsafe { &*pac::TIM2::ptr() };
     // Input filters: an edge counts once the input has held for 8 timer
-    // clocks (80 ns at 100 MHz: glitches on a long cable are dropped, the
+    // clocks (83 ns at 96 MHz: glitches on a long cable are dropped, the
     // fastest quadrature edges of the rod are microseconds apart).
     tim2.ccmr1_input()
         .modify(|_, w| w.ic1f().fck_int_n8().ic2f().fck_int_n8());
@@ -214,7 +249,8 @@ fn main() -> ! {
 
     let flash = board_flash(dp.FLASH);
     let Ok(store) = Store::new(flash, STORE_BASE, STORE_SLOT) else {
-        halt()
+        defmt::error!("the store does not fit the flash");
+        fail(&mut led, &mut watchdog)
     };
     // The per-scale tables (16 KiB) live in a zero-initialised static
     // (.bss), never on the stack; the application (1.5 KiB) in another.
@@ -253,8 +289,13 @@ fn main() -> ! {
     // while its magnet is bad, and SelfTest says which.
     let (mut magnet0, mut magnet_e) = (MagnetWatch::new(), MagnetWatch::new());
     let mut last_sample = MILLIS.load(Ordering::Relaxed);
+    let mut beat = last_sample;
     loop {
         watchdog.feed();
+        if last_sample.wrapping_sub(beat) >= 500 {
+            beat = last_sample;
+            led.toggle();
+        }
         // Host bytes as the interrupt queued them.
         while let Some(b) = next_byte() {
             let n = app.on_bytes(last_sample, &[b], &mut out);
@@ -313,6 +354,40 @@ fn factory() -> Config {
     Config {
         homing: 1,
         ..Config::default()
+    }
+}
+
+/// Whether the 25 MHz crystal starts: HSERDY within some 40 ms at the
+/// 16 MHz the chip boots on (it takes 2 ms typically). A board without a
+/// crystal then runs on the HSI rather than wait for it forever.
+fn hse_starts(rcc: &pac::RCC) -> bool {
+    rcc.cr().modify(|_, w| w.hseon().set_bit());
+    for _ in 0..160_000 {
+        if rcc.cr().read().hserdy().bit_is_set() {
+            return true;
+        }
+    }
+    rcc.cr().modify(|_, w| w.hseon().clear_bit());
+    false
+}
+
+/// The flash size (KiB) from the chip's F_SIZE register.
+fn flash_kib() -> u16 {
+    // SAFETY: F_SIZE, a read-only half-word of the system memory
+    // (RM0383 section 24.2).
+    unsafe { core::ptr::read_volatile(0x1FFF_7A22 as *const u16) }
+}
+
+/// Stops on a fault the log has named: the LED blinks fast, the watchdog
+/// is fed (a restart would only fail again).
+fn fail(
+    led: &mut stm32f4xx_hal::gpio::PC13<stm32f4xx_hal::gpio::Output>,
+    watchdog: &mut IndependentWatchdog,
+) -> ! {
+    loop {
+        led.toggle();
+        watchdog.feed();
+        cortex_m::asm::delay(9_600_000);
     }
 }
 
