@@ -155,3 +155,22 @@ fn every_cut_of_a_migration_keeps_the_old_record() {
     }
     assert!(done);
 }
+
+/// Garbage in both sectors (neither a log nor a record of earlier
+/// firmware): damaged, nothing read; the first save writes the log and
+/// erases the garbage beside it, so the damage ends with that save (a
+/// fuzz finding: the garbage used to stay, and the store with it damaged).
+#[test]
+fn a_save_ends_the_damage_of_garbage_beside_the_log() {
+    let mut f = SimFlash::new();
+    for (i, b) in f.mem[..2 * SIZE as usize].iter_mut().enumerate() {
+        *b = (i as u8).wrapping_mul(31) ^ 0x5A;
+    }
+    let mut s = open(f);
+    assert!(s.damaged() && s.items().is_empty());
+    s.commit(&[(5, 0.02)]).unwrap();
+    assert!(!s.damaged());
+    let s = open(s.release());
+    assert!(!s.damaged());
+    assert_eq!(*s.items(), state(&[(5, 0.02)]));
+}

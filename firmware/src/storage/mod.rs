@@ -254,6 +254,17 @@ impl<F: NorFlash> Store<F> {
         self.active = Some((i, seq, u + 1));
         self.spare = 1 - i;
         self.compact = false;
+        // The state stands whole here: a sector beside it that is garbage
+        // (neither erased, nor a log, nor a record of earlier firmware) is
+        // erased, so that the damage it was ends with this save.
+        let other = 1 - i;
+        let o = self.scan(other, None)?;
+        if !(o.erased || o.whole || self.legacy_at(other)?) {
+            let at = self.base + other * self.sector_size;
+            self.flash
+                .erase(at, at + self.sector_size)
+                .map_err(Error::Flash)?;
+        }
         self.damaged = false;
         Ok(())
     }
