@@ -30,8 +30,13 @@ const SAMPLE_RATE_HZ: f64 = 50.0;
 const DEVICE_ID: u64 = 0x0E1A_5386;
 
 static MILLIS: AtomicU32 = AtomicU32::new(0);
-/// Storage of the pipeline's per-scale tables.
-static TABLES: ConstStaticCell<FrictionInverter> = ConstStaticCell::new(FrictionInverter::EMPTY);
+/// Storage of the pipeline's per-scale tables, all zero bytes (in .bss,
+/// as on the STM32 board).
+static TABLES: ConstStaticCell<FrictionInverter> =
+    // SAFETY: all zero bytes are a valid FrictionInverter: const
+    // evaluation checks the value of a static and refuses an invalid one;
+    // the pipeline builds the tables in it before it reads them.
+    ConstStaticCell::new(unsafe { core::mem::MaybeUninit::zeroed().assume_init() });
 
 #[exception]
 fn SysTick() {

@@ -108,8 +108,16 @@ const STORE_SLOT: u32 = 0x0002_0000;
 const WATCHDOG_MS: u32 = 8_000;
 
 static MILLIS: AtomicU32 = AtomicU32::new(0);
-/// Storage of the pipeline's per-scale tables.
-static TABLES: ConstStaticCell<FrictionInverter> = ConstStaticCell::new(FrictionInverter::EMPTY);
+/// Storage of the pipeline's per-scale tables, all zero bytes: the static
+/// is in .bss, zeroed at start, rather than in .data, whose 16 KiB of
+/// initial values would take flash.
+static TABLES: ConstStaticCell<FrictionInverter> =
+    // SAFETY: all zero bytes are a valid FrictionInverter (floats,
+    // integers, bools, and enums whose zero is a variant): const evaluation
+    // checks the value of a static and refuses an invalid one. What it
+    // holds does not matter besides: the pipeline builds the tables in it
+    // before it reads them (`Pipeline::with_tables`).
+    ConstStaticCell::new(unsafe { core::mem::MaybeUninit::zeroed().assume_init() });
 
 #[exception]
 fn SysTick() {
