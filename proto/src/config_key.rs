@@ -303,6 +303,9 @@ mod tests {
         let dir = by_id(QUAD_DIRECTION).unwrap();
         assert!(dir.accepts(-1.0) && dir.accepts(1.0) && !dir.accepts(0.0));
         assert!(!by_id(PSI0_BITS).unwrap().accepts(12.5));
+        // 1200 baud does not fit the STM32's USART divisor: none.
+        let baud = by_id(BAUD).unwrap();
+        assert!(!baud.accepts(1200.0) && baud.accepts(2400.0) && baud.accepts(115_200.0));
         assert!(!by_id(ALPHA_RAD).unwrap().accepts(f64::NAN));
     }
 }
