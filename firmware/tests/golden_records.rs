@@ -109,54 +109,52 @@ fn format_4_keeps_everything() {
     check("format4", written(), zero_tare());
 }
 
+/// What each older format holds of [`written`]: the fields it lacks at
+/// their defaults, each format lacking what the next one added.
+fn as_format(name: &str) -> Config {
+    let d = Config::default();
+    match name {
+        "format3-spring" => Config {
+            index_a_m: -1.0,
+            ..written()
+        },
+        "format3-homing" => Config {
+            spring_n_per_m: d.spring_n_per_m,
+            spring_rest_m: d.spring_rest_m,
+            ..as_format("format3-spring")
+        },
+        "format3" => Config {
+            homing: 0,
+            ..as_format("format3-homing")
+        },
+        "format2" => Config {
+            gravity_mps2: d.gravity_mps2,
+            display_unit: d.display_unit,
+            baud: d.baud,
+            ..as_format("format3")
+        },
+        _ => written(),
+    }
+}
+
 #[test]
 fn format_3_as_main_last_wrote_it_lacks_the_index_mark() {
-    let want = Config {
-        index_a_m: -1.0,
-        ..written()
-    };
-    check("format3-spring", want, zero_tare());
+    check("format3-spring", as_format("format3-spring"), zero_tare());
 }
 
 #[test]
 fn format_3_with_the_homing_lacks_the_spring() {
-    let d = Config::default();
-    let want = Config {
-        index_a_m: -1.0,
-        spring_n_per_m: d.spring_n_per_m,
-        spring_rest_m: d.spring_rest_m,
-        ..written()
-    };
-    check("format3-homing", want, zero_tare());
+    check("format3-homing", as_format("format3-homing"), zero_tare());
 }
 
 #[test]
 fn format_3_of_firmware_0_3_lacks_the_homing() {
-    let d = Config::default();
-    let want = Config {
-        index_a_m: -1.0,
-        spring_n_per_m: d.spring_n_per_m,
-        spring_rest_m: d.spring_rest_m,
-        homing: 0,
-        ..written()
-    };
-    check("format3", want, zero_tare());
+    check("format3", as_format("format3"), zero_tare());
 }
 
 #[test]
 fn format_2_of_firmware_0_2_lacks_the_display_settings() {
-    let d = Config::default();
-    let want = Config {
-        index_a_m: -1.0,
-        spring_n_per_m: d.spring_n_per_m,
-        spring_rest_m: d.spring_rest_m,
-        homing: 0,
-        gravity_mps2: d.gravity_mps2,
-        display_unit: d.display_unit,
-        baud: d.baud,
-        ..written()
-    };
-    check("format2", want, zero_tare());
+    check("format2", as_format("format2"), zero_tare());
 }
 
 /// Firmware 0.1 stored sigmas with the quantisation in them (now the
