@@ -5,9 +5,10 @@
 //! The sliding length is taken as a hardware timer in encoder mode would
 //! count the A/B lines without faults (from 0 at power-up for an
 //! incremental encoder, the simulator's `quad_counter`), with the
-//! end-stop switch at the weight's end and the count latched at the index
-//! mark (if the simulated encoder has one); angle readings keep their own
-//! rate, noise and faults.
+//! end-stop switch at the weight's end and the counts latched at the index
+//! pulse's two edges (if the simulated encoder has a mark), taken as the
+//! board takes them (`drivers::index::mark_count`); angle readings keep
+//! their own rate, noise and faults.
 
 use crate::pipeline::{AngleSample, RawSample};
 use elastica_sim::Sample;
@@ -28,7 +29,13 @@ pub fn raw_sample(s: &Sample) -> RawSample {
         quad_count: s.quad_counter as i32,
         quad_invalid: 0,
         home_switch: s.home_switch,
-        quad_index: s.quad_index.map(|c| c as i32),
+        // The board's two captures of the index pulse, to the mark's count.
+        quad_index: crate::drivers::index::mark_count(
+            s.quad_counter_last as i32,
+            s.quad_counter as i32,
+            s.quad_index.map(|c| c as i32),
+            s.quad_index_fall.map(|c| c as i32),
+        ),
     }
 }
 

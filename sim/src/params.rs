@@ -63,6 +63,9 @@ pub struct QuadParams {
     /// Where the encoder's index mark is (m of a); negative: it has none.
     /// The board's counter latches its count as the rod passes the mark.
     pub index_at_m: f64,
+    /// The index pulse's width (counts): Z is high over this many count
+    /// cells from the mark's (1: a gated x4 index; 4: a full A/B cycle).
+    pub index_width_counts: u32,
 }
 
 /// A whole simulated instrument.
@@ -122,6 +125,7 @@ impl Default for SimParams {
                 offset_counts: 1000,
                 incremental: false,
                 index_at_m: -1.0,
+                index_width_counts: 1,
             },
             dt_s: 1e-3,
             sample_rate_hz: 1000.0,
@@ -132,7 +136,7 @@ impl Default for SimParams {
 }
 
 /// Number of named parameters (see [`SimParams::entries`]).
-pub const PARAM_COUNT: usize = 29;
+pub const PARAM_COUNT: usize = 30;
 
 impl SimParams {
     /// Every parameter as (name, value): the names of the trace header and
@@ -165,6 +169,7 @@ impl SimParams {
             ("quad_offset_counts", q.offset_counts as f64),
             ("quad_incremental", q.incremental as u8 as f64),
             ("quad_index_at_m", q.index_at_m),
+            ("quad_index_width_counts", q.index_width_counts as f64),
             ("dt_s", self.dt_s),
             ("sample_rate_hz", self.sample_rate_hz),
             ("p2_start_n", self.p2_start_n),
@@ -223,6 +228,10 @@ impl SimParams {
             }
             "quad_incremental" => {
                 self.quad.incremental = v == 1.0;
+                return Ok(());
+            }
+            "quad_index_width_counts" => {
+                self.quad.index_width_counts = v as u32;
                 return Ok(());
             }
             _ => return Err(ParamError::Unknown),
@@ -322,6 +331,7 @@ pub const DOMAINS: [Domain; PARAM_COUNT] = [
     ),
     dom("quad_incremental", 0.0, 1.0, true),
     dom("quad_index_at_m", -1.0, 100.0, false),
+    dom("quad_index_width_counts", 1.0, 64.0, true),
     dom("dt_s", DT_MIN_S, 1e-2, false),
     dom("sample_rate_hz", 1.0, 10_000.0, false),
     dom("p2_start_n", 1e-9, 1e6, false),

@@ -56,9 +56,18 @@ pub struct Sample {
     /// The end-stop switch at the weight's end (a within 0.2 mm of 0) is
     /// closed.
     pub home_switch: bool,
-    /// The counter's value latched at the index mark, if the count entered
-    /// the mark's cell since the last row (`quad.index_at_m`).
+    /// The counter's value a capture on the index pulse's rising edge
+    /// latched since the last row (`quad.index_at_m`): the first count of
+    /// the pulse when counting up into it, its last when counting down (a
+    /// pulse `quad.index_width_counts` wide puts the two that far apart,
+    /// less one).
     pub quad_index: Option<i64>,
+    /// The counter's value a capture on the pulse's falling edge latched
+    /// since the last row: the first count past the pulse, either way.
+    pub quad_index_fall: Option<i64>,
+    /// The counter at the row before (the direction of counting between
+    /// the two rows).
+    pub quad_counter_last: i64,
     /// What really happened.
     pub truth: Truth,
 }
@@ -190,10 +199,28 @@ impl Simulator {
             quad_count: self.quad.count(self.rod.a_m),
         };
         let c = truth.quad_count;
-        let quad_index = self.quad.index_count().filter(|&i| {
-            self.last_count
-                .is_some_and(|p| p != c && (p.min(c)..=p.max(c)).contains(&i) && p != i)
-        });
+        let w = i64::from(self.params.quad.index_width_counts.max(1));
+        let p = self.last_count.unwrap_or(c);
+        // The pulse is high over the counts i to i + w - 1: the edge met
+        // entering it (rising) and leaving it (falling), each as the count
+        // just entered.
+        let (quad_index, quad_index_fall) = match self.quad.index_count() {
+            Some(i) if c > p => {
+                let top = i + w - 1;
+                (
+                    (p < i && c >= i).then_some(i),
+                    (p <= top && c > top).then_some(i + w),
+                )
+            }
+            Some(i) if c < p => {
+                let top = i + w - 1;
+                (
+                    (p > top && c <= top).then_some(top),
+                    (p >= i && c < i).then_some(i - 1),
+                )
+            }
+            _ => (None, None),
+        };
         self.last_count = Some(c);
         let sample = Sample {
             t_s: t,
@@ -204,6 +231,8 @@ impl Simulator {
             quad_counter: truth.quad_count - self.counter_zero,
             home_switch: self.rod.a_m <= 2e-4,
             quad_index: quad_index.map(|i| i - self.counter_zero),
+            quad_index_fall: quad_index_fall.map(|i| i - self.counter_zero),
+            quad_counter_last: p - self.counter_zero,
             truth,
         };
         for _ in 0..self.steps_per_row {

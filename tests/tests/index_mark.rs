@@ -155,3 +155,49 @@ fn a_reference_lost_mid_travel_comes_back_at_the_mark() {
     feed(&mut pipe, &s, 703, Some(703));
     assert!((at(&pipe, 703) - mark_m(&p)).abs() < 1e-12);
 }
+
+/// An index pulse four counts wide (an ungated Z): the rod slides down
+/// over the mark, then back up. Taken as the board takes it (the rising
+/// capture counting up, the falling one counting down: the same physical
+/// edge), both passes find the mark at one count and the reference never
+/// moves. Taken on the rising edge alone, the two passes would disagree by
+/// three counts and the reference would move at each.
+#[test]
+fn a_wide_index_pulse_gives_one_mark_in_both_directions() {
+    use elastica_firmware::pipeline::Pipeline;
+    let sc = scenario("index-mark").unwrap();
+    let mut p = sc.params;
+    p.quad.index_width_counts = 4;
+    let cfg = config_for(&p);
+    let run = |rising_only: bool| {
+        let mut pipe = Pipeline::new(cfg).unwrap();
+        let mut sim = Simulator::new(p, sc.timeline, 3).unwrap();
+        let mut refs = Vec::new();
+        let mut worst: f64 = 0.0;
+        loop {
+            let s = sim.next_sample().unwrap();
+            if s.t_s > 11.0 {
+                break;
+            }
+            let mut raw = raw_sample(&s);
+            if rising_only {
+                raw.quad_index = s.quad_index.map(|c| c as i32);
+            }
+            pipe.on_sample(now_ms(&s), raw);
+            if let Some(a0) = pipe.length_of(0) {
+                if refs.last() != Some(&a0) {
+                    refs.push(a0);
+                }
+                let a = pipe.length_of(s.quad_counter as i32).unwrap();
+                worst = worst.max((a - s.truth.a_m).abs());
+            }
+        }
+        (refs, worst)
+    };
+    let (refs, worst) = run(false);
+    assert_eq!(refs.len(), 1, "the reference moved: {refs:?}");
+    let count_m = 1.0 / p.quad.counts_per_m;
+    assert!(worst <= count_m, "{worst} m off the truth");
+    let (refs, _) = run(true);
+    assert!(refs.len() > 1, "the rising edge alone: {refs:?}");
+}

@@ -22,8 +22,9 @@
 //!   at power-up, so there is no weight until the rod has been pushed
 //!   against the stop (or `elastica home`).
 //! * Index mark of the length encoder (Z, if it has one): PB10, TIM2's
-//!   channel 3 capturing the count at the mark, pulled up and filtered,
-//!   used only with `quad_index` 1. Homed once at a stop, the
+//!   channels 3 and 4 capturing the count at the pulse's rising and falling
+//!   edges, pulled up and filtered, used only with `quad_index` 1; the mark
+//!   is the pulse's lower edge in both directions. Homed once at a stop, the
 //!   instrument learns the mark's length and stores it (`index_a_m`);
 //!   after later starts one pass over the mark homes it.
 //! * Store: flash sectors 6 and 7, the firmware's append-only log (an
@@ -52,6 +53,7 @@ use defmt_rtt as _;
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
 use elastica_firmware::drivers::as5048a::{As5048a, MagnetWatch};
+use elastica_firmware::drivers::index::mark_count;
 use elastica_firmware::pipeline::{AngleSample, Config, RawSample};
 use elastica_firmware::storage::Store;
 use elastica_firmware::tx_queue::TxQueue;
@@ -251,9 +253,24 @@ fn main() -> ! {
     // fastest quadrature edges of the rod are microseconds apart).
     tim2.ccmr1_input()
         .modify(|_, w| w.ic1f().fck_int_n8().ic2f().fck_int_n8());
-    tim2.ccmr2_input()
-        .modify(|_, w| w.cc3s().ti3().ic3f().set(0b0011));
-    tim2.ccer().modify(|_, w| w.cc3e().set_bit());
+    // Channel 3 captures Z's rising edge, channel 4 its falling edge (both
+    // on TI3: CC4S = 0b10, which the PAC's shared enum names `ti4` after
+    // channel 3's view). The mark is the pulse's lower edge: the rising
+    // capture counting up, the falling one counting down
+    // (`drivers::index::mark_count`), the same in both directions whatever
+    // the pulse's width.
+    tim2.ccmr2_input().modify(|_, w| {
+        w.cc3s()
+            .ti3()
+            .ic3f()
+            .set(0b0011)
+            .cc4s()
+            .ti4()
+            .ic4f()
+            .set(0b0011)
+    });
+    tim2.ccer()
+        .modify(|_, w| w.cc3e().set_bit().cc4e().set_bit().cc4p().set_bit());
 
     let flash = board_flash(dp.FLASH);
     let Ok(store) = Store::new(flash, STORE_BASE, STORE_SLOT) else {
@@ -298,6 +315,7 @@ fn main() -> ! {
     let (mut magnet0, mut magnet_e) = (MagnetWatch::new(), MagnetWatch::new());
     let mut last_sample = MILLIS.load(Ordering::Relaxed);
     let mut beat = last_sample;
+    let mut last_count = qei.count() as i32;
     loop {
         watchdog.feed();
         if last_sample.wrapping_sub(beat) >= 500 {
@@ -333,20 +351,27 @@ fn main() -> ! {
                 magnet_e.update(enc_psie.diagnostics());
                 app.report_magnets(magnet0.ok(), magnet_e.ok());
             }
+            // TIM2 counts in 32 bits: the count read as signed.
+            let count = qei.count() as i32;
+            // Reading CCR3 or CCR4 clears its capture flag.
+            let sr = tim2.sr().read();
+            let rise = sr
+                .cc3if()
+                .bit_is_set()
+                .then(|| tim2.ccr3().read().ccr().bits() as i32);
+            let fall = sr
+                .cc4if()
+                .bit_is_set()
+                .then(|| tim2.ccr4().read().ccr().bits() as i32);
+            let quad_index = mark_count(last_count, count, rise, fall);
+            last_count = count;
             let raw = RawSample {
                 psi0: Some(magnet0.vet(sample(&mut enc_psi0, &mut code0))),
                 psie: Some(magnet_e.vet(sample(&mut enc_psie, &mut code_e))),
-                // TIM2 counts in 32 bits: the count read as signed.
-                quad_count: qei.count() as i32,
+                quad_count: count,
                 quad_invalid: 0,
                 home_switch: home_switch.is_low(),
-                // Reading CCR3 clears the capture flag.
-                quad_index: tim2
-                    .sr()
-                    .read()
-                    .cc3if()
-                    .bit_is_set()
-                    .then(|| tim2.ccr3().read().ccr().bits() as i32),
+                quad_index,
             };
             let n = app.on_sample(now, raw, &mut out);
             if !queue.push(&out[..n]) {

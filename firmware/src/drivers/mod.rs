@@ -2,6 +2,7 @@
 //! controller over its registers; nothing wired to a board.
 
 pub mod as5048a;
+pub mod index;
 pub mod quadrature;
 pub mod stm32f4_flash;
 pub mod timer;
