@@ -1,6 +1,7 @@
 //! The stored record as items of the log (`crate::storage`): every key
 //! of the schema (`elastica_proto::config_key`) under its own number, and
-//! the zero and tare under [`ZERO_N`], [`TARE_N`], [`ZERO_FLAGS`].
+//! the zero and tare under [`ZERO_N`], [`TARE_N`], [`ZERO_FLAGS`] and
+//! [`ADJUSTED_ZERO_N`] (zero tracking's part of the zero is never stored).
 //!
 //! Reading ([`decode`]): a setting the record lacks (or holds out of this
 //! firmware's domain) takes its default; a calibration key it lacks
@@ -19,6 +20,9 @@ pub const ZERO_N: u8 = 0xF0;
 pub const TARE_N: u8 = 0xF1;
 /// Item of the zero's and tare's flags: bit 0 zeroed, bit 1 tared.
 pub const ZERO_FLAGS: u8 = 0xF2;
+/// Item of the adjusted zero (N), the centre of the zero-setting range;
+/// NaN (or absent, in a record written before it) when none is known.
+pub const ADJUSTED_ZERO_N: u8 = 0xF3;
 
 // The zero's items lie beyond every key.
 const _: () = assert!(KEYS.len() < ZERO_N as usize);
@@ -62,12 +66,13 @@ impl KeySet {
 }
 
 /// The items of the zero and tare.
-pub fn zero_items(z: &ZeroTare) -> [(u8, f64); 3] {
+pub fn zero_items(z: &ZeroTare) -> [(u8, f64); 4] {
     let flags = u8::from(z.zeroed) | u8::from(z.tared) << 1;
     [
         (ZERO_N, z.zero_n),
         (TARE_N, z.tare_n),
         (ZERO_FLAGS, flags as f64),
+        (ADJUSTED_ZERO_N, z.adjusted_n.unwrap_or(f64::NAN)),
     ]
 }
 
@@ -123,11 +128,21 @@ pub fn decode(items: &Items, fallback: &Config) -> Decoded {
                 && (f == 0.0 || f == 1.0 || f == 2.0 || f == 3.0) =>
         {
             let f = f as u8;
+            let zeroed = f & 1 != 0;
+            // A record from before the adjusted zero: the stored zero is
+            // the best centre of the range there is.
+            let adjusted_n = match items.get(ADJUSTED_ZERO_N) {
+                Some(a) if a.is_finite() => Some(a),
+                Some(_) => None,
+                None => zeroed.then_some(zero_n),
+            };
             Some(ZeroTare {
                 zero_n,
                 tare_n,
-                zeroed: f & 1 != 0,
+                zeroed,
                 tared: f & 2 != 0,
+                adjusted_n,
+                tracking_n: 0.0,
             })
         }
         _ => None,
@@ -183,6 +198,8 @@ mod tests {
             tare_n: 0.5,
             zeroed: true,
             tared: true,
+            adjusted_n: Some(5.99),
+            tracking_n: 0.0,
         }
     }
 
@@ -195,9 +212,23 @@ mod tests {
         };
         let z = zeroed_and_tared();
         let items = to_items(&c, &z);
-        assert_eq!(items.len(), KEYS.len() + 3);
+        assert_eq!(items.len(), KEYS.len() + 4);
         let d = decode(&items, &Config::default());
         assert_eq!((d.config, d.zero, d.missing), (c, Some(z), KeySet::NONE));
+        // No adjusted zero known: stored as NaN, read back as none.
+        let none = ZeroTare {
+            adjusted_n: None,
+            ..z
+        };
+        let d = decode(&to_items(&c, &none), &Config::default());
+        assert_eq!(d.zero, Some(none));
+        // A record from before the item: the stored zero is the adjusted one.
+        let mut old = Items::new();
+        for (id, v) in to_items(&c, &z).iter().filter(|i| i.0 != ADJUSTED_ZERO_N) {
+            old.set(id, v).unwrap();
+        }
+        let d = decode(&old, &Config::default());
+        assert_eq!(d.zero.and_then(|z| z.adjusted_n), Some(6.01));
     }
 
     /// A setting missing takes its default; a calibration key missing

@@ -85,6 +85,8 @@ fn written() -> Config {
         index_a_m: 0.3,
         // No format before the log stored it: today's default.
         quad_index: 0,
+        initial_zero: 0,
+        calibration_gravity_mps2: 0.0,
     }
 }
 
@@ -94,6 +96,8 @@ fn zero_tare() -> ZeroTare {
         tare_n: 0.5,
         zeroed: true,
         tared: true,
+        adjusted_n: Some(0.0123),
+        tracking_n: 0.0,
     }
 }
 
@@ -277,4 +281,12 @@ fn the_first_save_migrates_a_record_into_the_log() {
 #[test]
 fn format_5_of_38_keys_takes_the_default_of_a_newer_setting() {
     check("format5-38keys", written(), zero_tare());
+}
+
+/// The log of the firmware before `initial_zero` and the adjusted zero
+/// (39 keys, three zero items): it loads with the setting at its default
+/// and the stored zero as the adjusted zero.
+#[test]
+fn format_5_of_39_keys_takes_the_stored_zero_as_the_adjusted_one() {
+    check("format5-39keys", written(), zero_tare());
 }

@@ -62,11 +62,15 @@ pub enum Command {
     )]
     Sics(SicsArgs),
     /// Set zero (the instrument must be stable).
-    #[command(after_help = "Example:\n  elastica zero --port /dev/pts/3")]
-    Zero(PortArgs),
+    #[command(
+        after_help = "The zero is set only within the zero-setting range: 4 % of Max either side of the adjusted\nzero (the first zero after the instrument's calibration or scale was set); beyond it the\nzero is refused with the distance (OIML R76). Prints the zero it set.\nExamples:\n  elastica zero --port /dev/pts/3\n  elastica zero --port /dev/pts/3 --unit N --json"
+    )]
+    Zero(AtRestArgs),
     /// Tare the present load (the instrument must be stable).
-    #[command(after_help = "Example:\n  elastica tare --port /dev/pts/3")]
-    Tare(PortArgs),
+    #[command(
+        after_help = "Prints the tare it took. A negative net weight cannot be tared: zero instead.\nExamples:\n  elastica tare --port /dev/pts/3\n  elastica tare --port /dev/pts/3 --unit kg"
+    )]
+    Tare(AtRestArgs),
     /// Home the sliding length: with the rod pushed against its home stop and held still.
     #[command(
         after_help = "An incremental length encoder counts from 0 at power-up, so an instrument configured to\nhome (the homing key: 1 at the weight's end stop, 2 at the counterweight's) gives no weight\nuntil it is homed: push the rod against the home stop, hold it still, run this (or close the\nboard's end-stop switch), then slide the rod back toward its balance. An encoder with an index\nmark learns the mark's position at the first pass after homing and stores it (index_a_m):\nafter later starts, sliding the rod over the mark homes it.\nExample:\n  elastica config set --port /dev/ttyUSB0 homing 1\n  elastica home --port /dev/ttyUSB0"
@@ -77,7 +81,7 @@ pub enum Command {
     Demo(DemoArgs),
     /// Calibrate B and the encoder offsets from known weights (least squares over the plateaus).
     #[command(
-        after_help = "The rod is held still (clamped) while the weights are placed; the empty pan's\nweight is part of P2 and must be given (--pan-n).\nExamples:\n  elastica sim-device --scenario calibration &\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan-n 6 --auto --fit b,offsets\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan-n 6 --auto --fit b,offsets,alpha"
+        after_help = "The rod is held still (clamped) while the weights are placed; the empty pan's\nweight is part of P2 and must be given (--pan). Masses are weighed at the instrument's\ngravity_mps2, which the calibration records: changing it later warns. Beside --out go a dated\nreport (weights, plateaus, residuals, B and offsets before and after, with sigma) and a history\nthat is only ever appended to.\nExamples:\n  elastica sim-device --scenario calibration &\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan 6N --auto --fit b,offsets\n  elastica calibrate --port /dev/ttyUSB0 --weights 0g,100g,200g,500g --pan 611.8g\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan 6 --auto --fit b,offsets,alpha"
     )]
     Calibrate(CalibrateArgs),
     /// The firmware's pipeline run offline over a recorded or simulated trace.
@@ -320,14 +324,24 @@ fn baud_rate(s: &str) -> Result<u32, String> {
     }
 }
 
+/// `elastica zero` and `tare`.
+#[derive(Debug, Args)]
+pub struct AtRestArgs {
+    #[command(flatten)]
+    pub port: PortArgs,
+    /// Unit of the zero or tare shown: g, kg, mg, N or mN [default: the instrument's display_unit].
+    #[arg(long, value_enum, ignore_case = true)]
+    pub unit: Option<UnitArg>,
+}
+
 /// `elastica status`.
 #[derive(Debug, Args)]
 pub struct StatusArgs {
     #[command(flatten)]
     pub port: PortArgs,
-    /// Unit of the weight shown: g, kg, mg (the weight over the instrument's local gravity), N or mN.
-    #[arg(long, value_enum, default_value_t = UnitArg::Gram, ignore_case = true)]
-    pub unit: UnitArg,
+    /// Unit of the weights shown: g, kg, mg (the weight over the instrument's local gravity), N or mN [default: the instrument's display_unit, g unless changed].
+    #[arg(long, value_enum, ignore_case = true)]
+    pub unit: Option<UnitArg>,
 }
 
 /// `elastica sics`.
@@ -368,9 +382,9 @@ pub struct MonitorArgs {
     /// Append every reading to this CSV file (header with units on a new file; one whole row per reading).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<std::path::PathBuf>,
-    /// Unit of the weights: g, kg, mg (the weight over the instrument's local gravity), N or mN.
-    #[arg(long, value_enum, default_value_t = UnitArg::Gram, ignore_case = true)]
-    pub unit: UnitArg,
+    /// Unit of the weights shown: g, kg, mg (the weight over the instrument's local gravity), N or mN [default: the instrument's display_unit, g unless changed].
+    #[arg(long, value_enum, ignore_case = true)]
+    pub unit: Option<UnitArg>,
     /// When the device goes away, keep trying to reconnect instead of exiting.
     #[arg(long)]
     pub reconnect: bool,
@@ -556,19 +570,23 @@ pub enum FitParam {
 pub struct CalibrateArgs {
     #[command(flatten)]
     pub port: PortArgs,
-    /// Weights added to the pan, in the order they are placed (N).
+    /// Loads added to the pan, in the order they are placed: masses (100g, 0.5kg, 500mg, weighed at the instrument's local gravity) or forces (1N, 20mN); a bare number is in N.
     #[arg(long, value_delimiter = ',', default_value = "0,1,2,5")]
-    pub weights: Vec<f64>,
-    /// Weight of the empty pan (N): part of P2.
-    #[arg(long, value_name = "N")]
-    pub pan_n: f64,
+    pub weights: Vec<String>,
+    /// The empty pan, part of P2: a mass (611.8g) or a force (6N; a bare number is in N).
+    #[arg(long, alias = "pan-n", value_name = "LOAD")]
+    pub pan: String,
     /// Take the stable plateaus as they come instead of asking for each weight.
     #[arg(long)]
     pub auto: bool,
+    /// Give up when a plateau has not come within this many seconds.
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    pub timeout_s: f64,
     /// What to fit: b, offsets and/or alpha (comma-separated; alpha needs four or more weights).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "b,offsets")]
     pub fit: Vec<FitParam>,
-    /// Where to write the result (TOML).
+    /// Where to write the result (TOML); the dated report (calibration-<date>.md) and the history
+    /// (calibration-history.csv, appended) go beside it.
     #[arg(long, value_name = "FILE.toml", default_value = "calibration.toml")]
     pub out: std::path::PathBuf,
 }

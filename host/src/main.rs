@@ -60,6 +60,18 @@ fn main() {
             } else {
                 line
             };
+            // clap's "did you mean" (a similar subcommand or option).
+            let tips: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| l.starts_with("tip: a similar"))
+                .map(|l| l.trim_start_matches("tip: "))
+                .collect();
+            let line = if tips.is_empty() {
+                line
+            } else {
+                format!("{line}: {}", tips.join("; "))
+            };
             fail(&CliError {
                 kind: "invalid_input",
                 message: format!("{line} (see --help)"),
@@ -82,9 +94,15 @@ fn main() {
         Command::Replay(a) => (commands::replay::run(a), a.json),
         Command::Calibrate(a) => (commands::calibrate::run(a), a.port.json),
         Command::Config(c) => (commands::config::run(c), commands::config::wants_json(c)),
-        Command::Zero(a) => (commands::at_rest::run(Which::Zero, a), a.json),
-        Command::Tare(a) => (commands::at_rest::run(Which::Tare, a), a.json),
-        Command::Home(a) => (commands::at_rest::run(Which::Home, a), a.json),
+        Command::Zero(a) => (
+            commands::at_rest::run(Which::Zero, &a.port, a.unit),
+            a.port.json,
+        ),
+        Command::Tare(a) => (
+            commands::at_rest::run(Which::Tare, &a.port, a.unit),
+            a.port.json,
+        ),
+        Command::Home(a) => (commands::at_rest::run(Which::Home, a, None), a.json),
         Command::Demo(a) => (commands::demo::run_demo(a), false),
     };
     match result {

@@ -13,8 +13,14 @@ pub enum Value {
     Str(String),
     /// An integer.
     Int(i64),
-    /// JSON null ("none" in text).
+    /// JSON null ("none" in text, without a unit).
     Null,
+    /// A number written in full in JSON and as given in text (a weight
+    /// rounded to the display interval).
+    Shown(f64, String),
+    /// Flags: an integer in JSON, hexadecimal in text (`0x1800`), as the
+    /// docs write them.
+    Hex(u16),
 }
 
 /// An ordered list of (key, value, unit for the text table).
@@ -41,6 +47,27 @@ impl Report {
             .push((key.into(), Value::Str(v.to_string()), String::new()));
         self
     }
+    /// Adds a weight in a unit: `n` newtons in full in JSON, rounded to
+    /// the display interval in text; `None` is null (no weight).
+    pub fn weight(&mut self, key: &str, shown: &crate::units::Shown, n: Option<f64>) -> &mut Self {
+        let v = n.map_or(Value::Null, |n| Value::Shown(shown.value(n), shown.text(n)));
+        self.rows.push((key.into(), v, shown.symbol().into()));
+        self
+    }
+    /// Adds a standard deviation of a weight in a unit: in full in JSON,
+    /// two significant digits in text.
+    pub fn sigma(&mut self, key: &str, shown: &crate::units::Shown, n: Option<f64>) -> &mut Self {
+        let v = n.map_or(Value::Null, |n| {
+            Value::Shown(shown.value(n), shown.sigma_text(n))
+        });
+        self.rows.push((key.into(), v, shown.symbol().into()));
+        self
+    }
+    /// Adds flags (hexadecimal in text).
+    pub fn hex(&mut self, key: &str, v: u16) -> &mut Self {
+        self.rows.push((key.into(), Value::Hex(v), String::new()));
+        self
+    }
     /// Adds an integer.
     pub fn int(&mut self, key: &str, v: i64) -> &mut Self {
         self.rows.push((key.into(), Value::Int(v), String::new()));
@@ -63,11 +90,14 @@ impl Report {
         for (k, v, unit) in &self.rows {
             let shown = match v {
                 Value::Num(x) => format!("{}", Sig(*x)),
-                Value::Str(s) => s.clone(),
+                Value::Str(s) | Value::Shown(_, s) => s.clone(),
                 Value::Int(i) => i.to_string(),
+                Value::Hex(h) => format!("{h:#06x}"),
                 Value::Null => "none".to_string(),
             };
-            out.push_str(&format!("{k:<w$}  {shown} {unit}\n"));
+            let unit = if matches!(v, Value::Null) { "" } else { unit };
+            out.push_str(format!("{k:<w$}  {shown} {unit}").trim_end());
+            out.push('\n');
         }
         out
     }
@@ -79,21 +109,37 @@ pub fn shown_number(x: f64) -> String {
     format!("{}", Sig(x))
 }
 
-/// Ten significant digits for people.
+/// Ten significant digits for people, without trailing zeros (`0.068`,
+/// not `0.06800000000`) and without a negative zero.
 struct Sig(f64);
 
 impl std::fmt::Display for Sig {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let v = self.0;
+        let v = if self.0 == 0.0 { 0.0 } else { self.0 };
         if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
             let digits = if v == 0.0 {
                 0
             } else {
                 (9 - v.abs().log10().floor() as i32).max(0) as usize
             };
-            write!(f, "{v:.digits$}")
+            let s = format!("{v:.digits$}");
+            let s = if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.')
+            } else {
+                &s
+            };
+            f.write_str(if s == "-0" { "0" } else { s })
+        } else if v.is_finite() {
+            let s = format!("{v:.9e}");
+            // 1.500000000e-7 as 1.5e-7.
+            match s.split_once('e') {
+                Some((m, e)) if m.contains('.') => {
+                    write!(f, "{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+                }
+                _ => f.write_str(&s),
+            }
         } else {
-            write!(f, "{v:.9e}")
+            write!(f, "{v}")
         }
     }
 }
@@ -106,7 +152,8 @@ pub fn json_number(x: f64) -> Json {
 /// One JSON value.
 pub fn json_value(v: &Value) -> Json {
     match v {
-        Value::Num(x) => json_number(*x),
+        Value::Num(x) | Value::Shown(x, _) => json_number(*x),
+        Value::Hex(h) => Json::from(*h),
         Value::Null => Json::Null,
         Value::Int(i) => Json::from(*i),
         Value::Str(s) => Json::from(s.as_str()),
@@ -146,5 +193,24 @@ mod tests {
         );
         let back: Json = serde_json::from_str(&r.to_json()).unwrap();
         assert_eq!(back["mode"], "a\"b\n");
+    }
+
+    #[test]
+    fn text_is_for_people() {
+        let g = crate::units::Shown::standard(crate::units::UnitArg::Gram, 0.01);
+        let mut r = Report::default();
+        r.num("uptime_s", 0.068, "s")
+            .opt("friction_n", None, "N")
+            .hex("flags", 6144)
+            .num("x", -0.0, "m")
+            .num("y", 1.5e-7, "m")
+            .weight("weight_g", &g, Some(6.0));
+        assert_eq!(
+            r.to_text(),
+            "uptime_s    0.068 s\nfriction_n  none\nflags       0x1800\nx           0 m\ny           1.5e-7 m\nweight_g    612 g\n"
+        );
+        let back: Json = serde_json::from_str(&r.to_json()).unwrap();
+        assert_eq!(back["flags"], 6144);
+        assert!((back["weight_g"].as_f64().unwrap() - 611.829_727_375).abs() < 1e-6);
     }
 }

@@ -213,7 +213,7 @@ fn errors_have_codes_and_json() {
     let o = run(&["calibrate", "--port", "/dev/null", "--weights", "0,1,2"]);
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8(o.stderr).unwrap();
-    assert!(e.lines().count() == 1 && e.contains("--pan-n"), "{e}");
+    assert!(e.lines().count() == 1 && e.contains("--pan"), "{e}");
 }
 
 #[test]
@@ -512,7 +512,7 @@ fn plots_and_replay() {
     let w = std::fs::read_to_string(&out).unwrap();
     assert_eq!(
         w.lines().next(),
-        Some("t_s,p2_g,sigma_g,friction_n,status,flags,stable,true_p2_g")
+        Some("t_s,p2_g,sigma_g,friction_n,status,flags,stable,true_p2_g,d_g")
     );
     assert_eq!(w.lines().count(), 12_001);
     // Grams at standard gravity; a row has a weight exactly when its

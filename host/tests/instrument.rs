@@ -52,7 +52,7 @@ fn monitor_logs_every_reading_without_drops_and_converges() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("time_utc,t_s,seq,p2_n,sigma_n,status,flags,stable,held_n,limit_n,to_balance_m")
+        Some("time_utc,t_s,seq,p2_n,sigma_n,status,flags,stable,held_n,limit_n,to_balance_m,d_n")
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 600);
@@ -173,7 +173,8 @@ fn demo_summary_matches_the_true_weights() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert_eq!(out.matches("within 3 sigma").count(), 5, "{out}");
-    for w in ["0.2000", "0.4000", "0.0000", "0.3000"] {
+    // Rounded to the display interval, 0.01 N.
+    for w in ["0.20", "0.40", "0.00", "0.30"] {
         assert!(out.contains(w), "{w} missing: {out}");
     }
     // Every placed weight is a real one: nothing below the empty pan, and
@@ -579,7 +580,7 @@ fn monitor_exits_cleanly_on_ctrl_c_and_loses_no_line() {
     assert!(n > 20, "{err}");
     assert_eq!(rows.len() as u64, n, "{err}");
     assert!(text.ends_with('\n'));
-    assert!(rows.iter().all(|r| r.split(',').count() == 11), "{text}");
+    assert!(rows.iter().all(|r| r.split(',').count() == 12), "{text}");
     assert_eq!(dropped, 0);
     std::fs::remove_file(&csv).ok();
 }

@@ -75,7 +75,10 @@ fn an_instrument_that_homes_gives_no_weight_until_homed() {
         .rfind(|l| l.contains(" s "))
         .unwrap()
         .to_string();
-    assert!(last.contains("+6.0") && last.contains(" N  +- "), "{out}");
+    assert!(
+        last.contains("+6.00 N") && last.contains(" N  sigma "),
+        "{out}"
+    );
     assert!(
         last.contains("held ") && last.contains(" of 2.00 N"),
         "{out}"
@@ -120,16 +123,17 @@ fn monitor_guides_a_rod_that_ran_out_back_to_balance() {
     assert_eq!(json_num(&json, "limit_n"), 0.6, "{out}");
 }
 
-/// Zero refused on an overloaded scale says why and what to do.
+/// Zero refused on an overloaded scale says why and what to do, at once
+/// and with the range's exit code (3).
 #[test]
 fn a_refused_zero_says_what_to_do() {
     let mut dev = Clocked::start(&["--scenario", "overload"]);
     dev.run_to(2.4); // 40 N on the pan by 1 s
-    let o = run(&["zero", "--port", &dev.port]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let o = run(&["zero", "--port", &dev.port, "--json"]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o));
     let t = text(&o);
     assert!(
-        t.contains("over_range") && t.contains("remove weight"),
+        t.contains("\"over_range\"") && t.contains("is over range: remove weight"),
         "{t}"
     );
 }

@@ -254,16 +254,27 @@ keys! {
         "distance from either end of the travel reported as an end stop, up to lbar/2 (m)");
     /// Zero tracking band (scale intervals e).
     ZERO_TRACKING_BAND_E = 37: ConfigKey::real("zero_tracking_band_e", "e", 0.5, (0.0, 1e3),
-        "zero tracking: while stable and within this many e of zero the zero follows the reading (e)").keeps();
-    /// Zero tracking gain (1).
+        "zero tracking: while stable and within this many e of gross zero the zero follows the reading (e)").keeps();
+    /// Zero tracking gain (1): 0 turns tracking off.
     ZERO_TRACKING_GAIN = 38: ConfigKey::real("zero_tracking_gain", "1", 0.01, (0.0, 1.0),
-        "zero tracking: fraction of the zero error corrected per sample, 0 (off) to 1 (1)").keeps();
+        "zero tracking: 0 off, else the fraction of the zero error corrected per sample, at most 0.5 e/s and 4 % of Max in all (1)").keeps();
     /// Whether the sliding-length encoder has an index mark: 0 none (the
     /// index input is ignored, as a floating pin would give noise edges),
     /// 1 one mark on the scale.
     QUAD_INDEX = 39: ConfigKey::real("quad_index", "code", 0.0, (0.0, 1.0),
         "index mark of the sliding-length encoder: 0 none (its input ignored), 1 one mark on the scale")
         .only(&[0.0, 1.0]).whole();
+    /// Initial zero at power-up (OIML R76 4.5.1): 0 off (the stored zero
+    /// is in force after a start), 1 on (the first stable reading after a
+    /// start becomes the zero and the tare is cleared, if within 20 % of
+    /// Max of the adjusted zero).
+    INITIAL_ZERO = 40: ConfigKey::real("initial_zero", "code", 0.0, (0.0, 1.0),
+        "initial zero at power-up: 0 off (the stored zero stays), 1 the first stable reading within 20 % of Max of the adjusted zero becomes the zero")
+        .only(&[0.0, 1.0]).whole().keeps();
+    /// The local gravity the last calibration weighed its masses at
+    /// (m/s^2); 0 when it was given forces (or none is known).
+    CALIBRATION_GRAVITY_MPS2 = 41: ConfigKey::real("calibration_gravity_mps2", "m/s^2", 0.0, (0.0, 30.0),
+        "local gravity the calibration's masses were weighed at, written by calibrate; 0 none (m/s^2)").keeps();
 }
 
 /// The key of this name.

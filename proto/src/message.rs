@@ -114,6 +114,10 @@ pub enum Message {
         /// How many values the host staged (the device checks it).
         count: u8,
     },
+    /// Request: the zero and tare in force (answered ZeroReply).
+    GetZero,
+    /// Reply to GetZero.
+    ZeroReply(ZeroState),
     /// Reply to Identify.
     IdentifyReply {
         /// Firmware version (major, minor, patch).
@@ -215,6 +219,41 @@ impl Guidance {
     pub const BALANCE: u8 = 2;
 }
 
+/// The zero and tare in force (kind 0x89, the reply to GetZero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZeroState {
+    /// The zero in force (N): the gross weight that reads as zero, zero
+    /// tracking included.
+    pub zero_n: f64,
+    /// The tare (N), 0 when untared.
+    pub tare_n: f64,
+    /// The adjusted zero (N), the centre of the zero-setting range; NaN
+    /// while none is known (before the first zero after an adjustment).
+    pub adjusted_n: f64,
+    /// What zero tracking has added to the stored zero since the last
+    /// zero (N; never stored).
+    pub tracking_n: f64,
+    /// Bit 0 zeroed, bit 1 tared, bits 2-3 the initial zero at power-up
+    /// (0 off, 1 waiting for a stable reading, 2 set, 3 refused), bit 4
+    /// the refused initial zero was above its range (else below).
+    pub flags: u8,
+}
+
+impl ZeroState {
+    /// Bit of `flags`: a zero command set the zero.
+    pub const ZEROED: u8 = 1;
+    /// Bit of `flags`: a tare is in force.
+    pub const TARED: u8 = 2;
+    /// Shift of the initial zero's two bits in `flags`.
+    pub const INITIAL_SHIFT: u8 = 2;
+    /// Bit of `flags`: the refused initial zero was above its range.
+    pub const INITIAL_ABOVE: u8 = 16;
+    /// The initial zero's state: 0 off, 1 waiting, 2 set, 3 refused.
+    pub fn initial(&self) -> u8 {
+        (self.flags >> Self::INITIAL_SHIFT) & 3
+    }
+}
+
 /// Kind bytes.
 pub mod kind {
     #![allow(missing_docs)]
@@ -246,6 +285,8 @@ pub mod kind {
     pub const CONFIG_BEGIN: u8 = 0x0F;
     pub const CONFIG_STAGE: u8 = 0x10;
     pub const CONFIG_COMMIT: u8 = 0x11;
+    pub const GET_ZERO: u8 = 0x12;
+    pub const ZERO_REPLY: u8 = 0x89;
 }
 
 /// A bounds-checked little-endian writer.
@@ -387,6 +428,7 @@ impl Message {
             (Message::ReadCalibration, Message::CalibrationReply(_)) => true,
             (Message::SelfTest, Message::SelfTestReply { .. }) => true,
             (Message::LinkStats, Message::LinkStatsReply { .. }) => true,
+            (Message::GetZero, Message::ZeroReply(_)) => true,
             (
                 Message::Zero
                 | Message::Home
@@ -424,6 +466,8 @@ impl Message {
             Message::ConfigBegin => CONFIG_BEGIN,
             Message::ConfigStage { .. } => CONFIG_STAGE,
             Message::ConfigCommit { .. } => CONFIG_COMMIT,
+            Message::GetZero => GET_ZERO,
+            Message::ZeroReply(_) => ZERO_REPLY,
             Message::IdentifyReply { .. } => IDENTIFY_REPLY,
             Message::ConfigValue { .. } => CONFIG_VALUE,
             Message::Ack { .. } => ACK,
@@ -494,6 +538,13 @@ impl Message {
                 w.u32(*rejected);
                 w.u32(*dropped);
             }
+            Message::ZeroReply(z) => {
+                w.f64(z.zero_n);
+                w.f64(z.tare_n);
+                w.f64(z.adjusted_n);
+                w.f64(z.tracking_n);
+                w.u8(z.flags);
+            }
             Message::Measurement(m) => write_meas(w, m),
             Message::MeasurementRaw(m, raw) => {
                 write_meas(w, m);
@@ -525,6 +576,7 @@ impl Message {
             | Message::LinkStats
             | Message::Home
             | Message::ConfigBegin
+            | Message::GetZero
             | Message::Unknown(_) => {}
         }
     }
@@ -570,6 +622,17 @@ impl Message {
                 value: r.f64()?,
             },
             CONFIG_COMMIT => Message::ConfigCommit { count: r.u8()? },
+            GET_ZERO => Message::GetZero,
+            ZERO_REPLY => Message::ZeroReply(ZeroState {
+                zero_n: r.f64()?,
+                tare_n: r.f64()?,
+                adjusted_n: r.f64()?,
+                tracking_n: r.f64()?,
+                flags: match r.u8()? {
+                    f if f < 32 => f,
+                    _ => return None,
+                },
+            }),
             IDENTIFY_REPLY => Message::IdentifyReply {
                 firmware: [r.u8()?, r.u8()?, r.u8()?],
                 protocol: r.u8()?,

@@ -52,6 +52,16 @@ fn message() -> impl Strategy<Value = Message> {
             }
         }),
         Just(Message::Home),
+        Just(Message::GetZero),
+        (any::<[f64; 4]>(), 0u8..32).prop_map(|(v, flags)| Message::ZeroReply(
+            elastica_proto::ZeroState {
+                zero_n: v[0],
+                tare_n: v[1],
+                adjusted_n: v[2],
+                tracking_n: v[3],
+                flags,
+            }
+        )),
         (any::<u32>(), any::<[f32; 5]>(), 0u8..4).prop_map(|(t_ms, v, flags)| Message::Guidance(
             elastica_proto::Guidance {
                 t_ms,

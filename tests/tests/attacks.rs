@@ -30,6 +30,8 @@ fn calibrated() -> (SimFlash, Config, ZeroTare) {
         tare_n: 0.0,
         zeroed: true,
         tared: false,
+        adjusted_n: Some(5.99),
+        tracking_n: 0.0,
     };
     let mut s = store(SimFlash::new());
     record::write(&mut s, &good, &z).unwrap();

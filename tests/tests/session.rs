@@ -5,7 +5,7 @@
 mod common;
 use common::{SECTOR, SimFlash};
 use elastica_firmware::app::App;
-use elastica_firmware::pipeline::{AngleSample, RawSample};
+use elastica_firmware::pipeline::{AngleSample, RawSample, ZeroTare};
 use elastica_firmware::storage::Store;
 use elastica_proto::{Calibration, Decoder, Frame, MAX_ENCODED, Message, encode};
 use elastica_sim::{Simulator, scenario};
@@ -276,10 +276,18 @@ fn zero_and_tare_survive_a_reboot_and_a_new_calibration_clears_them() {
         before.zeroed && (before.tare_n - 0.5).abs() < 0.05,
         "{before:?}"
     );
-    // Reboot: the same zero and tare, and the first readings say so.
+    // Reboot: the same stored zero and tare, and the first readings say
+    // so; what zero tracking added lived in RAM only (OIML R76: tracking
+    // never writes the store).
     let flash = app.into_store().release();
     let mut app = App::new(store(flash), 1);
-    assert_eq!(app.pipeline().zero_tare(), before);
+    assert_eq!(
+        app.pipeline().zero_tare(),
+        ZeroTare {
+            tracking_n: 0.0,
+            ..before
+        }
+    );
     host.reply(
         &mut app,
         0,
@@ -382,7 +390,6 @@ fn set_scale_interval_and_restart(mut app: App<SimFlash>) -> App<SimFlash> {
 #[test]
 fn a_record_of_firmware_0_1_keeps_its_calibration() {
     use elastica_firmware::legacy::config::V1_BYTES;
-    use elastica_firmware::pipeline::ZeroTare;
     let mut b = vec![0u8; V1_BYTES];
     let q = core::f64::consts::TAU / 16384.0;
     let sigma = (2e-4f64 * 2e-4 + q * q / 12.0).sqrt();
@@ -402,6 +409,8 @@ fn a_record_of_firmware_0_1_keeps_its_calibration() {
         tare_n: 0.0,
         zeroed: true,
         tared: false,
+        adjusted_n: Some(5.98),
+        tracking_n: 0.0,
     };
     b.extend_from_slice(&5.98f64.to_le_bytes());
     b.extend_from_slice(&0f64.to_le_bytes());
@@ -475,6 +484,8 @@ fn a_record_of_firmware_0_3_keeps_its_calibration() {
         tare_n: 0.5,
         zeroed: true,
         tared: true,
+        adjusted_n: Some(6.01),
+        tracking_n: 0.0,
     };
     assert_eq!(app.pipeline().zero_tare(), z);
     // The next save writes today's format; it loads with the same values

@@ -12,13 +12,39 @@ use elastica_proto::{Calibration, Message};
 use embedded_storage::nor_flash::NorFlash;
 
 impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
+    /// The zero and tare in force, as GetZero answers them.
+    fn zero_state(&self) -> elastica_proto::ZeroState {
+        use crate::pipeline::InitialZero;
+        use elastica_proto::ZeroState as Z;
+        let z = self.pipeline.zero_tare();
+        let initial = match self.pipeline.initial_zero() {
+            InitialZero::Off => 0,
+            InitialZero::Pending => 1 << Z::INITIAL_SHIFT,
+            InitialZero::Set => 2 << Z::INITIAL_SHIFT,
+            InitialZero::Refused { above } => {
+                (3 << Z::INITIAL_SHIFT) | if above { Z::INITIAL_ABOVE } else { 0 }
+            }
+        };
+        Z {
+            zero_n: z.zero_in_force(),
+            tare_n: z.tare_n,
+            adjusted_n: z.adjusted_n.unwrap_or(f64::NAN),
+            tracking_n: z.tracking_n,
+            flags: (u8::from(z.zeroed) * Z::ZEROED) | (u8::from(z.tared) * Z::TARED) | initial,
+        }
+    }
+
     /// Acknowledges a zero or tare that took, once it is stored (if the
     /// store fails it is in force but lost at the next restart: Error 5).
     fn zero_or_tare(&mut self, done: Result<(), crate::pipeline::CommandError>, of: u8) -> Message {
         match done {
             Ok(()) => {}
-            // A negative net weight: nothing taken.
-            Err(crate::pipeline::CommandError::BadTare) => {
+            // A negative net weight, or a zero beyond the zero-setting
+            // range: nothing taken.
+            Err(
+                crate::pipeline::CommandError::BadTare
+                | crate::pipeline::CommandError::OutOfZeroRange { .. },
+            ) => {
                 return Message::Error {
                     of,
                     code: code::OUT_OF_RANGE,
@@ -196,6 +222,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 let done = self.pipeline.tare();
                 self.zero_or_tare(done, of)
             }
+            Message::GetZero => Message::ZeroReply(self.zero_state()),
             Message::StreamStart {
                 rate_hz,
                 raw,

@@ -310,6 +310,11 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         if self.pipeline.take_learned_index(now_ms).is_some() {
             self.store_learned_index();
         }
+        // The initial zero at power-up is stored as a zero command's (a
+        // failed save keeps it in force until the next start).
+        if self.pipeline.take_zero_to_store() && !self.persist_zero_tare() {
+            crate::log!("the initial zero was not stored");
+        }
         m.status.set_if(Status::STORE_DAMAGED, self.store_damaged);
         self.last = Some(m);
         if let Some(s) = raw.psi0 {

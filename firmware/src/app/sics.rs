@@ -151,7 +151,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     }
 
     /// Stores the zero and tare in force; whether they are stored.
-    fn persist_zero_tare(&mut self) -> bool {
+    pub(super) fn persist_zero_tare(&mut self) -> bool {
         let (c, z) = (*self.pipeline.config(), self.pipeline.zero_tare());
         self.persist(&c, crate::record::KeySet::NONE, &z)
     }
@@ -181,6 +181,11 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             (Waiting::Z, Reading::Weight { stable: true, .. }) => {
                 Some(match self.pipeline.zero() {
                     Ok(()) if self.persist_zero_tare() => Reply::status("Z", 'A'),
+                    // Beyond the zero-setting range (MT-SICS: the upper or
+                    // lower limit of the zero setting range exceeded).
+                    Err(CommandError::OutOfZeroRange { above }) => {
+                        Reply::status("Z", if above { '+' } else { '-' })
+                    }
                     _ => Reply::status("Z", 'I'),
                 })
             }
@@ -304,6 +309,9 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 _ => match self.pipeline.zero_now() {
                     Ok(stable) if self.persist_zero_tare() => {
                         Reply::status("ZI", if stable { 'S' } else { 'D' })
+                    }
+                    Err(CommandError::OutOfZeroRange { above }) => {
+                        Reply::status("ZI", if above { '+' } else { '-' })
                     }
                     _ => Reply::status("ZI", 'I'),
                 },

@@ -36,6 +36,10 @@ pub fn zero_tare(b: &[u8]) -> Option<ZeroTare> {
         tare_n: f(8),
         zeroed: b[16] & 1 != 0,
         tared: b[16] & 2 != 0,
+        // Before the adjusted zero was stored: the stored zero is its best
+        // value.
+        adjusted_n: (b[16] & 1 != 0).then_some(f(0)),
+        tracking_n: 0.0,
     };
     (z.zero_n.is_finite() && z.tare_n.is_finite()).then_some(z)
 }

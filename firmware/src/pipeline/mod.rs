@@ -27,15 +27,23 @@
 //!   restarted), and the filtered weight has stayed within `stable_band_e`
 //!   scale intervals for that window. The filters restart at every change,
 //!   so the first stable value averages only readings taken after it.
-//! * **Zero** (command): only when stable; the present gross weight becomes
-//!   the zero and any tare is cleared. **Tare**: only when stable; the
+//! * **Zero** (command): only when stable, and only within the
+//!   zero-setting range (4 % of Max) of the adjusted zero (the first zero
+//!   after the configuration that clears zero was set); the present gross
+//!   weight becomes the zero and any tare is cleared. **Initial zero**
+//!   (`initial_zero` 1): the first stable reading after a start becomes
+//!   the zero if within 20 % of Max of the adjusted zero, stored as a
+//!   zero command's. **Tare**: only when stable; the
 //!   present net load becomes the tare. Both are kept in the stored record
 //!   by the application and come back after a restart; a new
 //!   configuration clears them (a zero in newtons means nothing under a
 //!   different calibration).
-//! * **Zero tracking**: while stable, untared, and within
-//!   `zero_tracking_band_e` scale intervals of zero, the zero moves toward
-//!   the reading by `zero_tracking_gain` of the difference per sample.
+//! * **Zero tracking** (OIML R76 4.5.4): while stable and within
+//!   `zero_tracking_band_e` scale intervals of gross zero (the display at
+//!   zero, or at the tare's negative net), the zero moves toward the
+//!   reading by `zero_tracking_gain` of the difference per sample, at most
+//!   0.5 e per second and never beyond the zero-setting range; it is kept
+//!   in RAM only (the stored zero changes only by a zero command).
 //! * **Range** (exactly one state): over range when the right tip is
 //!   beyond pi or the gross weight above `capacity_n + 9 e`; under range
 //!   when the right tip is below its balancing range or the rod rests at
@@ -70,8 +78,8 @@ pub mod zero;
 
 pub use config::{Config, ConfigError};
 pub use run::{
-    AngleSample, CommandError, Guidance, HOME_SWITCH_SAMPLES, INDEX_WINDOW_COUNTS, Measurement,
-    NEAR_BREAKAWAY_FRACTION, Pipeline, RawSample, scale_of,
+    AngleSample, CommandError, Guidance, HOME_SWITCH_SAMPLES, INDEX_WINDOW_COUNTS, InitialZero,
+    Measurement, NEAR_BREAKAWAY_FRACTION, Pipeline, RawSample, scale_of,
 };
 pub use status::{Range, Status};
 pub use zero::ZeroTare;

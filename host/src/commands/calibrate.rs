@@ -16,19 +16,53 @@ use crate::error::{CliError, EXIT_OTHER};
 use crate::link::Link;
 use crate::link::TIMEOUT;
 use crate::output::Report;
+use crate::units::Load;
 use elastica_core::{Scale, axial_state};
 use elastica_firmware::pipeline::config::LengthCal;
 use elastica_firmware::pipeline::convert::length_of_mean;
-use elastica_proto::{Calibration, Message, status};
+use elastica_proto::{Calibration, Message, config_key, status};
 use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
 /// One plateau: mean raw angles (rad), their sigma of the mean, and a (m).
-struct Plateau {
-    psi0: f64,
-    psie: f64,
-    sigma: f64,
-    a_m: f64,
+pub struct Plateau {
+    /// Mean raw left-tip angle (rad).
+    pub psi0: f64,
+    /// Mean raw right-tip angle (rad).
+    pub psie: f64,
+    /// Standard deviation of the means (rad).
+    pub sigma: f64,
+    /// Sliding length (m).
+    pub a_m: f64,
+}
+
+/// The loads of a calibration: as given, and in newtons at the gravity.
+pub struct Loads {
+    /// The loads added, as given.
+    pub added: Vec<Load>,
+    /// The empty pan, as given.
+    pub pan: Load,
+    /// The local gravity masses are weighed at (m/s^2).
+    pub g_mps2: f64,
+}
+
+impl Loads {
+    /// Load `i` added (N).
+    pub fn added_n(&self, i: usize) -> f64 {
+        self.added[i].newtons(self.g_mps2)
+    }
+    /// The empty pan (N).
+    pub fn pan_n(&self) -> f64 {
+        self.pan.newtons(self.g_mps2)
+    }
+    /// Every load added (N).
+    pub fn all_n(&self) -> Vec<f64> {
+        (0..self.added.len()).map(|i| self.added_n(i)).collect()
+    }
+    /// Whether any load is a mass (the calibration then depends on g).
+    pub fn uses_mass(&self) -> bool {
+        self.pan.is_mass() || self.added.iter().any(Load::is_mass)
+    }
 }
 
 fn fail(m: impl Into<String>) -> CliError {
@@ -84,24 +118,49 @@ fn encoders(link: &mut Link) -> Result<Encoders, CliError> {
 
 /// Collects `n` stable plateaus (at least `min_s` of stable readings each)
 /// from the raw stream.
-fn plateaus(link: &mut Link, a: &CalibrateArgs, enc: &Encoders) -> Result<Vec<Plateau>, CliError> {
+fn plateaus(
+    link: &mut Link,
+    a: &CalibrateArgs,
+    loads: &Loads,
+    enc: &Encoders,
+) -> Result<Vec<Plateau>, CliError> {
     let mut out = Vec::new();
     let mut run: Vec<(f64, f64, f64, f64)> = Vec::new(); // (t, code0, codee, count)
-    let t0 = Instant::now();
+    let mut t0 = Instant::now();
+    let mut last_note = Instant::now();
     let mut asked = false;
     let mut taken = false;
     let tty = std::io::stderr().is_terminal();
-    while out.len() < a.weights.len() {
+    let n = loads.added.len();
+    eprintln!(
+        "{n} plateaus of {HOLD_S} s of steady readings each; at most {} s for each (--timeout-s)",
+        a.timeout_s
+    );
+    while out.len() < n {
         if !a.auto && !asked {
             eprintln!(
-                "place {} N on the pan (total {} N) and leave it; waiting for a stable reading ...",
-                a.weights[out.len()],
-                a.pan_n + a.weights[out.len()]
+                "place {} on the pan (with the pan {:.6} N) and leave it; waiting for a stable reading ...",
+                loads.added[out.len()],
+                loads.pan_n() + loads.added_n(out.len())
             );
             asked = true;
         }
-        if t0.elapsed() > Duration::from_secs(600) {
-            return Err(fail("no plateau for ten minutes"));
+        let waited = t0.elapsed().as_secs_f64();
+        if waited > a.timeout_s {
+            return Err(fail(format!(
+                "no plateau {} of {n} within {} s (--timeout-s): is the load still, the rod clamped, the sensors healthy (elastica status)?",
+                out.len() + 1,
+                a.timeout_s
+            )));
+        }
+        // Off a terminal, a line every 10 s says where it is.
+        if !tty && last_note.elapsed() >= Duration::from_secs(10) {
+            last_note = Instant::now();
+            eprintln!(
+                "plateau {} of {n}: waiting for a stable reading ({waited:.0} s of at most {} s)",
+                out.len() + 1,
+                a.timeout_s
+            );
         }
         let f = link.next_frame(Duration::from_secs(2))?;
         let Message::MeasurementRaw(m, raw) = f.msg else {
@@ -143,13 +202,14 @@ fn plateaus(link: &mut Link, a: &CalibrateArgs, enc: &Encoders) -> Result<Vec<Pl
             }
             out.push(summarise(&run, enc));
             eprintln!(
-                "plateau {} of {}: {} N added",
+                "plateau {} of {n}: {} added, taken after {:.1} s",
                 out.len(),
-                a.weights.len(),
-                a.weights[out.len() - 1]
+                loads.added[out.len() - 1],
+                t0.elapsed().as_secs_f64()
             );
             asked = false;
             taken = true;
+            t0 = Instant::now();
         }
     }
     Ok(out)
@@ -285,7 +345,27 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     if a.weights.len() < 3 {
         return Err(CliError::invalid("give at least three weights"));
     }
+    if !(a.timeout_s.is_finite() && a.timeout_s > 0.0) {
+        return Err(CliError::invalid(
+            "--timeout-s must be a positive number of seconds",
+        ));
+    }
+    let bare = Some(elastica_proto::unit::Unit::Newton);
+    let added = a
+        .weights
+        .iter()
+        .map(|w| Load::parse(w, bare))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| CliError::invalid(format!("--weights: {e}")))?;
+    let pan = Load::parse(&a.pan, bare).map_err(|e| CliError::invalid(format!("--pan: {e}")))?;
     let mut link = Link::open_at(&a.port.port, a.port.baud)?;
+    let loads = Loads {
+        added,
+        pan,
+        g_mps2: crate::units::device_gravity(&mut link)?,
+    };
+    let (pan_n, w_n) = (loads.pan_n(), loads.all_n());
+    let before = super::config::read_config(&mut link)?;
     let cal = match link.request(Message::ReadCalibration, TIMEOUT)? {
         Message::CalibrationReply(c) => c,
         m => return Err(fail(format!("unexpected reply {m:?}"))),
@@ -299,7 +379,7 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         TIMEOUT,
     )?;
     let enc = encoders(&mut link)?;
-    let p = plateaus(&mut link, a, &enc)?;
+    let p = plateaus(&mut link, a, &loads, &enc)?;
     let _ = link.request(Message::StreamStop, TIMEOUT);
 
     // Gauss-Newton over the chosen parameters; the others stay at the
@@ -323,12 +403,12 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         )
     };
     for _ in 0..30 {
-        let r0 = residuals(&cal, a.pan_n, &a.weights, &p, th).map_err(diverged)?;
+        let r0 = residuals(&cal, pan_n, &w_n, &p, th).map_err(diverged)?;
         for (c, &k) in free.iter().enumerate() {
             let h = if k == 0 { 1e-6 * th[0] } else { 1e-7 };
             let mut t2 = th;
             t2[k] += h;
-            let r1 = residuals(&cal, a.pan_n, &a.weights, &p, t2).map_err(diverged)?;
+            let r1 = residuals(&cal, pan_n, &w_n, &p, t2).map_err(diverged)?;
             for i in 0..sig.len() {
                 jac[i][c] = (r1[i] - r0[i]) / h / sig[i];
             }
@@ -363,7 +443,7 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
             break;
         }
     }
-    let r = residuals(&cal, a.pan_n, &a.weights, &p, th).map_err(diverged)?;
+    let r = residuals(&cal, pan_n, &w_n, &p, th).map_err(diverged)?;
     let chi2: f64 = r.iter().zip(&sig).map(|(x, s)| (x / s).powi(2)).sum();
     let dof = (r.len() as f64 - free.len() as f64).max(1.0);
     // Covariance from the Jacobian at the solution, scaled by chi2/dof if larger.
@@ -387,13 +467,14 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     let rms = (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
     let expected = (sig.iter().map(|s| s * s).sum::<f64>() / sig.len() as f64).sqrt();
     eprintln!(
-        "{:>6}  {:>10}  {:>14}  {:>14}",
+        "{:>12}  {:>10}  {:>14}  {:>14}",
         "added", "P2 (N)", "psi0 resid", "psie resid"
     );
-    for (i, w) in a.weights.iter().enumerate() {
+    for (i, w) in loads.added.iter().enumerate() {
         eprintln!(
-            "{w:>6}  {:>10.4}  {:>12.2e} rad  {:>12.2e} rad",
-            a.pan_n + w,
+            "{:>12}  {:>10.4}  {:>12.2e} rad  {:>12.2e} rad",
+            w.to_string(),
+            pan_n + w_n[i],
             r[2 * i],
             r[2 * i + 1]
         );
@@ -424,8 +505,12 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     if fit_alpha {
         values.push((key::ALPHA_RAD, th[3]));
     }
-    let now = super::config::read_config(&mut link)?;
-    super::config::with_values(&now, &values).map_err(|e| {
+    // The gravity the masses were weighed at (0: forces only).
+    values.push((
+        key::CALIBRATION_GRAVITY_MPS2,
+        if loads.uses_mass() { loads.g_mps2 } else { 0.0 },
+    ));
+    super::config::with_values(&before, &values).map_err(|e| {
         fail(format!(
             "the calibration is out of the instrument's domain: {}",
             e.message
@@ -437,12 +522,17 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     super::config::commit(&mut link, &values)
         .map_err(|e| fail(format!("the device refused the calibration: {}", e.message)))?;
     eprintln!(
-        "stored on the instrument: B {:.6e} N m^2, offsets {:.3e} rad and {:.3e} rad (in force now; {} keeps a copy)",
-        th[0],
-        th[1],
-        th[2],
+        "stored on the instrument (in force now; {} keeps a copy):",
         a.out.display()
     );
+    for (k, v) in &values {
+        let key = config_key::by_id(*k).map_or("?", |k| k.name);
+        let old = before.get_key(*k);
+        eprintln!(
+            "  {key:<24} {} -> {v:e}",
+            old.map_or("none".to_string(), |o| format!("{o:e}"))
+        );
+    }
     if had_zero_tare {
         eprintln!("{}", super::config::cleared_note("the calibration"));
     }
@@ -483,6 +573,25 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     let toml = format!("{header}\n{body}");
     std::fs::write(&a.out, toml)
         .map_err(|e| CliError::invalid(format!("cannot write {}: {e}", a.out.display())))?;
+    let sigmas = [sd(0), sd(1), sd(2), sd(3)];
+    let filed = super::calibration_report::file(&super::calibration_report::Record {
+        instrument: super::calibration_report::identify(&mut link),
+        loads: &loads,
+        plateaus: &p,
+        residuals_rad: &r,
+        before: &before,
+        after: &values,
+        theta: th,
+        sigma: sigmas,
+        chi2,
+        dof,
+        toml: &a.out,
+    })?;
+    eprintln!(
+        "calibration report {} (history appended to {})",
+        filed.report.display(),
+        filed.history.display()
+    );
     let mut rep = Report::default();
     rep.num("b_nm2", th[0], "N m^2")
         .num("b_sigma_nm2", sd(0), "N m^2");
@@ -494,6 +603,9 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         .num("alpha_sigma_rad", sd(3), "rad");
     rep.num("chi2", chi2, "")
         .num("residual_rms_rad", rms, "rad")
-        .text("out", &a.out.display().to_string());
+        .text("out", &a.out.display().to_string())
+        .text("report", &filed.report.display().to_string())
+        .text("history", &filed.history.display().to_string())
+        .num("gravity_mps2", loads.g_mps2, "m/s^2");
     Ok(rep)
 }

@@ -10,12 +10,55 @@ use elastica_proto::unit::Unit;
 use elastica_proto::{Message, config_key, error_code};
 use std::path::Path;
 
-/// The key of a name, or the list of names.
+/// The key of a name; an unknown one is refused with the names nearest
+/// to it (`elastica config --help` lists them all).
 fn key_of(name: &str) -> Result<config_key::ConfigKey, CliError> {
     config_key::by_name(name).ok_or_else(|| {
-        let names: Vec<&str> = config_key::KEYS.iter().map(|k| k.name).collect();
-        CliError::invalid(format!("unknown key {name}; one of: {}", names.join(", ")))
+        let near = nearest_keys(name);
+        let hint = if near.is_empty() {
+            String::new()
+        } else {
+            format!(": did you mean {}?", near.join(" or "))
+        };
+        CliError::invalid(format!(
+            "unknown key {name:?}{hint} (every key: elastica config --help)"
+        ))
     })
+}
+
+/// The keys whose names are closest to `name` (Jaro-Winkler similarity
+/// above 0.8, best first, at most three), or that contain it.
+fn nearest_keys(name: &str) -> Vec<&'static str> {
+    let lower = name.to_ascii_lowercase();
+    let mut scored: Vec<(f64, &'static str)> = config_key::KEYS
+        .iter()
+        .map(|k| {
+            let s = strsim::jaro_winkler(&lower, k.name);
+            let s = if lower.len() >= 3 && k.name.contains(&lower) {
+                s.max(0.9)
+            } else {
+                s
+            };
+            (s, k.name)
+        })
+        .filter(|(s, _)| *s > 0.8)
+        .collect();
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+    scored.into_iter().take(3).map(|(_, n)| n).collect()
+}
+
+/// The warning for a local gravity that is not the one the calibration
+/// weighed its masses at (`None` when they agree or none is recorded).
+pub fn gravity_warning(now: &Config, new: &Config) -> Option<String> {
+    let cal = new.calibration_gravity_mps2;
+    (new.gravity_mps2 != now.gravity_mps2 && cal > 0.0 && (new.gravity_mps2 - cal).abs() > 1e-9)
+        .then(|| {
+            format!(
+                "warning: the calibration was made with masses weighed at {cal} m/s^2; at {} m/s^2 the same masses weigh {:+.4} % differently, so B and the weights read are off by as much: recalibrate here (elastica calibrate), or set gravity_mps2 back to {cal}",
+                new.gravity_mps2,
+                100.0 * (new.gravity_mps2 / cal - 1.0)
+            )
+        })
 }
 
 /// A value for `key` as a person writes it: a number in the key's unit,
@@ -162,7 +205,10 @@ fn set(a: &ConfigSetArgs) -> Result<Report, CliError> {
     let value = parse_value(&k, &a.value)?;
     let mut link = open(&a.port)?;
     let now = read_config(&mut link)?;
-    with_values(&now, &[(k.id, value)])?;
+    let new = with_values(&now, &[(k.id, value)])?;
+    if let Some(w) = gravity_warning(&now, &new) {
+        eprintln!("{w}");
+    }
     // Whether a zero or tare is in force that this key would clear.
     let had_zero_tare = k.clears_zero_tare && zero_or_tare_in_force(&mut link);
     let applied = match link.request(Message::SetConfig { key: k.id, value }, TIMEOUT) {
@@ -304,6 +350,9 @@ fn push(a: &ConfigFileArgs) -> Result<Report, CliError> {
     let now = read_config(&mut link)?;
     let new = with_values(&now, &values)
         .map_err(|e| CliError::invalid(format!("{}: {}", a.file.display(), e.message)))?;
+    if let Some(w) = gravity_warning(&now, &new) {
+        eprintln!("{w}");
+    }
     let clears = !now.keeps_zero_tare(&new);
     let had_zero_tare = clears && zero_or_tare_in_force(&mut link);
     commit(&mut link, &values)?;
@@ -354,5 +403,41 @@ mod tests {
         assert_eq!(parse_value(&g, "9.7803").unwrap(), 9.7803);
         assert!(parse_value(&g, "0").is_err());
         assert!(parse_value(&g, "NaN").is_err());
+    }
+
+    #[test]
+    fn a_mistyped_key_gets_the_nearest_names() {
+        assert_eq!(nearest_keys("psi0_ofset_rad")[0], "psi0_offset_rad");
+        assert_eq!(nearest_keys("gravity")[0], "gravity_mps2");
+        assert!(nearest_keys("zzzz").is_empty());
+        let e = key_of("capacity").unwrap_err().message;
+        assert!(
+            e.contains("did you mean \"capacity_n\"") || e.contains("did you mean capacity_n"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_new_gravity_warns_against_the_calibrations() {
+        let now = Config {
+            gravity_mps2: 9.80665,
+            calibration_gravity_mps2: 9.80665,
+            ..Config::default()
+        };
+        let new = Config {
+            gravity_mps2: 9.7803,
+            ..now
+        };
+        assert!(gravity_warning(&now, &new).unwrap().contains("-0.2687 %"));
+        assert_eq!(gravity_warning(&now, &now), None);
+        let forces = Config {
+            calibration_gravity_mps2: 0.0,
+            ..new
+        };
+        assert_eq!(
+            gravity_warning(&now, &forces),
+            None,
+            "forces do not depend on g"
+        );
     }
 }

@@ -10,7 +10,7 @@ use crate::link::Link;
 use crate::link::TIMEOUT;
 use crate::output::Report;
 use crate::status_words::status_text;
-use crate::units::Shown;
+use crate::units::device_shown;
 use elastica_proto::Message;
 use elastica_sim::{EventKind, scenario};
 
@@ -88,14 +88,15 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
     )?;
     let mut zeroed = false;
     let mut last_print = -1.0;
-    // The virtual instrument is at standard gravity.
-    let u = Shown::standard(a.unit);
-    let (d, sym) = (u.decimals(), u.symbol());
+    // Weights are shown rounded to the instrument's display interval, as
+    // a balance shows them.
+    let u = device_shown(&mut link, Some(a.unit))?;
+    let sym = u.symbol();
     println!(
         "{:>8}  {:>12}  {:>10}  status",
         "t (s)",
         format!("net ({sym})"),
-        "sigma"
+        format!("sigma ({sym})")
     );
     // Until the device ends its run (silence) or the timeline is over.
     while let Ok(f) = link.next_frame(TIMEOUT) {
@@ -127,9 +128,9 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
                 );
             } else {
                 println!(
-                    "{t:8.2}  {:+12.d$}  {:10.d$}  {}",
-                    u.value(m.p2_n as f64),
-                    u.value(m.sigma_n as f64),
+                    "{t:8.2}  {:>12}  {:>10}  {}",
+                    u.signed(m.p2_n as f64),
+                    u.sigma_text(m.sigma_n as f64),
                     status_text(m.status)
                 );
             }
@@ -148,7 +149,7 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
         "placed",
         format!("true ({sym})"),
         format!("first ({sym})"),
-        "sigma",
+        format!("sigma ({sym})"),
         "z",
         "to stable (s)",
         "stable in 3 sigma"
@@ -160,9 +161,9 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
         // it is measured from the load's arrival.
         let Some(first) = stable.first() else {
             println!(
-                "{:>7}  {:>11.d$}  {:>11}  {:>9}  {:>6}  {:>13}  {:>16}  never stable",
+                "{:>7}  {:>11}  {:>11}  {:>9}  {:>6}  {:>13}  {:>16}  never stable",
                 format!("#{i}"),
-                u.value(p.net_n),
+                u.text(p.net_n),
                 "-",
                 "-",
                 "-",
@@ -177,11 +178,11 @@ pub fn run_demo(a: &DemoArgs) -> Result<Report, CliError> {
         let ok = z(first).abs() <= 3.0 && within == stable.len();
         all_ok &= ok;
         println!(
-            "{:>7}  {:>11.d$}  {:>11.d$}  {:>9.d$}  {:>+6.2}  {:>13.2}  {:>16}  {}",
+            "{:>7}  {:>11}  {:>11}  {:>9}  {:>+6.2}  {:>13.2}  {:>16}  {}",
             format!("#{i}"),
-            u.value(p.net_n),
-            u.value(first.1 as f64),
-            u.value(first.2 as f64),
+            u.text(p.net_n),
+            u.text(first.1 as f64),
+            u.sigma_text(first.2 as f64),
             z(first),
             first.0 - p.from_s,
             format!("{within} of {}", stable.len()),

@@ -3,6 +3,7 @@
 
 pub mod at_rest;
 pub mod calibrate;
+pub mod calibration_report;
 pub mod config;
 pub mod demo;
 pub mod design;

@@ -5,7 +5,7 @@ use crate::error::CliError;
 use crate::link::{Link, TIMEOUT, reply_error};
 use crate::output::{Report, json_number};
 use crate::status_words::{guidance_text, status_text, status_words};
-use crate::units::{Shown, device_gravity};
+use crate::units::{Shown, device_shown};
 use elastica_proto::{Message, status};
 use std::io::Write;
 use std::path::Path;
@@ -79,13 +79,14 @@ impl CsvLog {
 /// `elastica monitor`.
 pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
     let mut link = start_stream(&a.port, a.rate)?;
-    let shown = Shown::new(a.unit, device_gravity(&mut link)?);
+    let shown = device_shown(&mut link, a.unit)?;
     let (p2_key, sigma_key) = (shown.key("p2"), shown.key("sigma"));
+    let d_key = shown.key("d");
     let mut csv = match &a.csv {
         Some(p) => Some(CsvLog::open(
             p,
             &format!(
-                "time_utc,t_s,seq,{p2_key},{sigma_key},status,flags,stable,held_n,limit_n,to_balance_m"
+                "time_utc,t_s,seq,{p2_key},{sigma_key},status,flags,stable,held_n,limit_n,to_balance_m,{d_key}"
             ),
         )?),
         None => None,
@@ -218,6 +219,7 @@ fn show(
         o.insert("seq".into(), r.seq.into());
         o.insert((*p2_key).into(), num(weight.map(|w| w.0)));
         o.insert((*sigma_key).into(), num(weight.map(|w| w.1)));
+        o.insert(shown.key("d"), json_number(shown.interval()));
         o.insert("status".into(), status_words(m.status).into());
         o.insert("flags".into(), m.status.into());
         o.insert("stable".into(), stable.into());
@@ -237,11 +239,13 @@ fn show(
         );
         println!("{}", serde_json::Value::Object(o));
     } else {
-        let d = shown.decimals();
         let words = status_text(m.status);
         let guide = r.g.as_ref().and_then(|g| guidance_text(g, m.status));
         let guide = guide.map_or(String::new(), |g| format!("  | {g}"));
-        match weight {
+        let raw = (m.status & status::NO_WEIGHT == 0)
+            .then_some((wide(m.p2_n), wide(m.sigma_n)))
+            .filter(|(p, s)| p.is_finite() && s.is_finite());
+        match raw {
             Some((p, sd)) => {
                 // A weight with something to do about it says what.
                 let act = if m.status & ACT_ON != 0 {
@@ -250,7 +254,9 @@ fn show(
                     String::new()
                 };
                 println!(
-                    "{t_s:9.3} s  {p:+12.d$} {u}  +- {sd:.d$} {u}  {words}{act}{guide}",
+                    "{t_s:9.3} s  {:>10} {u}  sigma {} {u}  {words}{act}{guide}",
+                    shown.signed(p),
+                    shown.sigma_text(sd),
                     u = shown.symbol()
                 )
             }
@@ -264,7 +270,7 @@ fn show(
     if let Some(log) = csv {
         let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
         log.row(&format!(
-            "{now},{t_s},{},{},{},{},{},{},{},{},{}",
+            "{now},{t_s},{},{},{},{},{},{},{},{},{},{}",
             r.seq,
             opt(weight.map(|w| w.0)),
             opt(weight.map(|w| w.1)),
@@ -274,6 +280,7 @@ fn show(
             opt(held.map(|g| wide(g.held_n))),
             opt(r.g.map(|g| wide(g.limit_n))),
             opt(balance.map(|g| wide(g.to_balance_m))),
+            shown.interval(),
         ))?;
     }
     Ok(())

@@ -102,14 +102,16 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
     };
     // Weights in the unit asked for (a mass at the configuration's local
     // gravity); the sleeve's axial force stays a force.
-    let shown = Shown::new(a.unit, cfg.gravity_mps2);
+    let shown = Shown::new(a.unit, cfg.gravity_mps2, cfg.scale_interval_n);
+    let d = shown.interval();
     if let Some(o) = out.as_mut() {
         writeln!(
             o,
-            "t_s,{},{},friction_n,status,flags,stable,{}",
+            "t_s,{},{},friction_n,status,flags,stable,{},{}",
             shown.key("p2"),
             shown.key("sigma"),
-            shown.key("true_p2")
+            shown.key("true_p2"),
+            shown.key("d")
         )
         .ok();
     }
@@ -179,7 +181,7 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
             let tp = truth_p2.and_then(|c| f.get(c)?.parse::<f64>().ok());
             writeln!(
                 o,
-                "{t:?},{},{},{},{},{},{},{}",
+                "{t:?},{},{},{},{},{},{},{},{d:?}",
                 w(m.p2_n),
                 w(m.sigma_n),
                 opt(m.friction_n),
@@ -198,7 +200,8 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
     let mut r = Report::default();
     r.int("rows", rows as i64)
         .int("stable_rows", stable_rows as i64)
-        .text("unit", shown.symbol());
+        .text("unit", shown.symbol())
+        .num(&shown.key("d"), d, shown.symbol());
     if truth_p2.is_some() && judged > 0 {
         r.int("judged_rows", judged as i64).num(
             "within_3_sigma_fraction",

@@ -6,7 +6,7 @@ use crate::error::CliError;
 use crate::link::{Link, TIMEOUT, reply_error};
 use crate::output::Report;
 use crate::status_words::status_text;
-use crate::units::{Shown, device_gravity};
+use crate::units::device_shown;
 use elastica_proto::{Message, config_key, status};
 use std::time::{Duration, Instant};
 
@@ -75,7 +75,7 @@ pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
     else {
         return Err(reply_error("status", reply));
     };
-    r.int("flags", flags as i64)
+    r.hex("flags", flags)
         .text("status", &status_text(flags))
         .num("uptime_s", uptime_ms as f64 / 1000.0, "s")
         .int("stream_rate_hz", rate_hz as i64);
@@ -119,21 +119,28 @@ pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
         }
     }
     // The weight now, in the unit asked for.
-    let shown = Shown::new(a.unit, device_gravity(&mut link)?);
+    let shown = device_shown(&mut link, a.unit)?;
     let reading = one_reading(&mut link, rate_hz > 0);
     let weight = reading
         .filter(|m| m.status & status::NO_WEIGHT == 0)
-        .map(|m| (shown.value(m.p2_n as f64), shown.value(m.sigma_n as f64)));
-    r.opt(&shown.key("weight"), weight.map(|w| w.0), shown.symbol())
-        .opt(&shown.key("sigma"), weight.map(|w| w.1), shown.symbol());
-    if let Message::ConfigValue { value, .. } = link.request(
+        .map(|m| (m.p2_n as f64, m.sigma_n as f64))
+        .filter(|(p, s)| p.is_finite() && s.is_finite());
+    r.weight(&shown.key("weight"), &shown, weight.map(|w| w.0))
+        .sigma(&shown.key("sigma"), &shown, weight.map(|w| w.1))
+        .num(&shown.key("d"), shown.interval(), shown.symbol());
+    let capacity = match link.request(
         Message::GetConfig {
             key: config_key::CAPACITY_N,
         },
         TIMEOUT,
     )? {
-        r.num(&shown.key("capacity"), shown.value(value), shown.symbol());
-    }
+        Message::ConfigValue { value, .. } => {
+            r.weight(&shown.key("capacity"), &shown, Some(value));
+            Some(value)
+        }
+        _ => None,
+    };
+    crate::commands::at_rest::zero_rows(&mut link, &shown, capacity, &mut r);
     r.num("gravity_mps2", shown.g_mps2, "m/s^2");
     // The device's own checks and its link counters (a device too old for
     // a request answers it with an error: left out).

@@ -90,10 +90,12 @@ pub struct Config {
     pub max_friction_n: f64,
     /// Distance from either end of the rod reported as an end stop (m).
     pub end_margin_m: f64,
-    /// Zero tracking: while stable and within this many e of zero, the zero
-    /// follows the reading at `zero_tracking_gain` per sample.
+    /// Zero tracking: while stable and within this many e of gross zero,
+    /// the zero follows the reading at `zero_tracking_gain` per sample (at
+    /// most 0.5 e/s, within 4 % of Max of the adjusted zero).
     pub zero_tracking_band_e: f64,
-    /// Fraction of the remaining zero error corrected per sample, 0 to 1.
+    /// Fraction of the remaining zero error corrected per sample, 0 (off)
+    /// to 1.
     pub zero_tracking_gain: f64,
     /// Local gravity (m/s^2): a weight shown as a mass is the weight
     /// divided by it.
@@ -120,6 +122,13 @@ pub struct Config {
     /// (`elastica_proto::config_key::QUAD_INDEX`): 0 none, its input
     /// ignored; 1 one mark on the scale.
     pub quad_index: u8,
+    /// Initial zero at power-up (`elastica_proto::config_key::INITIAL_ZERO`):
+    /// 0 off, 1 on.
+    pub initial_zero: u8,
+    /// The local gravity the last calibration weighed its masses at
+    /// (m/s^2), 0 for none: what the host warns about when
+    /// `gravity_mps2` changes (the firmware does not use it).
+    pub calibration_gravity_mps2: f64,
 }
 
 /// A configuration value out of its domain.
@@ -247,6 +256,8 @@ impl Default for Config {
             spring_rest_m: 0.0,
             index_a_m: 0.0,
             quad_index: 0,
+            initial_zero: 0,
+            calibration_gravity_mps2: 0.0,
         };
         for k in KEYS {
             // Every default is in its key's domain (the schema's test), so
@@ -303,6 +314,8 @@ impl Config {
             key::ZERO_TRACKING_BAND_E => Real(&mut self.zero_tracking_band_e),
             key::ZERO_TRACKING_GAIN => Real(&mut self.zero_tracking_gain),
             key::QUAD_INDEX => Byte(&mut self.quad_index),
+            key::INITIAL_ZERO => Byte(&mut self.initial_zero),
+            key::CALIBRATION_GRAVITY_MPS2 => Real(&mut self.calibration_gravity_mps2),
             _ => return None,
         })
     }

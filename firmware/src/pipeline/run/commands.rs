@@ -2,7 +2,7 @@
 //! the latest gross weight by the rules of [`ZeroTare`].
 
 use super::{CommandError, Pipeline};
-use crate::pipeline::zero::{BadTare, ZeroTare};
+use crate::pipeline::zero::{BadTare, OutOfZeroRange, ZeroTare};
 use core::borrow::BorrowMut;
 use elastica_core::invert::FrictionInverter;
 
@@ -12,14 +12,20 @@ impl From<BadTare> for CommandError {
     }
 }
 
+impl From<OutOfZeroRange> for CommandError {
+    fn from(e: OutOfZeroRange) -> Self {
+        CommandError::OutOfZeroRange { above: e.above }
+    }
+}
+
 impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
-    /// Sets zero at the present gross weight (needs a stable reading).
+    /// Sets zero at the present gross weight (needs a stable reading),
+    /// within the zero-setting range of the adjusted zero
+    /// ([`CommandError::OutOfZeroRange`] beyond it).
     pub fn zero(&mut self) -> Result<(), CommandError> {
         let g = self.stable_gross()?;
-        self.with_zero(|z| {
-            z.zero_at(g);
-            Ok(())
-        })
+        let max = self.st.cfg.capacity_n;
+        self.with_zero(|z| Ok(z.zero_at(g, max)?))
     }
 
     /// Tares the present load (needs a stable reading); a negative net
@@ -35,10 +41,8 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     pub fn zero_now(&mut self) -> Result<bool, CommandError> {
         let stable = self.is_stable();
         let g = self.st.last_gross.ok_or(CommandError::NoWeight)?;
-        self.with_zero(|z| {
-            z.zero_at(g);
-            Ok(())
-        })?;
+        let max = self.st.cfg.capacity_n;
+        self.with_zero(|z| Ok(z.zero_at(g, max)?))?;
         Ok(stable)
     }
 
@@ -55,7 +59,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// Presets a known tare (N), from 0 to the capacity (MT-SICS `TA`).
     pub fn preset_tare(&mut self, tare_n: f64) -> Result<(), CommandError> {
         let max = self.st.cfg.capacity_n;
-        self.with_zero(|z| z.preset(tare_n, max))
+        self.with_zero(|z| Ok(z.preset(tare_n, max)?))
     }
 
     /// The net weight of the latest sample with the zero and tare in force
@@ -63,6 +67,17 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// latest sample gave no weight.
     pub fn net_now(&self) -> Option<f64> {
         self.st.last_gross.map(|g| self.st.zt.net(g))
+    }
+
+    /// What became of the initial zero at power-up.
+    pub fn initial_zero(&self) -> super::InitialZero {
+        self.initial
+    }
+
+    /// Whether the pipeline set a zero by itself (the initial zero) that
+    /// the application is to store; once per zero.
+    pub fn take_zero_to_store(&mut self) -> bool {
+        core::mem::take(&mut self.zero_to_store)
     }
 
     /// The zero and tare in force (zero tracking included).
@@ -103,13 +118,13 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// Tares the gross weight `g` (N) by [`ZeroTare::tare_at`].
     fn take_tare(&mut self, g: f64) -> Result<(), CommandError> {
         let (e, max) = (self.st.cfg.scale_interval_n, self.st.cfg.capacity_n);
-        self.with_zero(|z| z.tare_at(g, e, max))
+        self.with_zero(|z| Ok(z.tare_at(g, e, max)?))
     }
 
     /// Changes the zero and tare; a change that took restarts stability.
     fn with_zero(
         &mut self,
-        f: impl FnOnce(&mut ZeroTare) -> Result<(), BadTare>,
+        f: impl FnOnce(&mut ZeroTare) -> Result<(), CommandError>,
     ) -> Result<(), CommandError> {
         f(&mut self.st.zt)?;
         self.st.restart_stability();

@@ -18,7 +18,7 @@ use super::config::{Config, ConfigError};
 use super::length::{LengthTrack, later};
 use super::stability::Stability;
 use super::status::Status;
-use super::zero::ZeroTare;
+use super::zero::{MAX_TRACKING_E_PER_S, ZeroTare};
 use core::borrow::BorrowMut;
 use core::f64::consts::{FRAC_PI_2, PI};
 use elastica_core::invert::{FrictionFit, FrictionInverter, Observation};
@@ -111,6 +111,12 @@ pub enum CommandError {
     BadTare,
     /// Home: the left tip says the rod is not against the home stop.
     NotAtStop,
+    /// Zero: the gross weight is beyond the zero-setting range (4 % of
+    /// Max) of the adjusted zero.
+    OutOfZeroRange {
+        /// Above the range (else below it).
+        above: bool,
+    },
 }
 
 /// The measurement pipeline.
@@ -130,8 +136,31 @@ pub struct Pipeline<T = FrictionInverter> {
     /// The stored record lacks a calibration key: no weight
     /// ([`Pipeline::set_uncalibrated`]).
     uncalibrated: bool,
+    /// The initial zero at power-up: what became of it.
+    initial: InitialZero,
+    /// A zero the pipeline set by itself (the initial zero) and the
+    /// application has not yet stored.
+    zero_to_store: bool,
     /// Everything else, as a configuration starts it.
     st: State,
+}
+
+/// The initial zero at power-up (`initial_zero`, OIML R76 4.5.1): set
+/// once, at the first stable reading after a start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InitialZero {
+    /// Not configured at this start.
+    Off,
+    /// Configured, waiting for the first stable reading.
+    Pending,
+    /// Set at the first stable reading.
+    Set,
+    /// The first stable reading was beyond 20 % of Max of the adjusted
+    /// zero: the stored zero stays in force.
+    Refused {
+        /// Above the range (else below it).
+        above: bool,
+    },
 }
 
 /// What the configuration fixes, derived once.
@@ -187,6 +216,8 @@ struct State {
     stability: Stability,
     last_gross: Option<f64>,
     last_stable: bool,
+    /// The time of the last sample (ms): zero tracking's rate.
+    last_t_ms: Option<u32>,
     /// The sliding length the last weighing used (m).
     last_a: Option<f64>,
     /// An index mark's length learned and not yet taken for storing.
@@ -234,6 +265,7 @@ impl State {
             stability: Stability::new(),
             last_gross: None,
             last_stable: false,
+            last_t_ms: None,
             last_a: None,
             index_learned: false,
             switch_run: 0,
@@ -275,6 +307,12 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             fit: tables,
             build_started: false,
             uncalibrated: false,
+            initial: if cfg.initial_zero == 1 {
+                InitialZero::Pending
+            } else {
+                InitialZero::Off
+            },
+            zero_to_store: false,
             st: State::new(cfg, scale),
         }
     }
@@ -478,14 +516,33 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             && t_ms.wrapping_sub(since) >= window
             && st.stability.held(t_ms, window);
         st.last_stable = stable;
+        // Zero tracking's step is at most 0.5 e per second of samples (a
+        // gap of more than a second counts as one).
+        let dt_s = st
+            .last_t_ms
+            .map_or(0.0, |t0| f64::from(t_ms.wrapping_sub(t0).min(1000)) / 1e3);
+        st.last_t_ms = Some(t_ms);
         if stable {
             status.set(Status::STABLE);
             if let Some(g) = gross {
-                let band = st.cfg.zero_tracking_band_e * st.cfg.scale_interval_n;
-                st.zt.track(g, band, st.cfg.zero_tracking_gain);
+                let (e, max) = (st.cfg.scale_interval_n, st.cfg.capacity_n);
+                if self.initial == InitialZero::Pending {
+                    self.initial = match st.zt.initial_zero(g, max) {
+                        Ok(()) => {
+                            self.zero_to_store = true;
+                            InitialZero::Set
+                        }
+                        Err(r) => InitialZero::Refused { above: r.above },
+                    };
+                } else {
+                    let band = st.cfg.zero_tracking_band_e * e;
+                    let step = MAX_TRACKING_E_PER_S * e * dt_s;
+                    st.zt.track(g, band, st.cfg.zero_tracking_gain, step, max);
+                }
             }
         }
-        status.set_if(Status::ZEROED, st.zt.zeroed);
+        status.set_if(Status::ZEROED, self.st.zt.zeroed);
+        let st = &self.st;
         status.set_if(Status::TARED, st.zt.tared);
         Measurement {
             t_ms,
