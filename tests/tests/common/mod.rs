@@ -1,5 +1,8 @@
-//! A simulated NOR flash for the firmware tests.
+//! A simulated NOR flash for the firmware tests, and (`session`) a host
+//! and a sample feed for the whole application.
 #![allow(dead_code)]
+
+pub mod session;
 
 use embedded_storage::nor_flash::{
     ErrorType, NorFlash, NorFlashError, NorFlashErrorKind, ReadNorFlash,
