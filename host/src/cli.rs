@@ -79,6 +79,11 @@ pub enum Command {
     /// The README's main job: a virtual instrument weighing a sequence of weights, over a real pty.
     #[command(after_help = "Example:\n  elastica demo\n  elastica demo --speed 10 --seed 3")]
     Demo(DemoArgs),
+    /// A routine test a lab files: repeatability, accuracy, minimum weight (USP <41>), with a report.
+    #[command(
+        after_help = "Asks for each weight in turn (place it, wait for stable, read, remove) and writes, in\n--out-dir, a dated Markdown report (instrument, firmware, configuration, calibration, each\ntest with its verdict), an SVG plot and every reading as CSV. Test weights are masses (g, kg,\nmg, weighed at the instrument's gravity_mps2), optionally with their class and certificate:\nMASS[:CLASS[:CERTIFICATE]]. Repeatability: s of n weighings; the minimum weight is 2000 s with\ns at least 0.41 d (USP <41>: 2 s / m <= 0.10 %). Accuracy: the error against the conventional\nmass, within --tolerance (USP <41>: 0.10 %). Exit 0 pass, 1 fail (the report says why).\nExamples:\n  elastica check --port /dev/ttyUSB0 --repeat 200g:F1:CAL-0417 --weights 100g,200g:F1:CAL-0417,500g\n  elastica check --port /dev/ttyUSB0 --repeat 50g -n 6 --weights 50g --tolerance 0.5g --smallest-net 400g\n  elastica sim-device --scenario routine-test &\n  elastica check --port /dev/pts/N --repeat 50g --weights 20g,50g,100g --tolerance 1g"
+    )]
+    Check(CheckArgs),
     /// Calibrate B and the encoder offsets from known weights (least squares over the plateaus).
     #[command(
         after_help = "The rod is held still (clamped) while the weights are placed; the empty pan's\nweight is part of P2 and must be given (--pan). Masses are weighed at the instrument's\ngravity_mps2, which the calibration records: changing it later warns. Beside --out go a dated\nreport (weights, plateaus, residuals, B and offsets before and after, with sigma) and a history\nthat is only ever appended to.\nExamples:\n  elastica sim-device --scenario calibration &\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan 6N --auto --fit b,offsets\n  elastica calibrate --port /dev/ttyUSB0 --weights 0g,100g,200g,500g --pan 611.8g\n  elastica calibrate --port /dev/pts/N --weights 0,1,2,5 --pan 6 --auto --fit b,offsets,alpha"
@@ -322,6 +327,37 @@ fn baud_rate(s: &str) -> Result<u32, String> {
             rates.map(|r| r.to_string()).join(", ")
         )),
     }
+}
+
+/// `elastica check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    pub port: PortArgs,
+    /// The repeatability test weight, MASS[:CLASS[:CERTIFICATE]] (e.g. 200g:F1:CAL-0417).
+    #[arg(long, value_name = "WEIGHT")]
+    pub repeat: String,
+    /// How many times the repeatability weight is placed, read and removed (USP <41>: 10).
+    #[arg(short = 'n', long = "repeats", default_value_t = 10)]
+    pub n: usize,
+    /// The accuracy test weights, comma-separated, each MASS[:CLASS[:CERTIFICATE]].
+    #[arg(long, value_delimiter = ',', value_name = "WEIGHT,...")]
+    pub weights: Vec<String>,
+    /// The accuracy tolerance: a percentage of the test weight (0.1%) or a load (0.5g).
+    #[arg(long, default_value = "0.1%", value_name = "TOL")]
+    pub tolerance: String,
+    /// The smallest net weight the lab weighs on it (repeatability is judged for it; default Max).
+    #[arg(long, value_name = "MASS")]
+    pub smallest_net: Option<String>,
+    /// Where the report, the plot and the readings go.
+    #[arg(long, default_value = ".", value_name = "DIR")]
+    pub out_dir: std::path::PathBuf,
+    /// Give up on a step that is not done within this many seconds of the instrument's time.
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    pub timeout_s: f64,
+    /// Unit of the report: g, kg, mg, N or mN [default: the instrument's display_unit].
+    #[arg(long, value_enum, ignore_case = true)]
+    pub unit: Option<UnitArg>,
 }
 
 /// `elastica zero` and `tare`.

@@ -104,6 +104,7 @@ fn main() {
         ),
         Command::Home(a) => (commands::at_rest::run(Which::Home, a, None), a.json),
         Command::Demo(a) => (commands::demo::run_demo(a), false),
+        Command::Check(a) => (commands::check::run(a), a.port.json),
     };
     match result {
         Ok(r) if json => println!("{}", r.to_json()),

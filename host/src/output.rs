@@ -63,6 +63,13 @@ impl Report {
         self.rows.push((key.into(), v, shown.symbol().into()));
         self
     }
+    /// Adds a number written in full in JSON and as `text` for people
+    /// (a statistic with the decimals that carry meaning).
+    pub fn stat(&mut self, key: &str, v: f64, text: String, unit: &str) -> &mut Self {
+        self.rows
+            .push((key.into(), Value::Shown(v, text), unit.into()));
+        self
+    }
     /// Adds flags (hexadecimal in text).
     pub fn hex(&mut self, key: &str, v: u16) -> &mut Self {
         self.rows.push((key.into(), Value::Hex(v), String::new()));

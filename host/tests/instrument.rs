@@ -361,20 +361,23 @@ fn calibrate_on_the_scenario(
 ) -> (Kill, String, std::path::PathBuf, std::process::Output) {
     let (child, port) = device(&["--scenario", "calibration", "--speed", "5"]);
     let guard = Kill(child);
-    let out = std::env::temp_dir().join(format!(
-        "elastica-cal-{}-{}.toml",
+    let dir = std::env::temp_dir().join(format!(
+        "elastica-cal-{}-{}",
         fit.replace(',', "-"),
         std::process::id()
     ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("calibration.toml");
+    // The 6 N pan given as its mass at the device's (standard) gravity.
     let o = bin()
         .args([
             "calibrate",
             "--port",
             &port,
             "--weights",
-            "0,1,2,5",
-            "--pan-n",
-            "6",
+            "0,1N,2N,5N",
+            "--pan",
+            "611.8297277867571g",
             "--auto",
             "--fit",
             fit,
@@ -408,6 +411,43 @@ fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
         "{text}"
     );
     assert!(std::fs::read_to_string(&out).unwrap().contains("b_nm2 = "));
+    // The dated report beside it, and the history it was appended to.
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("b_nm2") && err.contains("1e-1 -> 1.04"),
+        "what it stored: {err}"
+    );
+    let dir = out.parent().unwrap();
+    let report = text
+        .lines()
+        .find_map(|l| l.strip_prefix("report"))
+        .map(str::trim)
+        .unwrap_or_else(|| panic!("{text}"));
+    let md = std::fs::read_to_string(report).unwrap();
+    for want in [
+        "# Calibration of elastica arm scale",
+        "Local gravity the masses were weighed at: 9.80665 m/s^2",
+        "Empty pan: 611.8297277867571 g (6.000000 N)",
+        "| 2 | 1 N | 7.000000 |",
+        "| B (N m^2) | 1.000000000e-1 | 1.04",
+        "| `calibration_gravity_mps2` | 0e0 | 9.80665e0 |",
+    ] {
+        assert!(md.contains(want), "{want:?} missing:\n{md}");
+    }
+    let history = std::fs::read_to_string(dir.join("calibration-history.csv")).unwrap();
+    assert_eq!(
+        history.lines().count(),
+        2,
+        "a header and this calibration: {history}"
+    );
+    assert!(
+        history
+            .lines()
+            .nth(1)
+            .unwrap()
+            .contains(",9.80665,1e-1,1.04"),
+        "{history}"
+    );
     // After calibration the device reads the 11 N on the pan within 3 sigma.
     let o = bin()
         .args([

@@ -27,7 +27,7 @@ pub struct Scenario {
 }
 
 /// Every scenario name, for listings.
-pub const NAMES: [&str; 14] = [
+pub const NAMES: [&str; 15] = [
     "step-load",
     "weight-sequence",
     "friction",
@@ -42,7 +42,19 @@ pub const NAMES: [&str; 14] = [
     "re-centre",
     "spring",
     "index-mark",
+    "routine-test",
 ];
+
+/// The `routine-test` scenario's loads as masses (kg) at standard gravity:
+/// the repeatability weight, placed and removed [`ROUTINE_REPEATS`] times,
+/// then each accuracy weight once.
+pub const ROUTINE_REPEAT_KG: f64 = 0.05;
+/// How often the repeatability weight is placed.
+pub const ROUTINE_REPEATS: usize = 10;
+/// The accuracy weights (kg).
+pub const ROUTINE_ACCURACY_KG: [f64; 3] = [0.02, 0.05, 0.1];
+/// Seconds each load (and each empty pan between them) stays.
+pub const ROUTINE_HOLD_S: f64 = 2.5;
 
 /// The frictionless balance a_eq (m) of the reference rod under `p2_n`
 /// (0.25 m if the forward model has none).
@@ -261,6 +273,27 @@ pub fn scenario(name: &str) -> Option<Scenario> {
                 "power-up mid-travel with an index mark at 0.08 m (its length stored): slid over the mark to 0.06 m from 0.5 s, back to the balance from 6 s, 0.3 N placed at 12 s",
                 15.0,
                 q,
+            )
+        }
+        "routine-test" => {
+            // A lab's routine test, placed by a scenario rather than a
+            // person: the empty 6 N pan for 2 s (zeroed), the 50 g weight
+            // placed and removed ten times, then 20 g, 50 g and 100 g, each
+            // load and each empty pan held 2.5 s.
+            let g = elastica_proto::unit::STANDARD_GRAVITY_MPS2;
+            let pan = p.p2_start_n;
+            let loads =
+                core::iter::repeat_n(ROUTINE_REPEAT_KG, ROUTINE_REPEATS).chain(ROUTINE_ACCURACY_KG);
+            let mut at = 2.0;
+            for m in loads {
+                t.push(at, EventKind::SetWeight(pan + m * g));
+                t.push(at + ROUTINE_HOLD_S, EventKind::SetWeight(pan));
+                at += 2.0 * ROUTINE_HOLD_S;
+            }
+            (
+                "a routine test: on the 6 N pan, 50 g placed and removed 10 times, then 20 g, 50 g and 100 g, 2.5 s each (masses at standard gravity)",
+                at + 1.0,
+                p,
             )
         }
         _ => return None,

@@ -78,4 +78,5 @@ scenario_tests! {
     re_centre: "re-centre",
     spring: "spring",
     index_mark: "index-mark",
+    routine_test: "routine-test",
 }

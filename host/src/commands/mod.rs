@@ -4,6 +4,7 @@
 pub mod at_rest;
 pub mod calibrate;
 pub mod calibration_report;
+pub mod check;
 pub mod config;
 pub mod demo;
 pub mod design;

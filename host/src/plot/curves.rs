@@ -1,7 +1,7 @@
 //! a_eq(P2) and S(P2) for several inclinations, with the steelyard beside
 //! (Figs. 40-41 of the notes).
 
-use super::svg::{COLORS, Panel, Series, render};
+use super::svg::{COLORS, Panel, Series, Style, render};
 use elastica_core::range::p2_min;
 use elastica_core::{Scale, derivatives, equilibrium, steelyard_a_eq, steelyard_sensitivity};
 
@@ -39,13 +39,13 @@ pub fn curves(
         a_series.push(Series {
             label: format!("alpha = {deg} deg"),
             color: c,
-            dashed: false,
+            style: Style::Solid,
             points: pa,
         });
         s_series.push(Series {
             label: format!("alpha = {deg} deg"),
             color: c,
-            dashed: false,
+            style: Style::Solid,
             points: ps,
         });
     }
@@ -65,13 +65,13 @@ pub fn curves(
     a_series.push(Series {
         label: "steelyard".into(),
         color: "black",
-        dashed: true,
+        style: Style::Dashed,
         points: sy_a,
     });
     s_series.push(Series {
         label: "steelyard".into(),
         color: "black",
-        dashed: true,
+        style: Style::Dashed,
         points: sy_s,
     });
     let panels = [

@@ -2,7 +2,7 @@
 //! sliding stiffness beside a spring's, the band friction holds the rod
 //! in, and the sensitivity with and without the spring.
 
-use super::svg::{Panel, Series, render};
+use super::svg::{Panel, Series, Style, render};
 use elastica_core::design::DesignPoint;
 
 fn log_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -27,14 +27,14 @@ pub fn design(pts: &[DesignPoint], friction_n: f64, spring: Option<f64>) -> Stri
     let mut k_series = vec![Series {
         label: "dF/da: a spring must be stiffer".into(),
         color: "#1f77b4",
-        dashed: false,
+        style: Style::Solid,
         points: stiff,
     }];
     if let Some(k) = spring {
         k_series.push(Series {
             label: format!("spring {k} N/m"),
             color: "black",
-            dashed: true,
+            style: Style::Dashed,
             points: pts.iter().map(|p| (p.p2_n, k)).collect(),
         });
     }
@@ -47,7 +47,7 @@ pub fn design(pts: &[DesignPoint], friction_n: f64, spring: Option<f64>) -> Stri
     let mut s_series = vec![Series {
         label: "S of the free balance".into(),
         color: "#1f77b4",
-        dashed: false,
+        style: Style::Solid,
         points: pts
             .iter()
             .map(|p| (p.p2_n, p.sensitivity_m_per_n * 1e3))
@@ -57,7 +57,7 @@ pub fn design(pts: &[DesignPoint], friction_n: f64, spring: Option<f64>) -> Stri
         s_series.push(Series {
             label: "|S| with the spring".into(),
             color: "#d62728",
-            dashed: false,
+            style: Style::Solid,
             points: pts
                 .iter()
                 .filter_map(|p| {
@@ -88,7 +88,7 @@ pub fn design(pts: &[DesignPoint], friction_n: f64, spring: Option<f64>) -> Stri
             series: vec![Series {
                 label: "resting band".into(),
                 color: "#2ca02c",
-                dashed: false,
+                style: Style::Solid,
                 points: band,
             }],
         },

@@ -8,10 +8,21 @@ pub struct Series {
     pub label: String,
     /// Stroke colour.
     pub color: &'static str,
-    /// Dashed (for reference curves such as the steelyard).
-    pub dashed: bool,
+    /// How it is drawn.
+    pub style: Style,
     /// Points in data units.
     pub points: Vec<(f64, f64)>,
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// A solid line.
+    Solid,
+    /// A dashed line (reference curves such as the steelyard).
+    Dashed,
+    /// A dot at each point, unjoined (readings taken).
+    Points,
 }
 
 /// A panel.
@@ -154,29 +165,57 @@ pub fn render(panels: &[Panel], panel_w: f64, panel_h: f64) -> String {
                 .filter(|(x, y)| x.is_finite() && y.is_finite())
                 .map(|(x, y)| format!("{:.2},{:.2}", fx(*x), fy(*y)))
                 .collect();
-            let dash = if ser.dashed {
+            let dash = if ser.style == Style::Dashed {
                 r#" stroke-dasharray="6,4""#
             } else {
                 ""
             };
-            let _ = writeln!(
-                s,
-                r#"<polyline clip-path="url(#c{i})" fill="none" stroke="{}" stroke-width="1.8"{dash} points="{}"/>"#,
-                ser.color,
-                pts.join(" ")
-            );
+            if ser.style == Style::Points {
+                for p in &pts {
+                    let (x, y) = p.split_once(',').unwrap_or(("0", "0"));
+                    let _ = writeln!(
+                        s,
+                        r#"<circle clip-path="url(#c{i})" cx="{x}" cy="{y}" r="3.5" fill="{}"/>"#,
+                        ser.color
+                    );
+                }
+            } else {
+                let _ = writeln!(
+                    s,
+                    r#"<polyline clip-path="url(#c{i})" fill="none" stroke="{}" stroke-width="1.8"{dash} points="{}"/>"#,
+                    ser.color,
+                    pts.join(" ")
+                );
+            }
+            // A series without a label is not in the legend.
+            if ser.label.is_empty() {
+                continue;
+            }
+            let labelled = p.series.iter().filter(|s| !s.label.is_empty()).count();
             let first = if p.legend_low {
-                mt + panel_h - 12.0 - 16.0 * (p.series.len() - 1) as f64
+                mt + panel_h - 12.0 - 16.0 * labelled.saturating_sub(1) as f64
             } else {
                 mt + 16.0
             };
-            let ly = first + 16.0 * j as f64;
+            let row = p.series[..j].iter().filter(|s| !s.label.is_empty()).count();
+            let ly = first + 16.0 * row as f64;
+            let mark = if ser.style == Style::Points {
+                format!(
+                    r#"<circle cx="{}" cy="{ly}" r="3.5" fill="{}"/>"#,
+                    ox + panel_w - 137.5,
+                    ser.color
+                )
+            } else {
+                format!(
+                    r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{}" stroke-width="2"{dash}/>"#,
+                    ox + panel_w - 150.0,
+                    ox + panel_w - 125.0,
+                    ser.color
+                )
+            };
             let _ = writeln!(
                 s,
-                r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{}" stroke-width="2"{dash}/><text x="{}" y="{}">{}</text>"#,
-                ox + panel_w - 150.0,
-                ox + panel_w - 125.0,
-                ser.color,
+                r#"{mark}<text x="{}" y="{}">{}</text>"#,
                 ox + panel_w - 120.0,
                 ly + 4.0,
                 ser.label
