@@ -94,7 +94,7 @@ pub enum Command {
         after_help = "Example:\n  elastica simulate --scenario step-load --out step.csv\n  elastica replay --trace step.csv --csv weights.csv"
     )]
     Replay(ReplayArgs),
-    /// Plots (SVG): the scale's curves beside the steelyard, or the deformed rod to scale.
+    /// Plots as SVG or PNG: the scale's curves beside the steelyard, the design numbers, or the deformed rod to scale.
     #[command(subcommand)]
     Plot(PlotCommand),
     /// Design numbers over the range: sliding stiffness, the band friction holds the rod in, the centring spring a stable build needs.
@@ -211,8 +211,12 @@ pub struct DesignArgs {
     pub p2_max: Option<f64>,
     /// Rows of the table (2 to 400); the smallest stabilising spring is the
     /// maximum over the whole range whatever the rows.
-    #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u16).range(2..=400))]
+    #[arg(long, default_value_t = 25, value_parser = clap::value_parser!(u16).range(2..=400))]
     pub points: u16,
+    /// The weight (N) whose balance the spring's rest length is put at (spring_rest_m); default the
+    /// middle of the range (the geometric mean of its ends).
+    #[arg(long, value_name = "N")]
+    pub rest_at_n: Option<f64>,
 }
 
 /// `elastica range`.
@@ -334,13 +338,13 @@ fn baud_rate(s: &str) -> Result<u32, String> {
 pub struct CheckArgs {
     #[command(flatten)]
     pub port: PortArgs,
-    /// The repeatability test weight, MASS[:CLASS[:CERTIFICATE]] (e.g. 200g:F1:CAL-0417).
+    /// The repeatability test weight, `MASS[:CLASS[:CERTIFICATE]]` (e.g. 200g:F1:CAL-0417).
     #[arg(long, value_name = "WEIGHT")]
     pub repeat: String,
     /// How many times the repeatability weight is placed, read and removed (USP <41>: 10).
     #[arg(short = 'n', long = "repeats", default_value_t = 10)]
     pub n: usize,
-    /// The accuracy test weights, comma-separated, each MASS[:CLASS[:CERTIFICATE]].
+    /// The accuracy test weights, comma-separated, each `MASS[:CLASS[:CERTIFICATE]]`.
     #[arg(long, value_delimiter = ',', value_name = "WEIGHT,...")]
     pub weights: Vec<String>,
     /// The accuracy tolerance: a percentage of the test weight (0.1%) or a load (0.5g).
@@ -621,7 +625,7 @@ pub struct CalibrateArgs {
     /// What to fit: b, offsets and/or alpha (comma-separated; alpha needs four or more weights).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "b,offsets")]
     pub fit: Vec<FitParam>,
-    /// Where to write the result (TOML); the dated report (calibration-<date>.md) and the history
+    /// Where to write the result (TOML); the dated report (calibration-DATE.md) and the history
     /// (calibration-history.csv, appended) go beside it.
     #[arg(long, value_name = "FILE.toml", default_value = "calibration.toml")]
     pub out: std::path::PathBuf,

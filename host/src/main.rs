@@ -90,7 +90,7 @@ fn main() {
         Command::Status(a) => (commands::status::run(a), a.port.json),
         Command::Sics(a) => (commands::sics::run(a), false),
         Command::Ports => (commands::ports::ports(), false),
-        Command::Plot(c) => (commands::plot::run(c), false),
+        Command::Plot(c) => (commands::plot::run(c), commands::plot::wants_json(c)),
         Command::Replay(a) => (commands::replay::run(a), a.json),
         Command::Calibrate(a) => (commands::calibrate::run(a), a.port.json),
         Command::Config(c) => (commands::config::run(c), commands::config::wants_json(c)),

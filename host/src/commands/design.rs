@@ -57,6 +57,26 @@ pub fn spring_over_range(
     Ok(elastica_core::design::spring_min_over_range(s, lo, hi)?)
 }
 
+/// The spring's rest length (m) that keeps the balance of `p2_n` (N) where
+/// it is without the spring: its frictionless balance a_eq, where the arms
+/// push nothing (F = 0), so a spring at rest there adds nothing either.
+/// Every other weight then balances nearer to it than without the spring.
+pub fn spring_rest(s: &elastica_core::Scale, p2_n: f64) -> Result<f64, CliError> {
+    Ok(elastica_core::equilibrium(s, p2_n)
+        .map_err(|e| super::with_limit(s, p2_n, e))?
+        .a_eq_m)
+}
+
+/// The weight the rest length is put at: `--rest-at-n`, or the geometric
+/// middle of the table.
+fn rest_weight(a: &DesignArgs, pts: &[DesignPoint]) -> f64 {
+    a.rest_at_n
+        .unwrap_or_else(|| match (pts.first(), pts.last()) {
+            (Some(lo), Some(hi)) => (lo.p2_n * hi.p2_n).sqrt(),
+            _ => f64::NAN,
+        })
+}
+
 /// Every design point of the grid.
 pub fn points(a: &DesignArgs) -> Result<Vec<DesignPoint>, CliError> {
     let s = super::scale(&a.scale, "design")?;
@@ -77,6 +97,8 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
         .filter(|p| a.spring_n_per_m.is_some() && p.spring_sensitivity_m_per_n.is_none())
         .map(|p| p.p2_n)
         .collect();
+    let rest_at = rest_weight(a, &pts);
+    let rest = spring_rest(&super::scale(&a.scale, "design")?, rest_at)?;
     if a.scale.json {
         let rows: Vec<serde_json::Value> = pts
             .iter()
@@ -100,6 +122,8 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
             "spring_n_per_m": a.spring_n_per_m.map(json_number),
             "spring_min_over_range_n_per_m": json_number(worst.spring_min_n_per_m),
             "spring_min_at_p2_n": json_number(worst.at_p2_n),
+            "spring_rest_m": json_number(rest),
+            "spring_rest_at_p2_n": json_number(rest_at),
             "points": rows,
         });
         println!("{o}");
@@ -148,6 +172,12 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
     );
     println!(
         "only at the rows above) makes the balance stable everywhere; the spring's own force shifts the balance."
+    );
+    println!(
+        "With its rest length spring_rest_m = {rest:.6} m (the balance of {rest_at:.4} N, where the arms push nothing),"
+    );
+    println!(
+        "that weight balances where it would without the spring and every other one nearer to it (--rest-at-n moves it)."
     );
     if a.spring_n_per_m.is_some() && unstable.len() < pts.len() {
         println!(

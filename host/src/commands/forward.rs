@@ -10,7 +10,7 @@ use elastica_core::{
 /// Runs the forward model.
 pub fn run(a: &ForwardArgs) -> Result<Report, CliError> {
     let s = super::scale(&a.scale, "forward")?;
-    let e = equilibrium(&s, a.p2)?;
+    let e = equilibrium(&s, a.p2).map_err(|e| super::with_limit(&s, a.p2, e))?;
     let d = derivatives(&s, &e);
     let mut r = Report::default();
     r.num("p2_n", e.p2_n, "N")

@@ -24,6 +24,21 @@ use crate::cli::ScaleArgs;
 use crate::error::CliError;
 use elastica_core::Scale;
 
+/// A core error for a weight `p2_n` (N) on the scale `s`, with the limit
+/// it refers to: below the minimum measurable weight says the minimum.
+pub fn with_limit(s: &Scale, p2_n: f64, e: elastica_core::Error) -> CliError {
+    let mut c = CliError::from(e);
+    if e == elastica_core::Error::BelowRange {
+        if let Ok(Some(min)) = elastica_core::range::p2_min(s) {
+            c.message = format!(
+                "{}: P2 = {p2_n} N is below the minimum measurable weight {min:.6} N of this scale (elastica range shows the whole range)",
+                c.message
+            );
+        }
+    }
+    c
+}
+
 /// Builds the scale; `purpose` names what needs B and lbar in the message.
 pub fn scale(a: &ScaleArgs, purpose: &str) -> Result<Scale, CliError> {
     let b =

@@ -48,8 +48,18 @@ pub fn run(c: &PlotCommand) -> Result<Report, CliError> {
         }
         PlotCommand::Shape(a) => {
             let s = super::scale(&a.scale, "plot shape")?;
-            let svg = shape(&s, a.p2)?;
+            let svg = shape(&s, a.p2).map_err(|e| super::with_limit(&s, a.p2, e))?;
             write(&a.out, &svg)
         }
+    }
+}
+
+/// Whether a plot command asked for JSON (the design and shape plots take
+/// the scale's `--json`).
+pub fn wants_json(c: &PlotCommand) -> bool {
+    match c {
+        PlotCommand::Curves(_) => false,
+        PlotCommand::Design(a) => a.design.scale.json,
+        PlotCommand::Shape(a) => a.scale.json,
     }
 }

@@ -6,8 +6,14 @@ use crate::output::Report;
 /// `elastica ports`.
 pub fn ports() -> Result<Report, CliError> {
     let list = serialport::available_ports().unwrap_or_default();
-    if list.is_empty() {
+    let virtual_ones = crate::device::registry::running();
+    if list.is_empty() && virtual_ones.is_empty() {
         println!("no serial ports found (a virtual instrument: elastica sim-device)");
+    }
+    for (pty, scenario, pid) in virtual_ones {
+        println!(
+            "{pty:24} virtual instrument (elastica sim-device, scenario {scenario}, pid {pid})"
+        );
     }
     for p in list {
         let what = match p.port_type {

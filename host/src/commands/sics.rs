@@ -159,10 +159,10 @@ pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
     }
     if let Some(e) = replies.iter().find(|l| is_error(l)) {
         let why = match e.as_str() {
-            "ES" => "syntax error: the instrument does not know this command",
-            "ET" => "transmission error: the line was not printable ASCII or too long",
+            "ES" => syntax_error(&command),
+            "ET" => "transmission error: the line was not printable ASCII or too long".into(),
             _ => {
-                "logical error: the instrument cannot run this command (a parameter it cannot take)"
+                "logical error: the instrument cannot run this command (a parameter it cannot take: TA takes a value of 0 or more and a unit g, kg, mg, N or mN)".into()
             }
         };
         return Err(CliError {
@@ -172,6 +172,32 @@ pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
         });
     }
     Ok(Report::default())
+}
+
+/// Why the instrument answered `ES` to `command`: lower case, a
+/// parameter where none belongs, or a command it does not know.
+pub fn syntax_error(command: &str) -> String {
+    use elastica_proto::sics::command::IMPLEMENTED;
+    let mut words = command.split_whitespace();
+    let name = words.next().unwrap_or("");
+    let has_params = words.next().is_some();
+    let known = |n: &str| IMPLEMENTED.iter().any(|(_, c)| *c == n);
+    let upper = name.to_ascii_uppercase();
+    if name != upper && known(&upper) {
+        return format!("syntax error: commands are upper case: {upper}, not {name}");
+    }
+    if known(name) && has_params {
+        return if name == "TA" {
+            "syntax error: TA takes no parameter (the tare in force) or a value and a unit (TA 10.5 g)".into()
+        } else {
+            format!("syntax error: {name} takes no parameter")
+        };
+    }
+    let list: Vec<&str> = IMPLEMENTED.iter().map(|(_, c)| *c).collect();
+    format!(
+        "syntax error: the instrument does not know {name:?}; it answers {} (elastica sics --help)",
+        list.join(", ")
+    )
 }
 
 /// Commands from stdin, one per line, each reply printed as it comes.
@@ -225,6 +251,18 @@ mod tests {
 
     /// A port that fails between open and write is the port or the
     /// device (exit 4), not bad input (2).
+    #[test]
+    fn a_syntax_error_says_which_rule_the_line_broke() {
+        assert_eq!(syntax_error("S 1"), "syntax error: S takes no parameter");
+        assert!(syntax_error("s").contains("upper case: S, not s"));
+        assert!(syntax_error("TA 1").contains("a value and a unit"));
+        let e = syntax_error("XYZ");
+        assert!(
+            e.contains("does not know \"XYZ\"") && e.contains("SIR"),
+            "{e}"
+        );
+    }
+
     #[test]
     fn a_failed_write_is_a_device_error() {
         let e = gone("/dev/pts/9", std::io::Error::from_raw_os_error(5));

@@ -38,6 +38,8 @@ pub fn sim_device(a: &SimDeviceArgs) -> Result<Report, CliError> {
         std::os::unix::fs::symlink(&pty.path, l)
             .map_err(|e| CliError::invalid(format!("cannot link {}: {e}", l.display())))?;
     }
+    // `elastica ports` lists it while it runs.
+    let _entry = crate::device::registry::register(&pty.path, &a.scenario);
     println!("port: {}", pty.path);
     std::io::stdout().flush().ok();
     let o = DeviceOptions {

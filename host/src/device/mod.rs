@@ -3,4 +3,5 @@
 
 pub mod flash;
 pub mod line_noise;
+pub mod registry;
 pub mod virtual_device;

@@ -22,7 +22,10 @@ fn log_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// The SVG document.
 pub fn design(pts: &[DesignPoint], friction_n: f64, spring: Option<f64>) -> String {
-    let x_max = pts.last().map_or(1.0, |p| p.p2_n) * 1.02;
+    let (x_min, x_max) = super::svg::nice_range(
+        pts.first().map_or(0.0, |p| p.p2_n),
+        pts.last().map_or(1.0, |p| p.p2_n),
+    );
     let stiff: Vec<(f64, f64)> = pts.iter().map(|p| (p.p2_n, p.stiffness_n_per_m)).collect();
     let mut k_series = vec![Series {
         label: "dF/da: a spring must be stiffer".into(),
@@ -73,7 +76,7 @@ pub fn design(pts: &[DesignPoint], friction_n: f64, spring: Option<f64>) -> Stri
             title: "Sliding stiffness dF/da (the balance is unstable without a spring)".into(),
             x_label: "weight P2 (N)".into(),
             y_label: "N/m, log scale".into(),
-            range: (0.0, x_max, k_lo, k_hi),
+            range: (x_min, x_max, k_lo, k_hi),
             log_y: true,
             legend_low: false,
             series: k_series,
@@ -82,7 +85,7 @@ pub fn design(pts: &[DesignPoint], friction_n: f64, spring: Option<f64>) -> Stri
             title: format!("Band the sleeve's {friction_n} N holds the rod in"),
             x_label: "weight P2 (N)".into(),
             y_label: "width (mm), log scale".into(),
-            range: (0.0, x_max, b_lo, b_hi),
+            range: (x_min, x_max, b_lo, b_hi),
             log_y: true,
             legend_low: false,
             series: vec![Series {
@@ -96,7 +99,7 @@ pub fn design(pts: &[DesignPoint], friction_n: f64, spring: Option<f64>) -> Stri
             title: "Sensitivity of the sliding length".into(),
             x_label: "weight P2 (N)".into(),
             y_label: "mm/N, log scale".into(),
-            range: (0.0, x_max, s_lo, s_hi),
+            range: (x_min, x_max, s_lo, s_hi),
             log_y: true,
             legend_low: false,
             series: s_series,

@@ -68,6 +68,35 @@ pub fn shape(s: &Scale, p2: f64) -> Result<String, elastica_core::Error> {
             y + 30.0
         );
     }
+    // A scale bar: a round length near a fifth of the drawing's width.
+    let span = x1 - x0;
+    let mag = 10f64.powf((span / 5.0).log10().floor());
+    let bar_m = [1.0, 2.0, 5.0]
+        .iter()
+        .map(|m| m * mag)
+        .rfind(|b| *b <= span / 5.0)
+        .unwrap_or(mag);
+    let (bx, by) = (w - 20.0 - bar_m * scale, 20.0);
+    let label = if bar_m >= 1.0 {
+        format!("{bar_m} m")
+    } else if bar_m >= 1e-3 {
+        format!("{} mm", bar_m * 1e3)
+    } else {
+        format!("{bar_m:e} m")
+    };
+    let _ = writeln!(
+        out,
+        r#"<line x1="{bx:.2}" y1="{by}" x2="{:.2}" y2="{by}" stroke="black" stroke-width="3"/><line x1="{bx:.2}" y1="{}" x2="{bx:.2}" y2="{}" stroke="black"/><line x1="{:.2}" y1="{}" x2="{:.2}" y2="{}" stroke="black"/><text x="{:.2}" y="{}" text-anchor="middle">{label}</text>"#,
+        bx + bar_m * scale,
+        by - 5.0,
+        by + 5.0,
+        bx + bar_m * scale,
+        by - 5.0,
+        bx + bar_m * scale,
+        by + 5.0,
+        bx + bar_m * scale / 2.0,
+        by + 18.0
+    );
     let _ = writeln!(
         out,
         r#"<text x="10" y="{:.0}">alpha = {:.1} deg, a_eq = {:.4} m, psi0 = {:.2} deg, psie = {:.2} deg (to scale; sleeve grey)</text>"#,

@@ -48,16 +48,29 @@ pub const COLORS: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
 ];
 
-/// Round tick positions over [a, b].
-fn ticks(a: f64, b: f64) -> Vec<f64> {
-    let span = (b - a).abs().max(1e-300);
-    let raw = span / 6.0;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
+/// The tick step over a span: 1, 2 or 5 times a power of ten, at most
+/// seven ticks.
+fn tick_step(span: f64) -> f64 {
+    let span = span.abs().max(1e-300);
+    let mag = 10f64.powf((span / 6.0).log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
         .iter()
         .map(|m| m * mag)
         .find(|s| span / s <= 7.0)
-        .unwrap_or(10.0 * mag);
+        .unwrap_or(10.0 * mag)
+}
+
+/// [a, b] widened to the ticks around it, so that the axis starts and
+/// ends at a labelled tick.
+pub fn nice_range(a: f64, b: f64) -> (f64, f64) {
+    let step = tick_step(b - a);
+    ((a / step).floor() * step, (b / step).ceil() * step)
+}
+
+/// Round tick positions over [a, b].
+fn ticks(a: f64, b: f64) -> Vec<f64> {
+    let span = (b - a).abs().max(1e-300);
+    let step = tick_step(span);
     let mut t = (a / step).ceil() * step;
     let mut v = Vec::new();
     while t <= b + 1e-9 * span {
@@ -192,6 +205,15 @@ pub fn render(panels: &[Panel], panel_w: f64, panel_h: f64) -> String {
                 continue;
             }
             let labelled = p.series.iter().filter(|s| !s.label.is_empty()).count();
+            // The legend's width from its longest label (about 6.6 px a
+            // character at 12 px), inside the panel, on a white ground.
+            let longest = p
+                .series
+                .iter()
+                .map(|s| s.label.chars().count())
+                .max()
+                .unwrap_or(0);
+            let lx = ox + panel_w - 45.0 - 6.6 * longest as f64;
             let first = if p.legend_low {
                 mt + panel_h - 12.0 - 16.0 * labelled.saturating_sub(1) as f64
             } else {
@@ -199,24 +221,33 @@ pub fn render(panels: &[Panel], panel_w: f64, panel_h: f64) -> String {
             };
             let row = p.series[..j].iter().filter(|s| !s.label.is_empty()).count();
             let ly = first + 16.0 * row as f64;
+            if row == 0 {
+                let _ = writeln!(
+                    s,
+                    r#"<rect x="{}" y="{}" width="{}" height="{}" fill="white" fill-opacity="0.85"/>"#,
+                    lx - 5.0,
+                    ly - 10.0,
+                    ox + panel_w - lx,
+                    16.0 * labelled as f64 + 4.0
+                );
+            }
             let mark = if ser.style == Style::Points {
                 format!(
                     r#"<circle cx="{}" cy="{ly}" r="3.5" fill="{}"/>"#,
-                    ox + panel_w - 137.5,
+                    lx + 12.5,
                     ser.color
                 )
             } else {
                 format!(
-                    r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{}" stroke-width="2"{dash}/>"#,
-                    ox + panel_w - 150.0,
-                    ox + panel_w - 125.0,
+                    r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{}" stroke-width="2"{dash}/>"#,
+                    lx + 25.0,
                     ser.color
                 )
             };
             let _ = writeln!(
                 s,
                 r#"{mark}<text x="{}" y="{}">{}</text>"#,
-                ox + panel_w - 120.0,
+                lx + 30.0,
                 ly + 4.0,
                 ser.label
             );
