@@ -90,3 +90,134 @@ fn the_documents_stand_on_their_own() {
         );
     }
 }
+
+/// Every file of the repository's own text: the documents and the Rust
+/// sources of every crate.
+fn own_texts() -> Vec<(String, String)> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut out = Vec::new();
+    for d in [
+        "README.md",
+        "PROTOCOL.md",
+        "ARCHITECTURE.md",
+        "METROLOGY.md",
+    ] {
+        out.push((d.to_string(), doc(d)));
+    }
+    let mut dirs: Vec<std::path::PathBuf> = [
+        "core/src",
+        "proto/src",
+        "firmware/src",
+        "sim/src",
+        "host/src",
+    ]
+    .iter()
+    .map(|d| root.join(d))
+    .collect();
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push((
+                    p.display().to_string(),
+                    std::fs::read_to_string(&p).unwrap(),
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// The numbers after `mark` in `text` (`Fig. 39`, `Figs. 40-42`: 39, 40,
+/// 41, 42).
+fn figures(text: &str) -> Vec<u32> {
+    let mut v = Vec::new();
+    for (i, _) in text.match_indices("Fig") {
+        let rest = &text[i..];
+        let Some(after) = rest
+            .strip_prefix("Figs. ")
+            .or_else(|| rest.strip_prefix("Fig. "))
+        else {
+            continue;
+        };
+        let span: String = after
+            .chars()
+            .take_while(|c| c.is_ascii_digit() || *c == '-')
+            .collect();
+        let mut ends = span.split('-').filter_map(|n| n.parse::<u32>().ok());
+        if let Some(a) = ends.next() {
+            let b = ends.next().unwrap_or(a);
+            v.extend(a..=b.max(a));
+        }
+    }
+    v
+}
+
+/// The equation numbers cited in `text`: `(2NN)` not part of a word or a
+/// call (`millis(200)` is not one).
+fn equations(text: &str) -> Vec<String> {
+    let b = text.as_bytes();
+    let mut v = Vec::new();
+    for (i, _) in text.match_indices('(') {
+        let n = &text[i..];
+        let cited = n.len() >= 5
+            && n.as_bytes()[4] == b')'
+            && n[1..4].chars().all(|c| c.is_ascii_digit())
+            && n.as_bytes()[1] == b'2';
+        let before = if i > 0 { b[i - 1] } else { b' ' };
+        if cited && !(before.is_ascii_alphanumeric() || before == b'_') {
+            v.push(n[..5].to_string());
+        }
+    }
+    v
+}
+
+/// Every equation and figure of the notes cited anywhere in the
+/// repository is in PHYSICS.md's map, and the map cites both sources in
+/// full (their DOIs, the notes' ISBN).
+#[test]
+fn every_citation_of_the_sources_is_in_the_physics_map() {
+    let physics = doc("PHYSICS.md");
+    for id in [
+        "doi:10.1098/rspa.2014.0232",
+        "doi:10.1007/978-3-7091-1877-1",
+        "ISBN\n  978-3-7091-1876-4",
+        "Courses\n  and Lectures No. 562",
+        "## Map of the notes' numbers",
+    ] {
+        assert!(physics.contains(&id), "PHYSICS.md lacks {id:?}");
+    }
+    let map = &physics[physics.find("## Map").unwrap()..];
+    let mut cited = 0;
+    for (name, text) in own_texts() {
+        for f in figures(&text) {
+            cited += 1;
+            assert!(
+                map.contains(&format!("| Fig. {f} |")),
+                "{name} cites Fig. {f}, which PHYSICS.md's map lacks"
+            );
+        }
+        for e in equations(&text) {
+            cited += 1;
+            assert!(
+                map.contains(&e),
+                "{name} cites {e}, which PHYSICS.md's map lacks"
+            );
+        }
+        for (i, _) in text.match_indices("section 7.") {
+            let s = &text[i + 8..(i + 11).min(text.len())];
+            assert!(
+                map.contains(&format!("section {s}")) || physics.contains(&format!("{s} its")),
+                "{name} cites section {s}"
+            );
+        }
+    }
+    assert!(cited > 10, "the scan finds the citations ({cited})");
+    assert_eq!(figures("Figs. 40-42 and Fig. 39"), vec![40, 41, 42, 39]);
+    assert_eq!(
+        equations("eq. (213), millis(200), (215)1"),
+        vec!["(213)", "(215)"]
+    );
+}

@@ -160,6 +160,33 @@ Every status word the pipeline emitted over the run (zeroed and tared
 aside), with what to do about it:
 
 {statuses}
+## Zero as OIML R76 sets it
+
+`tests/tests/zero_r76.rs` holds the whole application (the firmware's
+`App`, its store and both protocols) to R76's rules on the simulator:
+
+* the adjusted zero is the first zero after an adjustment; a zero 0.6 N
+  (5 % of Max) either side of it is refused (binary `Error 3`, MT-SICS
+  `ZI +` / `ZI -`) and one 0.3 N off is taken;
+* zero tracking follows a 0.2 e/s drift of the empty pan to within 1 e
+  of the true pan, and leaves the store's bytes as they were (tracking is
+  never stored); with `zero_tracking_gain` 0 the same drift shows as 3 e;
+  a 0.8 e/s drift is followed at no more than 0.5 e/s;
+* the initial zero at power-up takes a pan 0.3 N (2.5 % of Max) off the
+  adjusted zero, clears the tare and is stored; a pan 3 N (25 %) off is
+  refused, the stored zero kept.
+
+## Repeatability and the sigma of a reading
+
+A reading's sigma is its combined standard uncertainty: it carries B's
+relative uncertainty (`b_rel_sigma` times the gross weight) and the
+zero's, which every reading of a session shares. The routine test on the
+virtual instrument (`routine-test`, `host/tests/lab.rs`) reads the 50 g
+weight ten times: the repeatability s is 0.04 g while each reading's sigma
+is 0.37 g (0.33 g of it B's 5e-4 of the 6.5 N gross). A lab's repeatability
+is s, not the sigma; USP <41>'s minimum weight then rests on 0.41 d
+(d = 1 g): 820 g.
+
 ## Before: commit 8dbf5c2 (firmware 0.1), 2026-12-16, 20 seeds
 
 Measured with the first version of this suite (commit 6b8c620: the same
