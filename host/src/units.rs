@@ -287,6 +287,25 @@ mod tests {
         assert_eq!(Shown::new(UnitArg::Kilogram, 9.78, 0.01).value(9.78), 1.0);
     }
 
+    proptest::proptest! {
+        /// No text panics the parser, and what it takes is a finite
+        /// load of 0 or more.
+        #[test]
+        fn any_text_is_a_load_or_a_refusal(t in "\\PC{0,12}") {
+            if let Ok(l) = Load::parse(&t, Some(Unit::Newton)) {
+                proptest::prop_assert!(l.value.is_finite() && l.value >= 0.0);
+            }
+        }
+
+        /// A load written back with its unit parses to itself.
+        #[test]
+        fn loads_round_trip(v in 0.0f64..1e9, u in 0usize..5) {
+            let unit = Unit::ALL[u];
+            let l = Load::parse(&format!("{v}{}", unit.symbol()), None).unwrap();
+            proptest::prop_assert_eq!(l, Load { value: v, unit });
+        }
+    }
+
     #[test]
     fn loads_parse_with_their_units() {
         let g = STANDARD_GRAVITY_MPS2;

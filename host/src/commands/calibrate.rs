@@ -44,6 +44,8 @@ pub struct Loads {
     pub pan: Load,
     /// The local gravity masses are weighed at (m/s^2).
     pub g_mps2: f64,
+    /// How the instrument shows weights (its display unit and interval).
+    pub shown: crate::units::Shown,
 }
 
 impl Loads {
@@ -182,7 +184,7 @@ fn plateaus(
             } else {
                 0.0
             };
-            progress(m.p2_n, stable, held / HOLD_S);
+            progress(&loads.shown, m.p2_n, stable, held / HOLD_S);
         }
         if !stable {
             // The breaking reading starts the next run.
@@ -245,11 +247,13 @@ fn steady(run: &[(f64, f64, f64, f64)], row: (f64, f64, f64, f64)) -> bool {
     run[0].3 == row.3 && (row.1 - m0).abs() <= STEADY_CODES && (row.2 - me).abs() <= STEADY_CODES
 }
 
-/// One line, redrawn in place: the reading and how far the plateau is.
-fn progress(p2_n: f32, stable: bool, done: f64) {
+/// One line, redrawn in place: the reading (rounded to d, as the
+/// instrument shows it) and how far the plateau is.
+fn progress(shown: &crate::units::Shown, p2_n: f32, stable: bool, done: f64) {
     let filled = (done.clamp(0.0, 1.0) * 20.0).round() as usize;
     eprint!(
-        "\r  {p2_n:+9.4} N  {}  [{}{}]",
+        "\r  {:>12}  {}  [{}{}]",
+        shown.with_unit(p2_n as f64),
         if stable { "stable " } else { "moving " },
         "#".repeat(filled),
         ".".repeat(20 - filled)
@@ -359,10 +363,12 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         .map_err(|e| CliError::invalid(format!("--weights: {e}")))?;
     let pan = Load::parse(&a.pan, bare).map_err(|e| CliError::invalid(format!("--pan: {e}")))?;
     let mut link = Link::open_at(&a.port.port, a.port.baud)?;
+    let shown = crate::units::device_shown(&mut link, None)?;
     let loads = Loads {
         added,
         pan,
-        g_mps2: crate::units::device_gravity(&mut link)?,
+        g_mps2: shown.g_mps2,
+        shown,
     };
     let (pan_n, w_n) = (loads.pan_n(), loads.all_n());
     let before = super::config::read_config(&mut link)?;

@@ -443,3 +443,48 @@ pub fn run(a: &CheckArgs) -> Result<Report, CliError> {
     }
     Ok(rep)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use elastica_proto::unit::{STANDARD_GRAVITY_MPS2, Unit};
+
+    #[test]
+    fn test_weights_and_tolerances_parse() {
+        let w = TestWeight::parse("200g:F1:DKD-K-12345").unwrap();
+        assert_eq!(w.load.value, 200.0);
+        assert_eq!(
+            (w.class.as_deref(), w.certificate.as_deref()),
+            (Some("F1"), Some("DKD-K-12345"))
+        );
+        let w = TestWeight::parse("0.5kg").unwrap();
+        assert_eq!(
+            (w.load.unit, w.class, w.certificate),
+            (Unit::Kilogram, None, None)
+        );
+        assert!(TestWeight::parse("200").unwrap_err().contains("no unit"));
+        assert!(TestWeight::parse("0g").is_err());
+        assert_eq!(
+            Tolerance::parse("0.1%").unwrap(),
+            Tolerance::Relative(0.001)
+        );
+        let g = STANDARD_GRAVITY_MPS2;
+        assert_eq!(Tolerance::parse("0.1%").unwrap().newtons(2.0, g), 0.002);
+        let abs = Tolerance::parse("0.5g").unwrap();
+        assert!((abs.newtons(2.0, g) - 0.0005 * g).abs() < 1e-15);
+        for bad in ["-1%", "0%", "x%", "0g", "1 lb", ""] {
+            assert!(Tolerance::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    proptest::proptest! {
+        /// No text panics the parsers of test weights and tolerances.
+        #[test]
+        fn any_text_is_parsed_or_refused(t in "\\PC{0,24}") {
+            let _ = TestWeight::parse(&t);
+            if let Ok(Tolerance::Relative(r)) = Tolerance::parse(&t) {
+                proptest::prop_assert!(r.is_finite() && r > 0.0);
+            }
+        }
+    }
+}
