@@ -187,7 +187,7 @@ fn every_citation_of_the_sources_is_in_the_physics_map() {
         "Courses\n  and Lectures No. 562",
         "## Map of the notes' numbers",
     ] {
-        assert!(physics.contains(&id), "PHYSICS.md lacks {id:?}");
+        assert!(physics.contains(id), "PHYSICS.md lacks {id:?}");
     }
     let map = &physics[physics.find("## Map").unwrap()..];
     let mut cited = 0;
