@@ -4,15 +4,11 @@
 //! answers a setting late, options after an MT-SICS command.
 
 mod common;
-use common::{Kill, bin, device};
+use common::{Kill, bin, device, run};
 use elastica_proto::{Decoder, Frame, MAX_ENCODED, Message, encode};
 use serialport::SerialPort;
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
-
-fn run(args: &[&str]) -> std::process::Output {
-    bin().args(args).output().unwrap()
-}
 
 /// Runs a command that must succeed; its stdout and stderr.
 fn ok(args: &[&str]) -> (String, String) {

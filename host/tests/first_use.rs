@@ -5,19 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
-use common::{Clocked, bin};
-
-fn run(args: &[&str]) -> std::process::Output {
-    bin().args(args).output().unwrap()
-}
-
-fn text(o: &std::process::Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use common::{Clocked, run, text};
 
 /// The value of `key` in a text report (`key  value unit`).
 fn row<'a>(report: &'a str, key: &str) -> &'a str {

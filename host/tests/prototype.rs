@@ -4,7 +4,7 @@
 //! `monitor`'s words and JSON.
 
 mod common;
-use common::{Clocked, Kill, bin, device, json_num};
+use common::{Clocked, Kill, device, json_num, run, text};
 
 /// `monitor ARGS` against `dev` standing at `from_s`, time running on in
 /// steps of `step_s` once it streams ([`Clocked::client`]): its stdout and
@@ -13,18 +13,6 @@ fn stream(dev: &mut Clocked, args: &[&str], from_s: f64, step_s: f64) -> String 
     let o = dev.client(args, from_s, step_s);
     assert!(o.status.success(), "{}", text(&o));
     text(&o)
-}
-
-fn run(args: &[&str]) -> std::process::Output {
-    bin().args(args).output().unwrap()
-}
-
-fn text(o: &std::process::Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
 }
 
 /// `elastica status --json` against `dev` standing at `from_s` (it takes

@@ -210,7 +210,9 @@ fn zero_range_refusal(link: &mut Link, unit: Option<UnitArg>, port: &str) -> Cli
             Message::ConfigValue { value, .. } => value,
             _ => return None,
         };
-        let net = one_net(link)?;
+        let net = crate::commands::status::one_reading(link, false)
+            .filter(|m| m.status & status::NO_WEIGHT == 0)
+            .map(|m| m.p2_n as f64)?;
         let gross = net + z.zero_n + z.tare_n;
         let off = gross - z.adjusted_n;
         Some(format!(
@@ -229,29 +231,6 @@ fn zero_range_refusal(link: &mut Link, unit: Option<UnitArg>, port: &str) -> Cli
         ),
         code: EXIT_RANGE,
     }
-}
-
-/// The net weight of one reading (N) from a short stream.
-fn one_net(link: &mut Link) -> Option<f64> {
-    let start = Message::StreamStart {
-        rate_hz: 100,
-        raw: false,
-        guidance: false,
-    };
-    if !matches!(link.request(start, TIMEOUT).ok()?, Message::Ack { .. }) {
-        return None;
-    }
-    let t0 = Instant::now();
-    let mut got = None;
-    while got.is_none() && t0.elapsed() < Duration::from_secs(1) {
-        if let Ok(Message::Measurement(m)) = link.next_frame(TIMEOUT).map(|f| f.msg) {
-            if m.status & status::NO_WEIGHT == 0 {
-                got = Some(m.p2_n as f64);
-            }
-        }
-    }
-    let _ = link.request(Message::StreamStop, TIMEOUT);
-    got
 }
 
 /// The zero, tare, adjusted zero and initial zero rows of `status`.

@@ -38,7 +38,7 @@ fn magnets(passed: u8, failed: u8) -> String {
 
 /// The latest reading: the running stream's next one, or (no stream) one
 /// from a stream started and stopped for it.
-fn one_reading(link: &mut Link, streaming: bool) -> Option<elastica_proto::Measurement> {
+pub fn one_reading(link: &mut Link, streaming: bool) -> Option<elastica_proto::Measurement> {
     if !streaming {
         let start = Message::StreamStart {
             rate_hz: 100,

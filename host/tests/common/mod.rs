@@ -9,6 +9,20 @@ pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_elastica"))
 }
 
+/// Runs `elastica ARGS` to its end.
+pub fn run(args: &[&str]) -> std::process::Output {
+    bin().args(args).output().unwrap()
+}
+
+/// A command's stdout and stderr, one after the other.
+pub fn text(o: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
 /// Starts a virtual instrument and returns it with its port path.
 pub fn device(args: &[&str]) -> (Child, String) {
     let mut child = bin()
