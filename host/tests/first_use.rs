@@ -74,6 +74,26 @@ fn one_load_is_one_number_everywhere_and_zero_and_tare_say_what_they_took() {
 }
 
 #[test]
+fn a_zero_beyond_the_zero_setting_range_is_refused_with_the_distance() {
+    // step-load: the 6 N pan, 0.5 N placed at 2 s; 4 % of Max is 0.48 N.
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    dev.run_to(1.5);
+    assert!(run(&["zero", "--port", &dev.port]).status.success());
+    dev.run_to(4.0);
+    let o = run(&["zero", "--port", &dev.port]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{e}");
+    assert!(
+        e.contains("the load is 51 g from the adjusted zero (612 g), beyond the zero-setting range of +-49 g (4 % of Max 1224 g)"),
+        "{e}"
+    );
+    assert!(
+        e.contains(&format!("elastica calibrate --port {}", dev.port)),
+        "{e}"
+    );
+}
+
+#[test]
 fn sics_says_which_rule_a_line_broke() {
     let dev = Clocked::start(&["--scenario", "weight-sequence"]);
     for (line, want) in [

@@ -413,6 +413,17 @@ fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
     assert!(std::fs::read_to_string(&out).unwrap().contains("b_nm2 = "));
     // The dated report beside it, and the history it was appended to.
     let err = String::from_utf8_lossy(&o.stderr);
+    // Off a terminal the progress is in lines, with the limit stated.
+    assert!(
+        err.contains(
+            "4 plateaus of 2 s of steady readings each; at most 600 s for each (--timeout-s)"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("plateau 4 of 4: 5 N added, taken after"),
+        "{err}"
+    );
     assert!(
         err.contains("b_nm2") && err.contains("1e-1 -> 1.04"),
         "what it stored: {err}"

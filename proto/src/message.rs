@@ -233,6 +233,8 @@ pub struct ZeroState {
     /// What zero tracking has added to the stored zero since the last
     /// zero (N; never stored).
     pub tracking_n: f64,
+    /// The gross weight of the latest reading (N); NaN without one.
+    pub gross_n: f64,
     /// Bit 0 zeroed, bit 1 tared, bits 2-3 the initial zero at power-up
     /// (0 off, 1 waiting for a stable reading, 2 set, 3 refused), bit 4
     /// the refused initial zero was above its range (else below).
@@ -543,6 +545,7 @@ impl Message {
                 w.f64(z.tare_n);
                 w.f64(z.adjusted_n);
                 w.f64(z.tracking_n);
+                w.f64(z.gross_n);
                 w.u8(z.flags);
             }
             Message::Measurement(m) => write_meas(w, m),
@@ -628,6 +631,7 @@ impl Message {
                 tare_n: r.f64()?,
                 adjusted_n: r.f64()?,
                 tracking_n: r.f64()?,
+                gross_n: r.f64()?,
                 flags: match r.u8()? {
                     f if f < 32 => f,
                     _ => return None,

@@ -53,12 +53,13 @@ fn message() -> impl Strategy<Value = Message> {
         }),
         Just(Message::Home),
         Just(Message::GetZero),
-        (any::<[f64; 4]>(), 0u8..32).prop_map(|(v, flags)| Message::ZeroReply(
+        (any::<[f64; 5]>(), 0u8..32).prop_map(|(v, flags)| Message::ZeroReply(
             elastica_proto::ZeroState {
                 zero_n: v[0],
                 tare_n: v[1],
                 adjusted_n: v[2],
                 tracking_n: v[3],
+                gross_n: v[4],
                 flags,
             }
         )),

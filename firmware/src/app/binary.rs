@@ -30,6 +30,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             tare_n: z.tare_n,
             adjusted_n: z.adjusted_n.unwrap_or(f64::NAN),
             tracking_n: z.tracking_n,
+            gross_n: self.pipeline.gross_now().unwrap_or(f64::NAN),
             flags: (u8::from(z.zeroed) * Z::ZEROED) | (u8::from(z.tared) * Z::TARED) | initial,
         }
     }

@@ -210,11 +210,10 @@ fn zero_range_refusal(link: &mut Link, unit: Option<UnitArg>, port: &str) -> Cli
             Message::ConfigValue { value, .. } => value,
             _ => return None,
         };
-        let net = crate::commands::status::one_reading(link, false)
-            .filter(|m| m.status & status::NO_WEIGHT == 0)
-            .map(|m| m.p2_n as f64)?;
-        let gross = net + z.zero_n + z.tare_n;
-        let off = gross - z.adjusted_n;
+        let off = z.gross_n - z.adjusted_n;
+        if !off.is_finite() {
+            return None;
+        }
         Some(format!(
             "the load is {} from the adjusted zero ({}), beyond the zero-setting range of +-{} (4 % of Max {})",
             shown.with_unit(off),

@@ -80,6 +80,11 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         core::mem::take(&mut self.zero_to_store)
     }
 
+    /// The gross weight of the latest sample (N); `None` when it gave none.
+    pub fn gross_now(&self) -> Option<f64> {
+        self.st.last_gross
+    }
+
     /// The zero and tare in force (zero tracking included).
     pub fn zero_tare(&self) -> ZeroTare {
         self.st.zt
