@@ -109,7 +109,7 @@ grep -q '"homed":"no' <<<"$st" || fail "not homed after homing 1: $st"
 refused=""
 for _ in $(seq 20); do
     msg="$("$elastica" home --port "$port" 2>&1)" && fail "home mid-travel accepted: $msg"
-    if grep -q "not against its home stop" <<<"$msg"; then refused=yes; break; fi
+    if grep -q "is not against the .* end stop" <<<"$msg"; then refused=yes; break; fi
     sleep 1 # the tables of the new configuration are still being built
 done
 [ -n "$refused" ] || fail "home: $msg"
