@@ -428,6 +428,9 @@ pub struct MonitorArgs {
     /// When the device goes away, keep trying to reconnect instead of exiting.
     #[arg(long)]
     pub reconnect: bool,
+    /// One line per reading even on a terminal (instead of the live display).
+    #[arg(long)]
+    pub lines: bool,
 }
 
 /// `elastica demo`.

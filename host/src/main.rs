@@ -3,6 +3,7 @@
 mod cli;
 mod commands;
 mod device;
+mod display;
 mod error;
 mod link;
 mod output;

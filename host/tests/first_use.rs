@@ -28,9 +28,9 @@ fn one_load_is_one_number_everywhere_and_zero_and_tare_say_what_they_took() {
     // weight-sequence: the 6 N pan, 0.2 N placed at 2 s (20.39 g).
     let mut dev = Clocked::start(&["--scenario", "weight-sequence"]);
     let port = dev.port.clone();
-    dev.run_to(1.5);
+    dev.run_to(1.0);
     // status on the empty pan: the gross weight rounded to 1 g (0.01 N).
-    let st = dev.client(&["status", "--port", &port], 1.5, 0.05);
+    let st = dev.client(&["status", "--port", &port], 1.0, 0.05);
     let st = String::from_utf8_lossy(&st.stdout).to_string();
     assert_eq!(row(&st, "weight_g"), "612 g", "{st}");
     assert_eq!(row(&st, "d_g"), "1 g");
@@ -45,8 +45,11 @@ fn one_load_is_one_number_everywhere_and_zero_and_tare_say_what_they_took() {
     let zt = text(&z);
     assert!(z.status.success(), "{zt}");
     assert_eq!(row(&zt, "zero_g"), "612 g", "{zt}");
-    // (A zero restarts the stability window: time runs on before the next.)
-    dev.run_to(1.95);
+    // (A zero restarts the stability window: time runs on before the next;
+    // status ran it on as far as it needed.)
+    let now = dev.now();
+    assert!(now < 1.5, "the zero on the empty pan: {now}");
+    dev.run_to(now + 0.45);
     let zj = run(&["zero", "--port", &port, "--json", "--unit", "N"]);
     let v: serde_json::Value = serde_json::from_slice(&zj.stdout).unwrap();
     let zero_n = v["zero_n"]

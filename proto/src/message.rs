@@ -116,6 +116,8 @@ pub enum Message {
     },
     /// Request: the zero and tare in force (answered ZeroReply).
     GetZero,
+    /// Request: clear the tare (answered Ack once stored; MT-SICS `TAC`).
+    ClearTare,
     /// Reply to GetZero.
     ZeroReply(ZeroState),
     /// Reply to Identify.
@@ -288,6 +290,7 @@ pub mod kind {
     pub const CONFIG_STAGE: u8 = 0x10;
     pub const CONFIG_COMMIT: u8 = 0x11;
     pub const GET_ZERO: u8 = 0x12;
+    pub const CLEAR_TARE: u8 = 0x13;
     pub const ZERO_REPLY: u8 = 0x89;
 }
 
@@ -440,6 +443,7 @@ impl Message {
                 | Message::WriteCalibration(_)
                 | Message::ConfigBegin
                 | Message::ConfigCommit { .. }
+                | Message::ClearTare
                 | Message::Reset,
                 Message::Ack { of: a },
             ) => *a == of,
@@ -469,6 +473,7 @@ impl Message {
             Message::ConfigStage { .. } => CONFIG_STAGE,
             Message::ConfigCommit { .. } => CONFIG_COMMIT,
             Message::GetZero => GET_ZERO,
+            Message::ClearTare => CLEAR_TARE,
             Message::ZeroReply(_) => ZERO_REPLY,
             Message::IdentifyReply { .. } => IDENTIFY_REPLY,
             Message::ConfigValue { .. } => CONFIG_VALUE,
@@ -580,6 +585,7 @@ impl Message {
             | Message::Home
             | Message::ConfigBegin
             | Message::GetZero
+            | Message::ClearTare
             | Message::Unknown(_) => {}
         }
     }
@@ -626,6 +632,7 @@ impl Message {
             },
             CONFIG_COMMIT => Message::ConfigCommit { count: r.u8()? },
             GET_ZERO => Message::GetZero,
+            CLEAR_TARE => Message::ClearTare,
             ZERO_REPLY => Message::ZeroReply(ZeroState {
                 zero_n: r.f64()?,
                 tare_n: r.f64()?,

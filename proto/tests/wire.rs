@@ -53,6 +53,7 @@ fn message() -> impl Strategy<Value = Message> {
         }),
         Just(Message::Home),
         Just(Message::GetZero),
+        Just(Message::ClearTare),
         (any::<[f64; 5]>(), 0u8..32).prop_map(|(v, flags)| Message::ZeroReply(
             elastica_proto::ZeroState {
                 zero_n: v[0],

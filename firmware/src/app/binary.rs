@@ -224,6 +224,14 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 self.zero_or_tare(done, of)
             }
             Message::GetZero => Message::ZeroReply(self.zero_state()),
+            Message::ClearTare => {
+                self.pipeline.clear_tare();
+                if self.persist_zero_tare() {
+                    ack
+                } else {
+                    err(code::STORAGE)
+                }
+            }
             Message::StreamStart {
                 rate_hz,
                 raw,

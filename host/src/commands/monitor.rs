@@ -7,7 +7,7 @@ use crate::output::{Report, json_number};
 use crate::status_words::{guidance_text, status_text, status_words};
 use crate::units::{Shown, device_shown};
 use elastica_proto::{Message, status};
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::Path;
 use std::time::{Duration, SystemTime};
 
@@ -80,15 +80,13 @@ impl CsvLog {
 pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
     let mut link = start_stream(&a.port, a.rate)?;
     let shown = device_shown(&mut link, a.unit)?;
+    // On a terminal, for a person: the live display.
+    if std::io::stdout().is_terminal() && !a.port.json && a.count.is_none() && !a.lines {
+        return crate::display::run(link, shown, a);
+    }
     let (p2_key, sigma_key) = (shown.key("p2"), shown.key("sigma"));
-    let d_key = shown.key("d");
     let mut csv = match &a.csv {
-        Some(p) => Some(CsvLog::open(
-            p,
-            &format!(
-                "time_utc,t_s,seq,{p2_key},{sigma_key},status,flags,stable,held_n,limit_n,to_balance_m,{d_key}"
-            ),
-        )?),
+        Some(p) => Some(CsvLog::open(p, &csv_header(&shown))?),
         None => None,
     };
     let (mut n, mut dropped, mut last_seq): (u64, u64, Option<u16>) = (0, 0, None);
@@ -268,20 +266,48 @@ fn show(
         }
     }
     if let Some(log) = csv {
-        let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
-        log.row(&format!(
-            "{now},{t_s},{},{},{},{},{},{},{},{},{},{}",
-            r.seq,
-            opt(weight.map(|w| w.0)),
-            opt(weight.map(|w| w.1)),
-            status_words(m.status).join(" "),
-            m.status,
-            stable as u8,
-            opt(held.map(|g| wide(g.held_n))),
-            opt(r.g.map(|g| wide(g.limit_n))),
-            opt(balance.map(|g| wide(g.to_balance_m))),
-            shown.interval(),
-        ))?;
+        log.row(&csv_line(&now, r.seq, &r.m, r.g.as_ref(), shown))?;
     }
     Ok(())
+}
+
+/// The CSV log's header: the units in the column names.
+pub fn csv_header(shown: &Shown) -> String {
+    format!(
+        "time_utc,t_s,seq,{},{},status,flags,stable,held_n,limit_n,to_balance_m,{}",
+        shown.key("p2"),
+        shown.key("sigma"),
+        shown.key("d")
+    )
+}
+
+/// One reading as a CSV row (the weights in full precision in the unit;
+/// empty fields where there is no value).
+pub fn csv_line(
+    now: &str,
+    seq: u16,
+    m: &elastica_proto::Measurement,
+    g: Option<&elastica_proto::Guidance>,
+    shown: &Shown,
+) -> String {
+    use elastica_proto::Guidance as G;
+    let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
+    let weight = (m.status & status::NO_WEIGHT == 0)
+        .then_some((shown.value(wide(m.p2_n)), shown.value(wide(m.sigma_n))))
+        .filter(|(p, s)| p.is_finite() && s.is_finite());
+    let held = g.filter(|g| g.flags & G::HELD != 0);
+    let balance = g.filter(|g| g.flags & G::BALANCE != 0);
+    format!(
+        "{now},{},{seq},{},{},{},{},{},{},{},{},{}",
+        m.t_ms as f64 / 1000.0,
+        opt(weight.map(|w| w.0)),
+        opt(weight.map(|w| w.1)),
+        status_words(m.status).join(" "),
+        m.status,
+        (m.status & status::STABLE != 0) as u8,
+        opt(held.map(|g| wide(g.held_n))),
+        opt(g.map(|g| wide(g.limit_n))),
+        opt(balance.map(|g| wide(g.to_balance_m))),
+        shown.interval(),
+    )
 }

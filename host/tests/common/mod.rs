@@ -76,6 +76,8 @@ pub struct Clocked {
     requests: Vec<u8>,
     /// The client's end of the pty.
     pub port: String,
+    /// Where simulated time stands (s).
+    now_s: f64,
 }
 
 impl Clocked {
@@ -105,7 +107,14 @@ impl Clocked {
             stdout,
             requests: Vec::new(),
             port,
+            now_s: 0.0,
         }
+    }
+
+    /// Where simulated time stands (s): after [`Clocked::client`] it is
+    /// as far as the client needed.
+    pub fn now(&self) -> f64 {
+        self.now_s
     }
 
     /// Runs simulated time to `t_s` (s) and returns once the device
@@ -115,6 +124,7 @@ impl Clocked {
         writeln!(self.stdin, "to {t_s}").unwrap();
         self.stdin.flush().unwrap();
         while self.next_line() != Some(0) {}
+        self.now_s = self.now_s.max(t_s);
     }
 
     /// The device's next line: `Some(0)` for its clock standing, the kind
