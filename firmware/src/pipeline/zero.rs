@@ -153,11 +153,13 @@ impl ZeroTare {
         if !(d.abs() <= band_n && max_step_n >= 0.0) {
             return;
         }
-        let step = (gain * d).clamp(-max_step_n, max_step_n);
+        // core's clamp: f64::clamp's panic path would link float
+        // formatting into the board image (18 KB).
+        let step = elastica_core::clamp(gain * d, -max_step_n, max_step_n);
         let z = self.zero_in_force() + step;
         let lim = ZERO_SETTING_RANGE * max_n;
         let z = match self.adjusted_n {
-            Some(a) => z.clamp(a - lim, a + lim),
+            Some(a) => elastica_core::clamp(z, a - lim, a + lim),
             None => z,
         };
         if z.is_finite() {
