@@ -79,6 +79,11 @@ pub enum Command {
     /// The README's main job: a virtual instrument weighing a sequence of weights, over a real pty.
     #[command(after_help = "Example:\n  elastica demo\n  elastica demo --speed 10 --seed 3")]
     Demo(DemoArgs),
+    /// The gateway: holds the serial port and shares the instrument (HTTP API, live stream, MT-SICS over TCP).
+    #[command(
+        after_help = "One process holds the port; every elastica command given that port then goes through the\ngateway (zero and tare while monitor logs), lab scripts use the JSON API and its live stream,\nand lab software speaks MT-SICS over TCP as to a balance with an Ethernet interface. Loopback\nonly. Port 0 picks a free one; the addresses are printed at start.\n  GET /api/reading, GET /api/status, GET /api/stream (Server-Sent Events, one JSON per reading),\n  POST /api/zero, /api/tare, /api/clear-tare, /api/home\nExamples:\n  elastica serve --port /dev/ttyUSB0 &\n  elastica monitor --port /dev/ttyUSB0 --csv day.csv &    # through the gateway\n  elastica zero --port /dev/ttyUSB0                       # while monitor logs\n  curl http://127.0.0.1:8421/api/reading\n  printf 'S\\r\\n' | nc 127.0.0.1 8422"
+    )]
+    Serve(ServeArgs),
     /// A routine test a lab files: repeatability, accuracy, minimum weight (USP <41>), with a report.
     #[command(
         after_help = "Asks for each weight in turn (place it, wait for stable, read, remove) and writes, in\n--out-dir, a dated Markdown report (instrument, firmware, configuration, calibration, each\ntest with its verdict), an SVG plot and every reading as CSV. Test weights are masses (g, kg,\nmg, weighed at the instrument's gravity_mps2), optionally with their class and certificate:\nMASS[:CLASS[:CERTIFICATE]]. Repeatability: s of n weighings; the minimum weight is 2000 s with\ns at least 0.41 d (USP <41>: 2 s / m <= 0.10 %). Accuracy: the error against the conventional\nmass, within --tolerance (USP <41>: 0.10 %). Exit 0 pass, 1 fail (the report says why).\nExamples:\n  elastica check --port /dev/ttyUSB0 --repeat 200g:F1:CAL-0417 --weights 100g,200g:F1:CAL-0417,500g\n  elastica check --port /dev/ttyUSB0 --repeat 50g -n 6 --weights 50g --tolerance 0.5g --smallest-net 400g\n  elastica sim-device --scenario routine-test &\n  elastica check --port /dev/pts/N --repeat 50g --weights 20g,50g,100g --tolerance 1g"
@@ -331,6 +336,22 @@ fn baud_rate(s: &str) -> Result<u32, String> {
             rates.map(|r| r.to_string()).join(", ")
         )),
     }
+}
+
+/// `elastica serve`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    #[command(flatten)]
+    pub port: PortArgs,
+    /// Where the HTTP API listens (loopback only).
+    #[arg(long, default_value = "127.0.0.1:8421", value_name = "ADDR:PORT")]
+    pub http: std::net::SocketAddr,
+    /// Where MT-SICS over TCP listens (loopback only).
+    #[arg(long, default_value = "127.0.0.1:8422", value_name = "ADDR:PORT")]
+    pub sics: std::net::SocketAddr,
+    /// Readings per second the gateway streams from the instrument (every client gets these).
+    #[arg(long, value_name = "HZ", default_value_t = 20, value_parser = clap::value_parser!(u16).range(1..=1000))]
+    pub rate: u16,
 }
 
 /// `elastica check`.

@@ -54,9 +54,16 @@ pub fn open_port(path: &str, baud: u32) -> Result<Box<dyn serialport::SerialPort
         .map_err(|e| io_error(&format!("cannot open {path}"), e))
 }
 
+/// What a link talks over: a serial port, or a gateway's HTTP relay
+/// (`crate::gateway::wire`). Reads time out (`TimedOut`) after a short
+/// wait rather than block.
+pub trait Wire: Read + Write + Send {}
+
+impl<T: Read + Write + Send + ?Sized> Wire for T {}
+
 /// A connection to an instrument.
 pub struct Link {
-    port: Box<dyn serialport::SerialPort>,
+    port: Box<dyn Wire>,
     dec: Decoder,
     seq: u16,
     /// Frames that arrived while waiting for a reply (stream readings).
@@ -88,17 +95,29 @@ impl Link {
     }
 
     /// Opens the serial port at `path` at `baud` 8N1 (a pty ignores the
-    /// rate).
+    /// rate); when a gateway (`elastica serve`) holds that port, the link
+    /// goes through the gateway instead, which says so on stderr.
     pub fn open_at(path: &str, baud: u32) -> Result<Self, CliError> {
+        if let Some(url) = crate::gateway::registry::holding(path) {
+            eprintln!("note: {path} is held by a gateway: through {url}");
+            return Ok(Link::over(Box::new(crate::gateway::wire::HttpWire::new(
+                &url,
+            ))));
+        }
         let port = open_port(path, baud)?;
-        let mut link = Link {
-            port,
+        let mut link = Link::over(Box::new(port));
+        link.drain();
+        Ok(link)
+    }
+
+    /// A link over `wire`.
+    pub fn over(wire: Box<dyn Wire>) -> Self {
+        Link {
+            port: wire,
             dec: Decoder::new(),
             seq: first_seq(),
             queued: VecDeque::new(),
-        };
-        link.drain();
-        Ok(link)
+        }
     }
 
     /// Discards what is waiting on the line (replies to another process,

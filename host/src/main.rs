@@ -5,6 +5,7 @@ mod commands;
 mod device;
 mod display;
 mod error;
+mod gateway;
 mod link;
 mod output;
 mod plot;
@@ -106,6 +107,7 @@ fn main() {
         Command::Home(a) => (commands::at_rest::run(Which::Home, a, None), a.json),
         Command::Demo(a) => (commands::demo::run_demo(a), false),
         Command::Check(a) => (commands::check::run(a), a.port.json),
+        Command::Serve(a) => (gateway::serve(a), false),
     };
     match result {
         Ok(r) if json => println!("{}", r.to_json()),

@@ -6,8 +6,8 @@
 
 use std::path::PathBuf;
 
-/// The directory of the entries.
-fn dir() -> PathBuf {
+/// The directory of the entries (the gateways' too).
+pub fn dir() -> PathBuf {
     let base = std::env::var_os("XDG_RUNTIME_DIR")
         .map(PathBuf::from)
         .filter(|p| p.is_dir())

@@ -1,0 +1,213 @@
+//! The gateway's HTTP side (axum): the binary protocol relayed frame by
+//! frame for `elastica` commands (`/api/frame`, `/api/frames`), and a JSON
+//! API with a live stream for lab scripts and pages (`/api/reading`,
+//! `/api/status`, `/api/stream`, `POST /api/zero|tare|clear-tare|home`).
+//! Requests are at most 4 KiB; a malformed one is refused without
+//! disturbing anyone else.
+
+use super::instrument::Instrument;
+use super::wire::to_hex;
+use crate::status_words::status_words;
+use axum::Router;
+use axum::body::Bytes;
+use axum::extract::{DefaultBodyLimit, Path, State};
+use axum::http::StatusCode;
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Json, Response};
+use axum::routing::{get, post};
+use elastica_proto::{Decoder, Frame, MAX_ENCODED, Message, encode, kind, status};
+use serde_json::json;
+use std::convert::Infallible;
+use std::sync::Arc;
+use tokio_stream::StreamExt;
+use tokio_stream::wrappers::BroadcastStream;
+
+/// The routes.
+pub fn router(inst: Arc<Instrument>) -> Router {
+    Router::new()
+        .route("/api/frame", post(frame))
+        .route("/api/frames", get(frames))
+        .route("/api/reading", get(reading))
+        .route("/api/status", get(status_json))
+        .route("/api/stream", get(stream))
+        .route("/api/{action}", post(action))
+        .layer(DefaultBodyLimit::max(4096))
+        .with_state(inst)
+}
+
+fn refused(code: StatusCode, kind: &str, message: &str) -> Response {
+    (
+        code,
+        Json(json!({"error": {"kind": kind, "message": message}})),
+    )
+        .into_response()
+}
+
+/// One binary request frame in, its reply frame out. The stream is the
+/// gateway's: StreamStart and StreamStop are answered here (the readings
+/// come on `/api/frames`), everything else is the instrument's answer.
+async fn frame(State(inst): State<Arc<Instrument>>, body: Bytes) -> Response {
+    let mut d = Decoder::new();
+    let Some(Ok(f)) = body.iter().find_map(|&b| d.push(b)) else {
+        return refused(StatusCode::BAD_REQUEST, "malformed", "not one whole frame");
+    };
+    let reply = match f.msg {
+        Message::StreamStart { .. } => Ok(Message::Ack {
+            of: kind::STREAM_START,
+        }),
+        Message::StreamStop => Ok(Message::Ack {
+            of: kind::STREAM_STOP,
+        }),
+        m => tokio::task::spawn_blocking(move || inst.request(m))
+            .await
+            .unwrap_or_else(|_| Err(crate::error::CliError::invalid("the gateway failed"))),
+    };
+    // The client's own stream is what it asked the gateway for, not the
+    // gateway's stream from the instrument.
+    let reply = reply.map(|m| match m {
+        Message::StatusReply {
+            flags, uptime_ms, ..
+        } => Message::StatusReply {
+            flags,
+            uptime_ms,
+            rate_hz: 0,
+        },
+        m => m,
+    });
+    match reply {
+        Ok(msg) => encoded(&Frame { seq: f.seq, msg }).into_response(),
+        Err(e) => refused(StatusCode::SERVICE_UNAVAILABLE, e.kind, &e.message),
+    }
+}
+
+/// A frame as the serial line carries it: a delimiter, the frame.
+fn encoded(f: &Frame) -> Vec<u8> {
+    let mut buf = [0u8; MAX_ENCODED + 1];
+    match encode(f, &mut buf[1..]) {
+        Ok(n) => buf[..n + 1].to_vec(),
+        Err(_) => Vec::new(),
+    }
+}
+
+/// Every reading and guidance as frames (hexadecimal), as Server-Sent
+/// Events.
+async fn frames(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
+    let s = BroadcastStream::new(inst.events.subscribe()).filter_map(|e| {
+        let (seq, msg) = e.ok()?;
+        Some(Ok::<_, Infallible>(
+            Event::default().data(to_hex(&encoded(&Frame { seq, msg }))),
+        ))
+    });
+    Sse::new(s).keep_alive(KeepAlive::default())
+}
+
+/// A reading as JSON: full precision in N, the rounded text a person
+/// reads, the status in words.
+fn reading_json(inst: &Instrument, seq: u16, m: &elastica_proto::Measurement) -> serde_json::Value {
+    let s = &inst.shown;
+    let weight = (m.status & status::NO_WEIGHT == 0)
+        .then_some((m.p2_n as f64, m.sigma_n as f64))
+        .filter(|(p, s)| p.is_finite() && s.is_finite());
+    let num = |v: Option<f64>| v.map_or(serde_json::Value::Null, crate::output::json_number);
+    json!({
+        "seq": seq,
+        "t_s": m.t_ms as f64 / 1000.0,
+        "net_n": num(weight.map(|w| w.0)),
+        "sigma_n": num(weight.map(|w| w.1)),
+        "shown": weight.map(|w| s.with_unit(w.0)),
+        "unit": s.symbol(),
+        "d": crate::output::json_number(s.interval()),
+        "stable": m.status & status::STABLE != 0,
+        "flags": m.status,
+        "status": status_words(m.status),
+        "action": status::action(m.status),
+    })
+}
+
+async fn reading(State(inst): State<Arc<Instrument>>) -> Response {
+    match inst.latest().reading {
+        Some((seq, m)) => Json(reading_json(&inst, seq, &m)).into_response(),
+        None => refused(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "starting",
+            "no reading yet",
+        ),
+    }
+}
+
+async fn status_json(State(inst): State<Arc<Instrument>>) -> Response {
+    let i = inst.clone();
+    let zero = tokio::task::spawn_blocking(move || i.request(Message::GetZero))
+        .await
+        .ok()
+        .and_then(Result::ok);
+    let s = &inst.shown;
+    let mut o = json!({
+        "device_id": format!("{:016x}", inst.device_id),
+        "firmware": format!("{}.{}.{}", inst.firmware[0], inst.firmware[1], inst.firmware[2]),
+        "capacity_n": crate::output::json_number(inst.capacity_n),
+    });
+    if let Some((seq, m)) = inst.latest().reading {
+        o["reading"] = reading_json(&inst, seq, &m);
+    }
+    if let Some(Message::ZeroReply(z)) = zero {
+        o["zero"] = json!({
+            "zero_n": crate::output::json_number(z.zero_n),
+            "tare_n": crate::output::json_number(z.tare_n),
+            "tare": s.with_unit(z.tare_n),
+        });
+    }
+    Json(o).into_response()
+}
+
+/// Every reading as JSON, as Server-Sent Events (the event id is its
+/// sequence number).
+async fn stream(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
+    let i = inst.clone();
+    let s = BroadcastStream::new(inst.events.subscribe()).filter_map(move |e| {
+        let (seq, msg) = e.ok()?;
+        let Message::Measurement(m) = msg else {
+            return None;
+        };
+        Some(Ok::<_, Infallible>(
+            Event::default()
+                .id(seq.to_string())
+                .data(reading_json(&i, seq, &m).to_string()),
+        ))
+    });
+    Sse::new(s).keep_alive(KeepAlive::default())
+}
+
+/// `POST /api/zero`, `tare`, `clear-tare`, `home`.
+async fn action(State(inst): State<Arc<Instrument>>, Path(action): Path<String>) -> Response {
+    let msg = match action.as_str() {
+        "zero" => Message::Zero,
+        "tare" => Message::Tare,
+        "clear-tare" => Message::ClearTare,
+        "home" => Message::Home,
+        other => {
+            return refused(
+                StatusCode::NOT_FOUND,
+                "unknown",
+                &format!("no action {other:?}: zero, tare, clear-tare, home"),
+            );
+        }
+    };
+    let what = action.clone();
+    let r = tokio::task::spawn_blocking(move || inst.request(msg)).await;
+    match r {
+        Ok(Ok(Message::Ack { .. })) => Json(json!({"result": "ok"})).into_response(),
+        Ok(Ok(Message::Error { code, .. })) => refused(
+            StatusCode::CONFLICT,
+            "refused",
+            &crate::display::state::refusal(&what, code),
+        ),
+        Ok(Ok(m)) => refused(
+            StatusCode::BAD_GATEWAY,
+            "device",
+            &format!("unexpected reply {m:?}"),
+        ),
+        Ok(Err(e)) => refused(StatusCode::SERVICE_UNAVAILABLE, e.kind, &e.message),
+        Err(_) => refused(StatusCode::INTERNAL_SERVER_ERROR, "gateway", "failed"),
+    }
+}

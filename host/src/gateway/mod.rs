@@ -1,0 +1,69 @@
+//! `elastica serve`: the gateway. It holds the instrument's serial port
+//! alone (its [`instrument`] thread) and shares the instrument with many
+//! clients on the loopback: the binary protocol relayed frame by frame,
+//! so that every `elastica` command works through it ([`wire`] is the
+//! client's end, found by [`registry`]), a JSON API with a live stream
+//! ([`http`], axum on tokio), and MT-SICS over TCP ([`sics_tcp`], proto's
+//! dialogue per connection). It sits above `proto` and the host's `Link`,
+//! beside the other commands; the firmware knows nothing of it.
+
+pub mod http;
+pub mod instrument;
+pub mod registry;
+pub mod sics_tcp;
+pub mod wire;
+
+use crate::cli::ServeArgs;
+use crate::error::{CliError, EXIT_INVALID, EXIT_OTHER};
+use crate::link::Link;
+use crate::output::Report;
+use std::io::Write;
+
+/// `elastica serve`.
+pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
+    for addr in [&a.http, &a.sics] {
+        let ip = addr.ip();
+        if !ip.is_loopback() {
+            return Err(CliError {
+                kind: "invalid_input",
+                message: format!(
+                    "{addr}: the gateway serves on the loopback only (127.0.0.1 or ::1) for now: anyone on the network could zero or tare the instrument"
+                ),
+                code: EXIT_INVALID,
+            });
+        }
+    }
+    let io = |what: &str, e: std::io::Error| CliError {
+        kind: "io",
+        message: format!("{what}: {e}"),
+        code: EXIT_OTHER,
+    };
+    let http = std::net::TcpListener::bind(a.http)
+        .map_err(|e| io(&format!("cannot listen on {}", a.http), e))?;
+    let sics = std::net::TcpListener::bind(a.sics)
+        .map_err(|e| io(&format!("cannot listen on {}", a.sics), e))?;
+    let link = Link::open_at(&a.port.port, a.port.baud)?;
+    let inst = instrument::Instrument::start(link, a.rate)?;
+    let http_addr = http.local_addr().map_err(|e| io("http", e))?;
+    let sics_addr = sics.local_addr().map_err(|e| io("sics", e))?;
+    let url = format!("http://{http_addr}");
+    let _entry = registry::register(&a.port.port, &url);
+    println!("http: {url}");
+    println!("sics: {sics_addr}");
+    std::io::stdout().flush().ok();
+    let i = inst.clone();
+    std::thread::spawn(move || sics_tcp::serve(sics, i));
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .map_err(|e| io("the runtime", e))?;
+    rt.block_on(async move {
+        http.set_nonblocking(true).map_err(|e| io("http", e))?;
+        let l = tokio::net::TcpListener::from_std(http).map_err(|e| io("http", e))?;
+        axum::serve(l, http::router(inst))
+            .await
+            .map_err(|e| io("http", e))
+    })?;
+    Ok(Report::default())
+}

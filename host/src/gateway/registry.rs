@@ -1,0 +1,56 @@
+//! Where a running gateway says which serial port it holds and where it
+//! serves, so that any `elastica` command given that port goes through
+//! the gateway instead of failing on the port's lock: one small file per
+//! `serve` process beside the virtual instruments' entries, removed when
+//! it stops; an entry whose process is gone is ignored.
+
+use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    crate::device::registry::dir()
+}
+
+/// A running gateway's entry; removed when dropped.
+pub struct Entry(PathBuf);
+
+impl Drop for Entry {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// Registers this process as the gateway holding `port`, serving HTTP at
+/// `url` (best effort).
+pub fn register(port: &str, url: &str) -> Option<Entry> {
+    let d = dir();
+    std::fs::create_dir_all(&d).ok()?;
+    let path = d.join(format!("gateway-{}", std::process::id()));
+    std::fs::write(&path, format!("{port}\n{url}\n")).ok()?;
+    Some(Entry(path))
+}
+
+/// The URL of the gateway holding `port`, if one runs.
+pub fn holding(port: &str) -> Option<String> {
+    let want = std::fs::canonicalize(port).ok();
+    for e in std::fs::read_dir(dir()).ok()?.flatten() {
+        let name = e.file_name();
+        let Some(pid) = name.to_str().and_then(|n| n.strip_prefix("gateway-")) else {
+            continue;
+        };
+        if !std::path::Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        let Ok(text) = std::fs::read_to_string(e.path()) else {
+            continue;
+        };
+        let mut l = text.lines();
+        let (Some(p), Some(url)) = (l.next(), l.next()) else {
+            continue;
+        };
+        let same = p == port || (want.is_some() && std::fs::canonicalize(p).ok() == want);
+        if same {
+            return Some(url.to_string());
+        }
+    }
+    None
+}

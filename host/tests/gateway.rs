@@ -1,0 +1,203 @@
+//! The gateway as people and programs use it, on the virtual instrument's
+//! test-driven clock: one `elastica serve` holds the port; `elastica
+//! zero` and `status` given that port go through it while `monitor` logs
+//! through it too; the JSON API and its live stream reach 20 clients at
+//! once with no reading dropped; MT-SICS over TCP answers as the serial
+//! line does.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+use common::{Clocked, bin, run, text, wait_at_most};
+use std::io::{BufRead, BufReader, Write};
+use std::process::{Child, Stdio};
+use std::time::Duration;
+
+/// A gateway on `port`, and the addresses it printed.
+struct Gateway {
+    child: Child,
+    http: String,
+    sics: String,
+}
+
+impl Drop for Gateway {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn serve(port: &str) -> Gateway {
+    let mut child = bin()
+        .args([
+            "serve",
+            "--port",
+            port,
+            "--http",
+            "127.0.0.1:0",
+            "--sics",
+            "127.0.0.1:0",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut out = BufReader::new(child.stdout.take().unwrap());
+    let mut line = |prefix: &str| {
+        let mut l = String::new();
+        out.read_line(&mut l).unwrap();
+        l.trim()
+            .strip_prefix(prefix)
+            .unwrap_or_else(|| panic!("{l:?}"))
+            .to_string()
+    };
+    let http = line("http: ");
+    let sics = line("sics: ");
+    Gateway { child, http, sics }
+}
+
+fn json(url: &str) -> serde_json::Value {
+    ureq::get(url).call().unwrap().into_json().unwrap()
+}
+
+/// Runs `elastica ARGS` while the clock runs on in 50 ms steps (a
+/// command that reads the stream needs readings to come), at most 30 s.
+fn during(dev: &mut Clocked, args: &[&str]) -> std::process::Output {
+    let mut child = bin()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let until = dev.now() + 30.0;
+    assert!(
+        dev.run_while(&mut child, dev.now(), 0.05, until),
+        "{args:?} still runs"
+    );
+    child.wait_with_output().unwrap()
+}
+
+/// Runs the clock on from where it stands to `to_s` in 50 ms steps.
+fn run_clock(dev: &mut Clocked, to_s: f64) {
+    let mut t = dev.now();
+    while t < to_s {
+        t += 0.05;
+        dev.run_to(t);
+    }
+}
+
+#[test]
+fn one_holder_of_the_port_many_clients() {
+    // weight-sequence: the 6 N pan (612 g), 0.2 N placed at 2 s.
+    let mut dev = Clocked::start(&["--scenario", "weight-sequence"]);
+    let g = serve(&dev.port);
+    dev.wait_request(elastica_proto::kind::STREAM_START);
+    run_clock(&mut dev, 1.5);
+    let r = json(&format!("{}/api/reading", g.http));
+    assert_eq!(
+        (r["shown"].as_str(), r["stable"].as_bool()),
+        (Some("612 g"), Some(true)),
+        "{r}"
+    );
+    // monitor logs through the gateway (the port is the gateway's) ...
+    let csv = std::env::temp_dir().join(format!("elastica-gw-{}.csv", std::process::id()));
+    let mon = bin()
+        .args(["monitor", "--port", &dev.port, "--lines", "--count", "30"])
+        .args(["--csv", csv.to_str().unwrap(), "--unit", "N"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // ... and zero works meanwhile, through the gateway too.
+    let z = run(&["zero", "--port", &dev.port]);
+    assert!(z.status.success(), "{}", text(&z));
+    let zt = text(&z);
+    assert!(
+        zt.contains("held by a gateway") && zt.contains("zero_g  612 g"),
+        "{zt}"
+    );
+    run_clock(&mut dev, 3.5);
+    // The JSON API's actions: tare takes the 20 g on the pan since 2 s.
+    let t: serde_json::Value = ureq::post(&format!("{}/api/tare", g.http))
+        .call()
+        .unwrap()
+        .into_json()
+        .unwrap();
+    assert_eq!(t["result"], "ok");
+    let bad = ureq::post(&format!("{}/api/explode", g.http)).call();
+    assert!(matches!(bad, Err(ureq::Error::Status(404, _))));
+    // status through the gateway (its reading a moment later, while the
+    // clock runs on for it).
+    let port = dev.port.clone();
+    let st = during(&mut dev, &["status", "--port", &port, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
+    assert_eq!(v["zero_g"].as_f64().map(|z| z.round()), Some(612.0), "{v}");
+    assert_eq!(v["tare_g"].as_f64().map(|z| z.round()), Some(20.0), "{v}");
+    assert!(v["weight_g"].as_f64().is_some(), "{v}");
+    // 6.2 N again from 6 s: the tared 20 g, net 0.
+    run_clock(&mut dev, 7.5);
+    let o = wait_at_most(mon, Duration::from_secs(30));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("30 readings, 0 dropped"),
+        "{err}"
+    );
+    let log = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(log.lines().count(), 31, "{log}");
+    std::fs::remove_file(&csv).ok();
+
+    // MT-SICS over TCP answers as the serial line: the net is 0 after the
+    // tare, the tare is 20 g.
+    let s = std::net::TcpStream::connect(&g.sics).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    let mut w = s.try_clone().unwrap();
+    let mut r = BufReader::new(s);
+    let mut ask = |line: &str| {
+        w.write_all(format!("{line}\r\n").as_bytes()).unwrap();
+        let mut reply = String::new();
+        r.read_line(&mut reply).unwrap();
+        reply.trim_end().to_string()
+    };
+    assert_eq!(ask("SI"), "S S          0 g");
+    assert_eq!(ask("TA"), "TA A         20 g");
+    assert_eq!(ask("S"), "S S          0 g");
+    assert_eq!(ask("I4"), "I4 A \"000000000E1A5001\"");
+    assert_eq!(ask("s"), "ES");
+    assert_eq!(ask("TAC"), "TAC A");
+}
+
+#[test]
+fn twenty_clients_of_the_stream_each_get_every_reading() {
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let g = serve(&dev.port);
+    dev.wait_request(elastica_proto::kind::STREAM_START);
+    let n = 40;
+    let clients: Vec<_> = (0..20)
+        .map(|_| {
+            let r = ureq::get(&format!("{}/api/stream", g.http)).call().unwrap();
+            std::thread::spawn(move || {
+                let mut seqs = Vec::new();
+                for line in BufReader::new(r.into_reader()).lines() {
+                    let line = line.unwrap();
+                    if let Some(d) = line.strip_prefix("data: ") {
+                        let v: serde_json::Value = serde_json::from_str(d).unwrap();
+                        seqs.push(v["seq"].as_u64().unwrap());
+                        if seqs.len() == n {
+                            break;
+                        }
+                    }
+                }
+                seqs
+            })
+        })
+        .collect();
+    // 20 readings a second: 40 readings in 2 s, and some to spare.
+    run_clock(&mut dev, 3.0);
+    for c in clients {
+        let seqs = c.join().unwrap();
+        assert_eq!(seqs.len(), n);
+        assert!(
+            seqs.windows(2).all(|w| w[1] == (w[0] + 1) % 65536),
+            "a gap: {seqs:?}"
+        );
+    }
+}
