@@ -25,6 +25,8 @@ use tokio_stream::wrappers::BroadcastStream;
 /// The routes.
 pub fn router(inst: Arc<Instrument>) -> Router {
     Router::new()
+        .route("/", get(page))
+        .route("/api/shape", get(shape))
         .route("/api/frame", post(frame))
         .route("/api/frames", get(frames))
         .route("/api/reading", get(reading))
@@ -89,6 +91,50 @@ fn encoded(f: &Frame) -> Vec<u8> {
     }
 }
 
+/// The page: the same display as the terminal's, plain HTML and
+/// JavaScript from the binary.
+async fn page() -> impl IntoResponse {
+    (
+        [("content-type", "text/html; charset=utf-8")],
+        include_str!("page.html"),
+    )
+}
+
+/// The rod's deformed shape at the present gross weight (core's model of
+/// the frictionless balance at it), for drawing: points (m).
+async fn shape(State(inst): State<Arc<Instrument>>) -> Response {
+    let i = inst.clone();
+    let gross = match tokio::task::spawn_blocking(move || i.request(Message::GetZero)).await {
+        Ok(Ok(Message::ZeroReply(z))) if z.gross_n.is_finite() => z.gross_n,
+        _ => {
+            return refused(
+                StatusCode::SERVICE_UNAVAILABLE,
+                "no_weight",
+                "no weight to draw",
+            );
+        }
+    };
+    let Some(s) = inst.scale else {
+        return refused(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "scale",
+            "the configuration is no scale",
+        );
+    };
+    let mut pts = [elastica_core::shape::Point::default(); 200];
+    let drawn = elastica_core::equilibrium(&s, gross)
+        .and_then(|e| elastica_core::shape::rod_shape(&s, &e, &mut pts).map(|_| e));
+    match drawn {
+        Ok(e) => Json(json!({
+            "p2_n": crate::output::json_number(gross),
+            "a_eq_m": crate::output::json_number(e.a_eq_m),
+            "points": pts.iter().map(|p| [p.x_m, p.y_m]).collect::<Vec<_>>(),
+        }))
+        .into_response(),
+        Err(e) => refused(StatusCode::SERVICE_UNAVAILABLE, e.kind(), &e.to_string()),
+    }
+}
+
 /// Every reading and guidance as frames (hexadecimal), as Server-Sent
 /// Events.
 async fn frames(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
@@ -147,14 +193,22 @@ async fn status_json(State(inst): State<Arc<Instrument>>) -> Response {
         "firmware": format!("{}.{}.{}", inst.firmware[0], inst.firmware[1], inst.firmware[2]),
         "capacity_n": crate::output::json_number(inst.capacity_n),
     });
-    if let Some((seq, m)) = inst.latest().reading {
+    let latest = inst.latest();
+    if let Some((seq, m)) = latest.reading {
         o["reading"] = reading_json(&inst, seq, &m);
+        if let Some(g) = latest
+            .guidance
+            .and_then(|g| crate::status_words::guidance_text(&g, m.status))
+        {
+            o["guidance"] = json!(g);
+        }
     }
     if let Some(Message::ZeroReply(z)) = zero {
         o["zero"] = json!({
             "zero_n": crate::output::json_number(z.zero_n),
             "tare_n": crate::output::json_number(z.tare_n),
             "tare": s.with_unit(z.tare_n),
+            "zero": s.with_unit(z.zero_n),
         });
     }
     Json(o).into_response()

@@ -38,6 +38,8 @@ pub struct Instrument {
     pub device_id: u64,
     /// Its firmware version.
     pub firmware: [u8; 3],
+    /// Its scale (the rod and sleeve of its configuration), for drawing.
+    pub scale: Option<elastica_core::Scale>,
 }
 
 impl Instrument {
@@ -54,6 +56,9 @@ impl Instrument {
             Message::ConfigValue { value, .. } => value,
             _ => f64::NAN,
         };
+        let c = crate::commands::config::read_config(&mut link)?;
+        let scale =
+            elastica_core::Scale::new(c.alpha_rad, c.p1_n, c.b_nm2, c.lbar_m, c.l_star_m).ok();
         let (device_id, firmware) = match link.request(Message::Identify, TIMEOUT)? {
             Message::IdentifyReply {
                 device_id,
@@ -83,6 +88,7 @@ impl Instrument {
             capacity_n,
             device_id,
             firmware,
+            scale,
         });
         let shared = inst.clone();
         std::thread::spawn(move || serve_link(link, &shared, &rx));

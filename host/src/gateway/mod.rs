@@ -48,9 +48,11 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
     let sics_addr = sics.local_addr().map_err(|e| io("sics", e))?;
     let url = format!("http://{http_addr}");
     let _entry = registry::register(&a.port.port, &url);
-    println!("http: {url}");
-    println!("sics: {sics_addr}");
-    std::io::stdout().flush().ok();
+    // Written so that a closed stdout does not stop the gateway.
+    let mut out = std::io::stdout();
+    let _ = writeln!(out, "http: {url}");
+    let _ = writeln!(out, "sics: {sics_addr}");
+    let _ = out.flush();
     let i = inst.clone();
     std::thread::spawn(move || sics_tcp::serve(sics, i));
     let rt = tokio::runtime::Builder::new_multi_thread()
