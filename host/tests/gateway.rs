@@ -27,6 +27,12 @@ impl Drop for Gateway {
 }
 
 fn serve(port: &str) -> Gateway {
+    serve_with(port, &[]).0
+}
+
+/// A gateway with more arguments, and the lines it printed after its two
+/// addresses (the `--listen` address and its token).
+fn serve_with(port: &str, more: &[&str]) -> (Gateway, Vec<String>) {
     let mut child = bin()
         .args([
             "serve",
@@ -37,6 +43,7 @@ fn serve(port: &str) -> Gateway {
             "--sics",
             "127.0.0.1:0",
         ])
+        .args(more)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -52,7 +59,12 @@ fn serve(port: &str) -> Gateway {
     };
     let http = line("http: ");
     let sics = line("sics: ");
-    Gateway { child, http, sics }
+    let extra = if more.contains(&"--listen") {
+        vec![line("listen: "), line("token: ")]
+    } else {
+        vec![]
+    };
+    (Gateway { child, http, sics }, extra)
 }
 
 fn json(url: &str) -> serde_json::Value {
@@ -200,4 +212,96 @@ fn twenty_clients_of_the_stream_each_get_every_reading() {
             "a gap: {seqs:?}"
         );
     }
+}
+
+#[test]
+fn hostile_requests_are_refused_and_the_stream_goes_on() {
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let (g, extra) = serve_with(&dev.port, &["--listen", "127.0.0.1:0"]);
+    let (remote, token) = (&extra[0], &extra[1]);
+    dev.wait_request(elastica_proto::kind::STREAM_START);
+    let stream = ureq::get(&format!("{}/api/stream", g.http)).call().unwrap();
+    let reader = std::thread::spawn(move || {
+        BufReader::new(stream.into_reader())
+            .lines()
+            .map_while(Result::ok)
+            .filter(|l| l.starts_with("data: "))
+            .take(30)
+            .count()
+    });
+    // A client that asks for the stream and never reads it.
+    let mut slow = std::net::TcpStream::connect(g.http.trim_start_matches("http://")).unwrap();
+    slow.write_all(b"GET /api/stream HTTP/1.1\r\nHost: x\r\n\r\n")
+        .unwrap();
+    run_clock(&mut dev, 0.5);
+    let status = |r: Result<ureq::Response, ureq::Error>| match r {
+        Ok(r) => r.status(),
+        Err(ureq::Error::Status(c, _)) => c,
+        Err(e) => panic!("{e}"),
+    };
+    let frame = format!("{}/api/frame", g.http);
+    // A huge body, garbage, a frame of nothing.
+    // (the gateway answers 413 and closes: the client may see the
+    // connection close while it still sends)
+    match ureq::post(&frame).send_bytes(&vec![1u8; 1 << 20]) {
+        Err(ureq::Error::Status(413, _)) | Err(ureq::Error::Transport(_)) => {}
+        r => panic!("a 1 MiB body taken: {:?}", r.map(|r| r.status())),
+    }
+    assert_eq!(
+        status(ureq::post(&frame).send_bytes(b"\x00garbage\x00")),
+        400
+    );
+    assert_eq!(status(ureq::post(&frame).send_bytes(b"")), 400);
+    // Bad JSON, an unknown key, a value out of its domain.
+    let cfg = |k: &str| format!("{}/api/config/{k}", g.http);
+    assert_eq!(
+        status(ureq::put(&cfg("scale_interval_n")).send_string("{not json")),
+        400
+    );
+    assert_eq!(
+        status(ureq::put(&cfg("no_such_key")).send_string("{\"value\":1}")),
+        404
+    );
+    assert_eq!(
+        status(ureq::put(&cfg("scale_interval_n")).send_string("{\"value\":-1}")),
+        400
+    );
+    // A good one is set and read back.
+    let v: serde_json::Value = ureq::put(&cfg("scale_interval_n"))
+        .send_string("{\"value\":0.02}")
+        .unwrap()
+        .into_json()
+        .unwrap();
+    assert_eq!(v["value"], 0.02);
+    let v: serde_json::Value = ureq::get(&cfg("scale_interval_n"))
+        .call()
+        .unwrap()
+        .into_json()
+        .unwrap();
+    assert_eq!(
+        (v["value"].as_f64(), v["unit"].as_str()),
+        (Some(0.02), Some("N"))
+    );
+    // Beyond the loopback listener, the token: none, a wrong one, the right one.
+    assert_eq!(
+        status(ureq::get(&format!("{remote}/api/reading")).call()),
+        401
+    );
+    let zero = format!("{remote}/api/zero");
+    assert_eq!(
+        status(ureq::post(&zero).set("authorization", "Bearer nope").call()),
+        401
+    );
+    assert_eq!(
+        status(
+            ureq::get(&format!("{remote}/api/reading"))
+                .set("authorization", &format!("Bearer {token}"))
+                .call()
+        ),
+        200
+    );
+    // The stream went on for its reader through all of it.
+    run_clock(&mut dev, 3.0);
+    assert_eq!(reader.join().unwrap(), 30);
+    drop(slow);
 }

@@ -12,7 +12,7 @@ use std::path::Path;
 
 /// The key of a name; an unknown one is refused with the names nearest
 /// to it (`elastica config --help` lists them all).
-fn key_of(name: &str) -> Result<config_key::ConfigKey, CliError> {
+pub fn key_of(name: &str) -> Result<config_key::ConfigKey, CliError> {
     config_key::by_name(name).ok_or_else(|| {
         let near = nearest_keys(name);
         let hint = if near.is_empty() {

@@ -22,10 +22,49 @@ use std::sync::Arc;
 use tokio_stream::StreamExt;
 use tokio_stream::wrappers::BroadcastStream;
 
-/// The routes.
-pub fn router(inst: Arc<Instrument>) -> Router {
+/// Who may use a listener beyond the loopback: the bearer of the token,
+/// and anyone for reading when `public_read`.
+#[derive(Debug, Clone)]
+pub struct Auth {
+    /// The token (`Authorization: Bearer <token>`).
+    pub token: String,
+    /// Whether GET requests need no token.
+    pub public_read: bool,
+}
+
+/// The routes; with `auth`, every request needs the token (but reads
+/// when they are public).
+pub fn router(inst: Arc<Instrument>, auth: Option<Auth>) -> Router {
+    let r = routes(inst);
+    match auth {
+        None => r,
+        Some(a) => r.layer(axum::middleware::from_fn(move |req: axum::extract::Request, next: axum::middleware::Next| {
+            let a = a.clone();
+            async move {
+                let read = req.method() == axum::http::Method::GET;
+                let bearer = req
+                    .headers()
+                    .get("authorization")
+                    .and_then(|v| v.to_str().ok())
+                    .and_then(|v| v.strip_prefix("Bearer "));
+                if (read && a.public_read) || bearer == Some(a.token.as_str()) {
+                    next.run(req).await
+                } else {
+                    refused(
+                        StatusCode::UNAUTHORIZED,
+                        "unauthorized",
+                        "this address needs the gateway's token (Authorization: Bearer <token>, printed at its start)",
+                    )
+                }
+            }
+        })),
+    }
+}
+
+fn routes(inst: Arc<Instrument>) -> Router {
     Router::new()
         .route("/", get(page))
+        .route("/api/config/{key}", get(config_get).put(config_set))
         .route("/api/shape", get(shape))
         .route("/api/frame", post(frame))
         .route("/api/frames", get(frames))
@@ -230,6 +269,96 @@ async fn stream(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
         ))
     });
     Sse::new(s).keep_alive(KeepAlive::default())
+}
+
+/// `GET /api/config/{key}`: one key's value.
+async fn config_get(State(inst): State<Arc<Instrument>>, Path(key): Path<String>) -> Response {
+    let k = match crate::commands::config::key_of(&key) {
+        Ok(k) => k,
+        Err(e) => return refused(StatusCode::NOT_FOUND, e.kind, &e.message),
+    };
+    let r =
+        tokio::task::spawn_blocking(move || inst.request(Message::GetConfig { key: k.id })).await;
+    match r {
+        Ok(Ok(Message::ConfigValue { value, .. })) => {
+            Json(json!({"key": k.name, "value": crate::output::json_number(value), "unit": k.unit}))
+                .into_response()
+        }
+        Ok(Ok(m)) => refused(
+            StatusCode::BAD_GATEWAY,
+            "device",
+            &format!("unexpected reply {m:?}"),
+        ),
+        Ok(Err(e)) => refused(StatusCode::SERVICE_UNAVAILABLE, e.kind, &e.message),
+        Err(_) => refused(StatusCode::INTERNAL_SERVER_ERROR, "gateway", "failed"),
+    }
+}
+
+/// `PUT /api/config/{key}` with `{"value": ...}` (a number in the key's
+/// unit, or for `display_unit` a unit's symbol): checked as
+/// `elastica config set` checks it (the key's domain, then the firmware's
+/// validation of the whole configuration), then set and stored.
+async fn config_set(
+    State(inst): State<Arc<Instrument>>,
+    Path(key): Path<String>,
+    body: Bytes,
+) -> Response {
+    let k = match crate::commands::config::key_of(&key) {
+        Ok(k) => k,
+        Err(e) => return refused(StatusCode::NOT_FOUND, e.kind, &e.message),
+    };
+    let v: serde_json::Value = match serde_json::from_slice(&body) {
+        Ok(v) => v,
+        Err(e) => {
+            return refused(
+                StatusCode::BAD_REQUEST,
+                "malformed",
+                &format!("not JSON: {e}"),
+            );
+        }
+    };
+    let text = match &v["value"] {
+        serde_json::Value::Number(n) => n.to_string(),
+        serde_json::Value::String(s) => s.clone(),
+        _ => {
+            return refused(
+                StatusCode::BAD_REQUEST,
+                "malformed",
+                "give {\"value\": a number or a unit}",
+            );
+        }
+    };
+    let value = match crate::commands::config::parse_value(&k, &text) {
+        Ok(v) => v,
+        Err(e) => return refused(StatusCode::BAD_REQUEST, e.kind, &e.message),
+    };
+    let r = tokio::task::spawn_blocking(move || {
+        // The whole configuration as it would be, checked first.
+        let mut now = elastica_firmware::pipeline::Config::default();
+        for key in elastica_proto::config_key::KEYS {
+            if let Ok(Message::ConfigValue { value, .. }) =
+                inst.request(Message::GetConfig { key: key.id })
+            {
+                let _ = now.set_key(key.id, value);
+            }
+        }
+        crate::commands::config::with_values(&now, &[(k.id, value)])?;
+        inst.request(Message::SetConfig { key: k.id, value })
+    })
+    .await;
+    match r {
+        Ok(Ok(Message::ConfigValue { value, .. })) => {
+            Json(json!({"key": k.name, "value": crate::output::json_number(value), "unit": k.unit}))
+                .into_response()
+        }
+        Ok(Ok(m)) => refused(
+            StatusCode::CONFLICT,
+            "refused",
+            &crate::link::reply_error(k.name, m).message,
+        ),
+        Ok(Err(e)) => refused(StatusCode::BAD_REQUEST, e.kind, &e.message),
+        Err(_) => refused(StatusCode::INTERNAL_SERVER_ERROR, "gateway", "failed"),
+    }
 }
 
 /// `POST /api/zero`, `tare`, `clear-tare`, `home`.

@@ -19,6 +19,28 @@ use crate::link::Link;
 use crate::output::Report;
 use std::io::Write;
 
+/// The token of the `--listen` address: the `--token-file`'s first line,
+/// or 128 random bits in hexadecimal.
+fn token(a: &ServeArgs) -> Result<String, CliError> {
+    if let Some(f) = &a.token_file {
+        let t = std::fs::read_to_string(f)
+            .map_err(|e| CliError::invalid(format!("cannot read {}: {e}", f.display())))?;
+        let t = t.lines().next().unwrap_or("").trim().to_string();
+        if t.len() < 16 {
+            return Err(CliError::invalid(format!(
+                "{}: a token of at least 16 characters on its first line",
+                f.display()
+            )));
+        }
+        return Ok(t);
+    }
+    let mut b = [0u8; 16];
+    std::fs::File::open("/dev/urandom")
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut b))
+        .map_err(|e| CliError::invalid(format!("no randomness for a token: {e}")))?;
+    Ok(wire::to_hex(&b))
+}
+
 /// `elastica serve`.
 pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
     for addr in [&a.http, &a.sics] {
@@ -27,7 +49,7 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
             return Err(CliError {
                 kind: "invalid_input",
                 message: format!(
-                    "{addr}: the gateway serves on the loopback only (127.0.0.1 or ::1) for now: anyone on the network could zero or tare the instrument"
+                    "{addr}: --http and --sics serve the loopback only (127.0.0.1 or ::1); for other machines give --listen ADDR:PORT, whose every request needs the token printed at start"
                 ),
                 code: EXIT_INVALID,
             });
@@ -42,6 +64,15 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
         .map_err(|e| io(&format!("cannot listen on {}", a.http), e))?;
     let sics = std::net::TcpListener::bind(a.sics)
         .map_err(|e| io(&format!("cannot listen on {}", a.sics), e))?;
+    // Beyond the loopback: the token every request there needs.
+    let remote = match a.listen {
+        Some(addr) => {
+            let l = std::net::TcpListener::bind(addr)
+                .map_err(|e| io(&format!("cannot listen on {addr}"), e))?;
+            Some((l, token(a)?))
+        }
+        None => None,
+    };
     let link = Link::open_at(&a.port.port, a.port.baud)?;
     let inst = instrument::Instrument::start(link, a.rate)?;
     let http_addr = http.local_addr().map_err(|e| io("http", e))?;
@@ -52,6 +83,13 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
     let mut out = std::io::stdout();
     let _ = writeln!(out, "http: {url}");
     let _ = writeln!(out, "sics: {sics_addr}");
+    if let Some((l, t)) = &remote {
+        let at = l.local_addr().map_err(|e| io("listen", e))?;
+        let _ = writeln!(out, "listen: http://{at}");
+        if a.token_file.is_none() {
+            let _ = writeln!(out, "token: {t}");
+        }
+    }
     let _ = out.flush();
     let i = inst.clone();
     std::thread::spawn(move || sics_tcp::serve(sics, i));
@@ -60,10 +98,17 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
         .enable_all()
         .build()
         .map_err(|e| io("the runtime", e))?;
+    let public_read = a.public_read;
     rt.block_on(async move {
+        if let Some((l, token)) = remote {
+            l.set_nonblocking(true).map_err(|e| io("listen", e))?;
+            let l = tokio::net::TcpListener::from_std(l).map_err(|e| io("listen", e))?;
+            let r = http::router(inst.clone(), Some(http::Auth { token, public_read }));
+            tokio::spawn(async move { axum::serve(l, r).await });
+        }
         http.set_nonblocking(true).map_err(|e| io("http", e))?;
         let l = tokio::net::TcpListener::from_std(http).map_err(|e| io("http", e))?;
-        axum::serve(l, http::router(inst))
+        axum::serve(l, http::router(inst, None))
             .await
             .map_err(|e| io("http", e))
     })?;
