@@ -174,7 +174,58 @@ fn one_holder_of_the_port_many_clients() {
     assert_eq!(ask("S"), "S S          0 g");
     assert_eq!(ask("I4"), "I4 A \"000000000E1A5001\"");
     assert_eq!(ask("s"), "ES");
+    // T and Z as on the serial line: T tares the net 20 g again; Z
+    // (once stable again) zeroes, which clears the tare; TAC.
+    assert_eq!(ask("T"), "T S         20 g");
+    let later = dev.now() + 0.35;
+    run_clock(&mut dev, later);
+    assert_eq!(ask("Z"), "Z A");
+    assert_eq!(ask("TA"), "TA A          0 g");
     assert_eq!(ask("TAC"), "TAC A");
+    // elastica sics given the port goes to the gateway's MT-SICS.
+    let o = run(&["sics", "--port", &dev.port, "SI"]);
+    let t = text(&o);
+    assert!(
+        o.status.success() && t.contains("MT-SICS through") && t.contains("          0 g"),
+        "{t}"
+    );
+}
+
+#[test]
+fn calibrate_works_through_the_gateway() {
+    // The clamped calibration rod: 0, 1, 2 and 5 N on a 6 N pan.
+    let mut dev = Clocked::start(&["--scenario", "calibration"]);
+    let g = serve(&dev.port);
+    dev.wait_request(elastica_proto::kind::STREAM_START);
+    let dir = std::env::temp_dir().join(format!("elastica-gw-cal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("calibration.toml");
+    let port = dev.port.clone();
+    let o = during(
+        &mut dev,
+        &[
+            "calibrate",
+            "--port",
+            &port,
+            "--weights",
+            "0,1N,2N,5N",
+            "--pan",
+            "6N",
+            "--auto",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let b: f64 = t
+        .lines()
+        .find_map(|l| l.strip_prefix("b_nm2"))
+        .and_then(|v| v.split_whitespace().next()?.parse().ok())
+        .unwrap_or_else(|| panic!("{t}"));
+    assert!((b / 0.104 - 1.0).abs() < 1e-3, "B {b} against 0.104: {t}");
+    drop(g);
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

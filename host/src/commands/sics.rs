@@ -52,7 +52,7 @@ fn is_error(reply: &str) -> bool {
 
 /// Reads reply lines until `done` says so, or `timeout` of silence.
 fn read_replies(
-    port: &mut dyn serialport::SerialPort,
+    port: &mut dyn crate::link::Wire,
     lines: &mut Lines,
     timeout: Duration,
     mut done: impl FnMut(&str) -> bool,
@@ -71,7 +71,11 @@ fn read_replies(
                     }
                 }
             }
-            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::TimedOut | std::io::ErrorKind::WouldBlock
+                ) => {}
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
             Err(e) => {
                 return Err(CliError {
@@ -111,7 +115,20 @@ pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
             "an MT-SICS command is printable ASCII (CR LF is added)",
         ));
     }
-    let mut port = open_port(&a.port, a.baud)?;
+    // A gateway holding the port: its MT-SICS over TCP, the same dialogue.
+    let mut port: Box<dyn crate::link::Wire> = match crate::gateway::registry::sics_of(&a.port) {
+        Some(addr) => {
+            eprintln!(
+                "note: {} is held by a gateway: MT-SICS through {addr}",
+                a.port
+            );
+            let s = std::net::TcpStream::connect(&addr).map_err(|e| gone(&addr, e))?;
+            s.set_read_timeout(Some(Duration::from_millis(20)))
+                .map_err(|e| gone(&addr, e))?;
+            Box::new(s)
+        }
+        None => Box::new(open_port(&a.port, a.baud)?),
+    };
     // Stale bytes first (replies to another client, a stream).
     let t0 = Instant::now();
     let mut buf = [0u8; 256];
@@ -202,7 +219,7 @@ pub fn syntax_error(command: &str) -> String {
 
 /// Commands from stdin, one per line, each reply printed as it comes.
 fn interactive(
-    port: &mut dyn serialport::SerialPort,
+    port: &mut dyn crate::link::Wire,
     lines: &mut Lines,
     timeout: Duration,
 ) -> Result<Report, CliError> {

@@ -174,11 +174,26 @@ async fn shape(State(inst): State<Arc<Instrument>>) -> Response {
     }
 }
 
+/// The query of `/api/frames`: `raw=1` for readings with the encoders'
+/// raw values.
+#[derive(Debug, serde::Deserialize)]
+struct FramesQuery {
+    raw: Option<u8>,
+}
+
 /// Every reading and guidance as frames (hexadecimal), as Server-Sent
-/// Events.
-async fn frames(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
-    let s = BroadcastStream::new(inst.events.subscribe()).filter_map(|e| {
+/// Events; readings with their raw values only for `?raw=1`.
+async fn frames(
+    State(inst): State<Arc<Instrument>>,
+    axum::extract::Query(q): axum::extract::Query<FramesQuery>,
+) -> impl IntoResponse {
+    let raw = q.raw == Some(1);
+    let s = BroadcastStream::new(inst.events.subscribe()).filter_map(move |e| {
         let (seq, msg) = e.ok()?;
+        let msg = match msg {
+            Message::MeasurementRaw(m, _) if !raw => Message::Measurement(m),
+            m => m,
+        };
         Some(Ok::<_, Infallible>(
             Event::default().data(to_hex(&encoded(&Frame { seq, msg }))),
         ))
@@ -259,7 +274,7 @@ async fn stream(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
     let i = inst.clone();
     let s = BroadcastStream::new(inst.events.subscribe()).filter_map(move |e| {
         let (seq, msg) = e.ok()?;
-        let Message::Measurement(m) = msg else {
+        let (Message::Measurement(m) | Message::MeasurementRaw(m, _)) = msg else {
             return None;
         };
         Some(Ok::<_, Infallible>(

@@ -68,9 +68,10 @@ impl Instrument {
             m => return Err(crate::link::reply_error("identify", m)),
         };
         match link.request(
+            // Raw too: a client that calibrates needs the encoders' codes.
             Message::StreamStart {
                 rate_hz,
-                raw: false,
+                raw: true,
                 guidance: true,
             },
             TIMEOUT,
@@ -137,7 +138,7 @@ fn serve_link(mut link: Link, inst: &Instrument, jobs: &mpsc::Receiver<Job>) {
         match link.next_frame(Duration::from_millis(20)) {
             Ok(f) => {
                 match f.msg {
-                    Message::Measurement(m) => {
+                    Message::Measurement(m) | Message::MeasurementRaw(m, _) => {
                         if let Ok(mut l) = inst.latest.lock() {
                             l.reading = Some((f.seq, m));
                         }

@@ -78,7 +78,7 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
     let http_addr = http.local_addr().map_err(|e| io("http", e))?;
     let sics_addr = sics.local_addr().map_err(|e| io("sics", e))?;
     let url = format!("http://{http_addr}");
-    let _entry = registry::register(&a.port.port, &url);
+    let _entry = registry::register(&a.port.port, &url, &sics_addr.to_string());
     // Written so that a closed stdout does not stop the gateway.
     let mut out = std::io::stdout();
     let _ = writeln!(out, "http: {url}");

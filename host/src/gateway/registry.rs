@@ -20,17 +20,27 @@ impl Drop for Entry {
 }
 
 /// Registers this process as the gateway holding `port`, serving HTTP at
-/// `url` (best effort).
-pub fn register(port: &str, url: &str) -> Option<Entry> {
+/// `url` and MT-SICS at `sics` (best effort).
+pub fn register(port: &str, url: &str, sics: &str) -> Option<Entry> {
     let d = dir();
     std::fs::create_dir_all(&d).ok()?;
     let path = d.join(format!("gateway-{}", std::process::id()));
-    std::fs::write(&path, format!("{port}\n{url}\n")).ok()?;
+    std::fs::write(&path, format!("{port}\n{url}\n{sics}\n")).ok()?;
     Some(Entry(path))
 }
 
 /// The URL of the gateway holding `port`, if one runs.
 pub fn holding(port: &str) -> Option<String> {
+    held(port).map(|h| h.0)
+}
+
+/// The MT-SICS address of the gateway holding `port`, if one runs.
+pub fn sics_of(port: &str) -> Option<String> {
+    held(port).map(|h| h.1)
+}
+
+/// The HTTP URL and MT-SICS address of the gateway holding `port`.
+fn held(port: &str) -> Option<(String, String)> {
     let want = std::fs::canonicalize(port).ok();
     for e in std::fs::read_dir(dir()).ok()?.flatten() {
         let name = e.file_name();
@@ -44,12 +54,12 @@ pub fn holding(port: &str) -> Option<String> {
             continue;
         };
         let mut l = text.lines();
-        let (Some(p), Some(url)) = (l.next(), l.next()) else {
+        let (Some(p), Some(url), Some(sics)) = (l.next(), l.next(), l.next()) else {
             continue;
         };
         let same = p == port || (want.is_some() && std::fs::canonicalize(p).ok() == want);
         if same {
-            return Some(url.to_string());
+            return Some((url.to_string(), sics.to_string()));
         }
     }
     None

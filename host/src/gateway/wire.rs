@@ -59,7 +59,7 @@ impl HttpWire {
                 .map(|f| f.msg)
         };
         match msg {
-            Some(Message::StreamStart { .. }) => self.subscribe(),
+            Some(Message::StreamStart { raw, .. }) => self.subscribe(raw),
             Some(Message::StreamStop) => self.streaming.store(false, Ordering::SeqCst),
             _ => {}
         }
@@ -75,13 +75,18 @@ impl HttpWire {
         Ok(())
     }
 
-    /// Starts the readings' subscription (once).
-    fn subscribe(&mut self) {
+    /// Starts the readings' subscription (once), with the raw values
+    /// when `raw`.
+    fn subscribe(&mut self, raw: bool) {
         if self.streaming.swap(true, Ordering::SeqCst) {
             return;
         }
         let (url, agent, inbound, on) = (
-            format!("{}/api/frames", self.base),
+            format!(
+                "{}/api/frames{}",
+                self.base,
+                if raw { "?raw=1" } else { "" }
+            ),
             self.agent.clone(),
             self.inbound.clone(),
             self.streaming.clone(),
