@@ -316,9 +316,12 @@ fn positive_seconds(s: &str) -> Result<f64, String> {
 /// A port to talk to.
 #[derive(Debug, Args)]
 pub struct PortArgs {
-    /// Serial port (e.g. /dev/ttyUSB0, or the pty printed by sim-device).
-    #[arg(long, value_name = "PATH")]
+    /// Serial port (e.g. /dev/ttyUSB0, or the pty printed by sim-device); one a gateway holds is reached through it.
+    #[arg(long, value_name = "PATH", required_unless_present = "via", default_value = "")]
     pub port: String,
+    /// Reach the instrument through a gateway (elastica serve) at this URL instead of a port.
+    #[arg(long, value_name = "URL")]
+    pub via: Option<String>,
     /// Baud rate (8N1): the instrument's `baud` key, 115200 unless changed (a pty ignores it).
     #[arg(long, default_value_t = crate::link::DEFAULT_BAUD, value_parser = baud_rate)]
     pub baud: u32,

@@ -110,6 +110,15 @@ impl Link {
         Ok(link)
     }
 
+    /// The link a command's port arguments name: through the gateway of
+    /// `--via`, else the port (or the gateway holding it).
+    pub fn for_args(p: &crate::cli::PortArgs) -> Result<Self, CliError> {
+        match &p.via {
+            Some(url) => Ok(Link::over(Box::new(crate::gateway::wire::HttpWire::new(url)))),
+            None => Link::open_at(&p.port, p.baud),
+        }
+    }
+
     /// A link over `wire`.
     pub fn over(wire: Box<dyn Wire>) -> Self {
         Link {

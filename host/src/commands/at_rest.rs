@@ -30,7 +30,7 @@ const ZERO_RANGE: f64 = 0.04;
 /// as a person would wait for the scale to settle; a scale out of range
 /// is refused at once (exit 3).
 pub fn run(which: Which, a: &PortArgs, unit: Option<UnitArg>) -> Result<Report, CliError> {
-    let mut link = Link::open_at(&a.port, a.baud)?;
+    let mut link = Link::for_args(a)?;
     let (msg, name) = match which {
         Which::Zero => (Message::Zero, "zero"),
         Which::Tare => (Message::Tare, "tare"),

@@ -362,7 +362,7 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| CliError::invalid(format!("--weights: {e}")))?;
     let pan = Load::parse(&a.pan, bare).map_err(|e| CliError::invalid(format!("--pan: {e}")))?;
-    let mut link = Link::open_at(&a.port.port, a.port.baud)?;
+    let mut link = Link::for_args(&a.port)?;
     let shown = crate::units::device_shown(&mut link, None)?;
     let loads = Loads {
         added,

@@ -100,7 +100,7 @@ fn shown_value(k: &config_key::ConfigKey, v: f64) -> toml::Value {
 }
 
 fn open(p: &PortArgs) -> Result<Link, CliError> {
-    Link::open_at(&p.port, p.baud)
+    Link::for_args(p)
 }
 
 /// The instrument's configuration, read key by key (a key its firmware

@@ -15,7 +15,7 @@ use std::time::{Duration, SystemTime};
 /// when the device offers it (an older one refuses the request: then
 /// without).
 pub fn start_stream(port: &crate::cli::PortArgs, rate: u16) -> Result<Link, CliError> {
-    let mut link = Link::open_at(&port.port, port.baud)?;
+    let mut link = Link::for_args(port)?;
     for guidance in [true, false] {
         let start = Message::StreamStart {
             rate_hz: rate,

@@ -64,7 +64,7 @@ pub fn one_reading(link: &mut Link, streaming: bool) -> Option<elastica_proto::M
 
 /// `elastica status`.
 pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
-    let mut link = Link::open_at(&a.port.port, a.port.baud)?;
+    let mut link = Link::for_args(&a.port)?;
     let mut r = Report::default();
     let reply = link.request(Message::Status, TIMEOUT)?;
     let Message::StatusReply {

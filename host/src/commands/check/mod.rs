@@ -261,7 +261,7 @@ pub fn run(a: &CheckArgs) -> Result<Report, CliError> {
             "--timeout-s must be a positive number of seconds",
         ));
     }
-    let mut link = Link::open_at(&a.port.port, a.port.baud)?;
+    let mut link = Link::for_args(&a.port)?;
     let instrument = super::calibration_report::identify(&mut link);
     let config = super::config::read_config(&mut link)?;
     let shown = device_shown(&mut link, a.unit)?;
