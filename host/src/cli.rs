@@ -317,7 +317,12 @@ fn positive_seconds(s: &str) -> Result<f64, String> {
 #[derive(Debug, Args)]
 pub struct PortArgs {
     /// Serial port (e.g. /dev/ttyUSB0, or the pty printed by sim-device); one a gateway holds is reached through it.
-    #[arg(long, value_name = "PATH", required_unless_present = "via", default_value = "")]
+    #[arg(
+        long,
+        value_name = "PATH",
+        required_unless_present = "via",
+        default_value = ""
+    )]
     pub port: String,
     /// Reach the instrument through a gateway (elastica serve) at this URL instead of a port.
     #[arg(long, value_name = "URL")]

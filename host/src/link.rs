@@ -114,7 +114,9 @@ impl Link {
     /// `--via`, else the port (or the gateway holding it).
     pub fn for_args(p: &crate::cli::PortArgs) -> Result<Self, CliError> {
         match &p.via {
-            Some(url) => Ok(Link::over(Box::new(crate::gateway::wire::HttpWire::new(url)))),
+            Some(url) => Ok(Link::over(Box::new(crate::gateway::wire::HttpWire::new(
+                url,
+            )))),
             None => Link::open_at(&p.port, p.baud),
         }
     }

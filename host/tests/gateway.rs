@@ -334,7 +334,14 @@ fn hostile_requests_are_refused_and_the_stream_goes_on() {
         (Some(0.02), Some("N"))
     );
     // --via names the gateway instead of the port.
-    let o = run(&["config", "get", "--via", &g.http, "scale_interval_n", "--json"]);
+    let o = run(&[
+        "config",
+        "get",
+        "--via",
+        &g.http,
+        "scale_interval_n",
+        "--json",
+    ]);
     assert!(text(&o).contains("\"value\":0.02"), "{}", text(&o));
     // Beyond the loopback listener, the token: none, a wrong one, the right one.
     assert_eq!(

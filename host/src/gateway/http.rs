@@ -286,6 +286,12 @@ async fn stream(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
     Sse::new(s).keep_alive(KeepAlive::default())
 }
 
+/// A key's value as JSON: `{"key", "value", "unit"}`.
+fn key_value(k: &elastica_proto::config_key::ConfigKey, value: f64) -> Response {
+    Json(json!({"key": k.name, "value": crate::output::json_number(value), "unit": k.unit}))
+        .into_response()
+}
+
 /// `GET /api/config/{key}`: one key's value.
 async fn config_get(State(inst): State<Arc<Instrument>>, Path(key): Path<String>) -> Response {
     let k = match crate::commands::config::key_of(&key) {
@@ -295,10 +301,7 @@ async fn config_get(State(inst): State<Arc<Instrument>>, Path(key): Path<String>
     let r =
         tokio::task::spawn_blocking(move || inst.request(Message::GetConfig { key: k.id })).await;
     match r {
-        Ok(Ok(Message::ConfigValue { value, .. })) => {
-            Json(json!({"key": k.name, "value": crate::output::json_number(value), "unit": k.unit}))
-                .into_response()
-        }
+        Ok(Ok(Message::ConfigValue { value, .. })) => key_value(&k, value),
         Ok(Ok(m)) => refused(
             StatusCode::BAD_GATEWAY,
             "device",
@@ -362,10 +365,7 @@ async fn config_set(
     })
     .await;
     match r {
-        Ok(Ok(Message::ConfigValue { value, .. })) => {
-            Json(json!({"key": k.name, "value": crate::output::json_number(value), "unit": k.unit}))
-                .into_response()
-        }
+        Ok(Ok(Message::ConfigValue { value, .. })) => key_value(&k, value),
         Ok(Ok(m)) => refused(
             StatusCode::CONFLICT,
             "refused",

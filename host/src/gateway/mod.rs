@@ -65,7 +65,9 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
     let sics = std::net::TcpListener::bind(a.sics)
         .map_err(|e| io(&format!("cannot listen on {}", a.sics), e))?;
     if a.port.via.is_some() || a.port.port.is_empty() {
-        return Err(CliError::invalid("the gateway holds a serial port itself: give --port PATH, not --via"));
+        return Err(CliError::invalid(
+            "the gateway holds a serial port itself: give --port PATH, not --via",
+        ));
     }
     // Beyond the loopback: the token every request there needs.
     let remote = match a.listen {
