@@ -127,6 +127,13 @@ fn one_holder_of_the_port_many_clients() {
         zt.contains("held by a gateway") && zt.contains("zero_g  612 g"),
         "{zt}"
     );
+    // ... and sics (the gateway's MT-SICS over TCP), meanwhile too.
+    let si = run(&["sics", "--port", &dev.port, "SI"]);
+    assert!(
+        si.status.success() && text(&si).contains("        0 g"),
+        "{}",
+        text(&si)
+    );
     run_clock(&mut dev, 3.5);
     // The JSON API's actions: tare takes the 20 g on the pan since 2 s.
     let t: serde_json::Value = ureq::post(&format!("{}/api/tare", g.http))
