@@ -127,7 +127,10 @@ fn one_holder_of_the_port_many_clients() {
         zt.contains("held by a gateway") && zt.contains("zero_g  612 g"),
         "{zt}"
     );
-    // ... and sics (the gateway's MT-SICS over TCP), meanwhile too.
+    // ... and sics (the gateway's MT-SICS over TCP), meanwhile too, once a
+    // reading after the zero has come.
+    let later = dev.now() + 0.1;
+    run_clock(&mut dev, later);
     let si = run(&["sics", "--port", &dev.port, "SI"]);
     assert!(
         si.status.success() && text(&si).contains("        0 g"),
