@@ -425,9 +425,17 @@ pub struct StatusArgs {
 /// `elastica sics`.
 #[derive(Debug, Args)]
 pub struct SicsArgs {
-    /// Serial port (e.g. /dev/ttyUSB0, or the pty printed by sim-device).
-    #[arg(long, value_name = "PATH")]
+    /// Serial port (e.g. /dev/ttyUSB0, or the pty printed by sim-device); one a gateway holds is reached through it.
+    #[arg(
+        long,
+        value_name = "PATH",
+        required_unless_present = "via",
+        default_value = ""
+    )]
     pub port: String,
+    /// Reach the instrument through a gateway (elastica serve) at this URL: its MT-SICS over TCP.
+    #[arg(long, value_name = "URL")]
+    pub via: Option<String>,
     /// Baud rate (8N1): the instrument's `baud` key (lab software often uses 9600).
     #[arg(long, default_value_t = crate::link::DEFAULT_BAUD, value_parser = baud_rate)]
     pub baud: u32,

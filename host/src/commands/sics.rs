@@ -116,7 +116,11 @@ pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
         ));
     }
     // A gateway holding the port: its MT-SICS over TCP, the same dialogue.
-    let mut port: Box<dyn crate::link::Wire> = match crate::gateway::registry::sics_of(&a.port) {
+    let gateway = match &a.via {
+        Some(url) => Some(crate::gateway::sics_address(url)?),
+        None => crate::gateway::registry::sics_of(&a.port),
+    };
+    let mut port: Box<dyn crate::link::Wire> = match gateway {
         Some(addr) => {
             eprintln!(
                 "note: {} is held by a gateway: MT-SICS through {addr}",

@@ -34,8 +34,8 @@ pub struct Auth {
 
 /// The routes; with `auth`, every request needs the token (but reads
 /// when they are public).
-pub fn router(inst: Arc<Instrument>, auth: Option<Auth>) -> Router {
-    let r = routes(inst);
+pub fn router(inst: Arc<Instrument>, auth: Option<Auth>, sics: std::net::SocketAddr) -> Router {
+    let r = routes(inst, sics);
     match auth {
         None => r,
         Some(a) => r.layer(axum::middleware::from_fn(move |req: axum::extract::Request, next: axum::middleware::Next| {
@@ -61,7 +61,7 @@ pub fn router(inst: Arc<Instrument>, auth: Option<Auth>) -> Router {
     }
 }
 
-fn routes(inst: Arc<Instrument>) -> Router {
+fn routes(inst: Arc<Instrument>, sics: std::net::SocketAddr) -> Router {
     Router::new()
         .route("/", get(page))
         .route("/api/config/{key}", get(config_get).put(config_set))
@@ -69,7 +69,10 @@ fn routes(inst: Arc<Instrument>) -> Router {
         .route("/api/frame", post(frame))
         .route("/api/frames", get(frames))
         .route("/api/reading", get(reading))
-        .route("/api/status", get(status_json))
+        .route(
+            "/api/status",
+            get(move |st: State<Arc<Instrument>>| status_json(st, sics)),
+        )
         .route("/api/stream", get(stream))
         .route("/api/{action}", post(action))
         .layer(DefaultBodyLimit::max(4096))
@@ -235,7 +238,7 @@ async fn reading(State(inst): State<Arc<Instrument>>) -> Response {
     }
 }
 
-async fn status_json(State(inst): State<Arc<Instrument>>) -> Response {
+async fn status_json(State(inst): State<Arc<Instrument>>, sics: std::net::SocketAddr) -> Response {
     let i = inst.clone();
     let zero = tokio::task::spawn_blocking(move || i.request(Message::GetZero))
         .await
@@ -246,6 +249,7 @@ async fn status_json(State(inst): State<Arc<Instrument>>) -> Response {
         "device_id": format!("{:016x}", inst.device_id),
         "firmware": format!("{}.{}.{}", inst.firmware[0], inst.firmware[1], inst.firmware[2]),
         "capacity_n": crate::output::json_number(inst.capacity_n),
+        "sics": sics.to_string(),
     });
     let latest = inst.latest();
     if let Some((seq, m)) = latest.reading {

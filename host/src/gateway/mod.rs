@@ -19,6 +19,24 @@ use crate::link::Link;
 use crate::output::Report;
 use std::io::Write;
 
+/// The MT-SICS address of the gateway at `url` (its `/api/status` says).
+pub fn sics_address(url: &str) -> Result<String, CliError> {
+    let gone = |e: String| CliError {
+        kind: "io",
+        message: format!("the gateway at {url}: {e}"),
+        code: crate::error::EXIT_DEVICE,
+    };
+    let v: serde_json::Value = ureq::get(&format!("{}/api/status", url.trim_end_matches('/')))
+        .call()
+        .map_err(|e| gone(e.to_string()))?
+        .into_json()
+        .map_err(|e| gone(e.to_string()))?;
+    v["sics"]
+        .as_str()
+        .map(String::from)
+        .ok_or_else(|| gone("no MT-SICS address in its status".into()))
+}
+
 /// The token of the `--listen` address: the `--token-file`'s first line,
 /// or 128 random bits in hexadecimal.
 fn token(a: &ServeArgs) -> Result<String, CliError> {
@@ -108,12 +126,16 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
         if let Some((l, token)) = remote {
             l.set_nonblocking(true).map_err(|e| io("listen", e))?;
             let l = tokio::net::TcpListener::from_std(l).map_err(|e| io("listen", e))?;
-            let r = http::router(inst.clone(), Some(http::Auth { token, public_read }));
+            let r = http::router(
+                inst.clone(),
+                Some(http::Auth { token, public_read }),
+                sics_addr,
+            );
             tokio::spawn(async move { axum::serve(l, r).await });
         }
         http.set_nonblocking(true).map_err(|e| io("http", e))?;
         let l = tokio::net::TcpListener::from_std(http).map_err(|e| io("http", e))?;
-        axum::serve(l, http::router(inst, None))
+        axum::serve(l, http::router(inst, None, sics_addr))
             .await
             .map_err(|e| io("http", e))
     })?;
