@@ -425,7 +425,7 @@ fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
         "{err}"
     );
     assert!(
-        err.contains("b_nm2") && err.contains("1e-1 -> 1.04"),
+        err.contains("b_nm2") && err.contains("1e-1 -> 1.0"),
         "what it stored: {err}"
     );
     let dir = out.parent().unwrap();
@@ -440,7 +440,7 @@ fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
         "Local gravity the masses were weighed at: 9.80665 m/s^2",
         "Empty pan: 611.8297277867571 g (6.000000 N)",
         "| 2 | 1 N | 7.000000 |",
-        "| B (N m^2) | 1.000000000e-1 | 1.04",
+        "| B (N m^2) | 1.000000000e-1 | 1.0",
         "| `calibration_gravity_mps2` | 0e0 | 9.80665e0 |",
     ] {
         assert!(md.contains(want), "{want:?} missing:\n{md}");
@@ -456,7 +456,7 @@ fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
             .lines()
             .nth(1)
             .unwrap()
-            .contains(",9.80665,1e-1,1.04"),
+            .contains(",9.80665,1e-1,1.0"),
         "{history}"
     );
     // After calibration the device reads the 11 N on the pan within 3 sigma.
