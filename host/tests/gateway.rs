@@ -191,6 +191,12 @@ fn one_holder_of_the_port_many_clients() {
     run_clock(&mut dev, later);
     assert_eq!(ask("Z"), "Z A");
     assert_eq!(ask("TA"), "TA A          0 g");
+    // TA with a value presets the tare, ZI and TI act at once, stable or
+    // not (the Z just restarted stability: D), as on the serial line.
+    assert_eq!(ask("TA 0.1 N"), "TA A         10 g");
+    assert_eq!(ask("TA 1 lb"), "EL");
+    assert_eq!(ask("TI"), "TI D          0 g");
+    assert_eq!(ask("ZI"), "ZI D");
     assert_eq!(ask("TAC"), "TAC A");
     // elastica sics given the port goes to the gateway's MT-SICS.
     let o = run(&["sics", "--port", &dev.port, "SI"]);

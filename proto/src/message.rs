@@ -118,6 +118,16 @@ pub enum Message {
     GetZero,
     /// Request: clear the tare (answered Ack once stored; MT-SICS `TAC`).
     ClearTare,
+    /// Request: zero now, stable or not (MT-SICS `ZI`; answered as Zero).
+    ZeroNow,
+    /// Request: tare now, stable or not (MT-SICS `TI`; answered as Tare).
+    TareNow,
+    /// Request: preset a known tare (MT-SICS `TA <value> <unit>`;
+    /// answered Ack once stored, Error 3 for one below 0 or above Max).
+    PresetTare {
+        /// The tare (N).
+        tare_n: f64,
+    },
     /// Reply to GetZero.
     ZeroReply(ZeroState),
     /// Reply to Identify.
@@ -291,6 +301,9 @@ pub mod kind {
     pub const CONFIG_COMMIT: u8 = 0x11;
     pub const GET_ZERO: u8 = 0x12;
     pub const CLEAR_TARE: u8 = 0x13;
+    pub const ZERO_NOW: u8 = 0x14;
+    pub const TARE_NOW: u8 = 0x15;
+    pub const PRESET_TARE: u8 = 0x16;
     pub const ZERO_REPLY: u8 = 0x89;
 }
 
@@ -444,6 +457,9 @@ impl Message {
                 | Message::ConfigBegin
                 | Message::ConfigCommit { .. }
                 | Message::ClearTare
+                | Message::ZeroNow
+                | Message::TareNow
+                | Message::PresetTare { .. }
                 | Message::Reset,
                 Message::Ack { of: a },
             ) => *a == of,
@@ -474,6 +490,9 @@ impl Message {
             Message::ConfigCommit { .. } => CONFIG_COMMIT,
             Message::GetZero => GET_ZERO,
             Message::ClearTare => CLEAR_TARE,
+            Message::ZeroNow => ZERO_NOW,
+            Message::TareNow => TARE_NOW,
+            Message::PresetTare { .. } => PRESET_TARE,
             Message::ZeroReply(_) => ZERO_REPLY,
             Message::IdentifyReply { .. } => IDENTIFY_REPLY,
             Message::ConfigValue { .. } => CONFIG_VALUE,
@@ -518,6 +537,7 @@ impl Message {
                 w.bytes(&device_id.to_le_bytes());
             }
             Message::Ack { of } => w.u8(*of),
+            Message::PresetTare { tare_n } => w.f64(*tare_n),
             Message::ConfigCommit { count } => w.u8(*count),
             Message::Error { of, code } => {
                 w.u8(*of);
@@ -586,6 +606,8 @@ impl Message {
             | Message::ConfigBegin
             | Message::GetZero
             | Message::ClearTare
+            | Message::ZeroNow
+            | Message::TareNow
             | Message::Unknown(_) => {}
         }
     }
@@ -633,6 +655,9 @@ impl Message {
             CONFIG_COMMIT => Message::ConfigCommit { count: r.u8()? },
             GET_ZERO => Message::GetZero,
             CLEAR_TARE => Message::ClearTare,
+            ZERO_NOW => Message::ZeroNow,
+            TARE_NOW => Message::TareNow,
+            PRESET_TARE => Message::PresetTare { tare_n: r.f64()? },
             ZERO_REPLY => Message::ZeroReply(ZeroState {
                 zero_n: r.f64()?,
                 tare_n: r.f64()?,

@@ -54,6 +54,9 @@ fn message() -> impl Strategy<Value = Message> {
         Just(Message::Home),
         Just(Message::GetZero),
         Just(Message::ClearTare),
+        Just(Message::ZeroNow),
+        Just(Message::TareNow),
+        any::<f64>().prop_map(|tare_n| Message::PresetTare { tare_n }),
         (any::<[f64; 5]>(), 0u8..32).prop_map(|(v, flags)| Message::ZeroReply(
             elastica_proto::ZeroState {
                 zero_n: v[0],

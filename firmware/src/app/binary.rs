@@ -224,6 +224,18 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 self.zero_or_tare(done, of)
             }
             Message::GetZero => Message::ZeroReply(self.zero_state()),
+            Message::ZeroNow => {
+                let done = self.pipeline.zero_now().map(|_| ());
+                self.zero_or_tare(done, of)
+            }
+            Message::TareNow => {
+                let done = self.pipeline.tare_now().map(|_| ());
+                self.zero_or_tare(done, of)
+            }
+            Message::PresetTare { tare_n } => {
+                let done = self.pipeline.preset_tare(tare_n);
+                self.zero_or_tare(done, of)
+            }
             Message::ClearTare => {
                 self.pipeline.clear_tare();
                 if self.persist_zero_tare() {

@@ -5,9 +5,9 @@
 //! with every other client's. Time is the instrument's (the latest
 //! reading's), so a dialogue's waits follow the device clock.
 //!
-//! Two differences from the serial line, both for want of a binary
-//! request: `ZI` and `TI` zero and tare only a stable reading (as `Z` and
-//! `T`), and `TA <value> <unit>` (a preset tare) answers `TA I`.
+//! `ZI`, `TI` and `TA <value> <unit>` go to the instrument as the binary
+//! requests ZeroNow, TareNow and PresetTare, so they act as on the serial
+//! line.
 
 use super::instrument::Instrument;
 use elastica_proto::sics::dialogue::{Balance, Dialogue, Reading, Refusal};
@@ -34,13 +34,20 @@ struct Tcp<'a> {
 }
 
 impl Tcp<'_> {
+    /// Zero or tare now (stable or not); whether the reading was stable.
     fn zero_or_tare(&mut self, msg: Message) -> Result<bool, Refusal> {
+        // Stable now, as the instrument says (its status is live; the
+        // latest reading may be a period old).
+        let stable = matches!(
+            self.inst.request(Message::Status),
+            Ok(Message::StatusReply { flags, .. }) if flags & status::STABLE != 0
+        );
         match self.inst.request(msg) {
-            Ok(Message::Ack { .. }) => Ok(true),
+            Ok(Message::Ack { .. }) => Ok(stable),
             Ok(Message::Error {
                 code: error_code::OUT_OF_RANGE,
                 ..
-            }) if msg == Message::Tare => Err(Refusal::Below),
+            }) if msg == Message::TareNow => Err(Refusal::Below),
             Ok(Message::Error {
                 code: error_code::OUT_OF_RANGE,
                 ..
@@ -102,13 +109,20 @@ impl Balance for Tcp<'_> {
         }
     }
     fn zero(&mut self) -> Result<bool, Refusal> {
-        self.zero_or_tare(Message::Zero)
+        self.zero_or_tare(Message::ZeroNow)
     }
     fn tare(&mut self) -> Result<bool, Refusal> {
-        self.zero_or_tare(Message::Tare)
+        self.zero_or_tare(Message::TareNow)
     }
-    fn preset_tare(&mut self, _tare_n: f64) -> Result<(), Refusal> {
-        Err(Refusal::Failed)
+    fn preset_tare(&mut self, tare_n: f64) -> Result<(), Refusal> {
+        match self.inst.request(Message::PresetTare { tare_n }) {
+            Ok(Message::Ack { .. }) => Ok(()),
+            Ok(Message::Error {
+                code: error_code::OUT_OF_RANGE,
+                ..
+            }) => Err(Refusal::Below),
+            _ => Err(Refusal::Failed),
+        }
     }
     fn clear_tare(&mut self) -> bool {
         matches!(
