@@ -10,9 +10,126 @@
 //! board takes them (`drivers::index::mark_count`); angle readings keep
 //! their own rate, noise and faults.
 
+use crate::drivers::quadrature::Quadrature;
 use crate::pipeline::{AngleSample, RawSample};
 use elastica_sim::Sample;
 use elastica_sim::sensors::AngleReading;
+
+/// How the sliding-length count reaches the pipeline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Counter {
+    /// The firmware's software decoder polls the A/B lines once per
+    /// pipeline update (1 kHz): a rod faster than one count per poll
+    /// loses counts, line glitches are seen as invalid transitions, and
+    /// the index pulse latches the decoder's count on the row it is seen.
+    Polled,
+    /// A hardware counter (a timer in encoder mode, as on the STM32
+    /// board) decodes every edge behind its input filter, its captures
+    /// latching the index pulse's edges: [`raw_sample`].
+    Hardware,
+}
+
+/// A digital input whose level the feeder sets: what the software decoder
+/// reads in place of a pin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Level(pub bool);
+
+impl embedded_hal::digital::ErrorType for Level {
+    type Error = core::convert::Infallible;
+}
+
+impl embedded_hal::digital::InputPin for Level {
+    fn is_high(&mut self) -> Result<bool, Self::Error> {
+        Ok(self.0)
+    }
+    fn is_low(&mut self) -> Result<bool, Self::Error> {
+        Ok(!self.0)
+    }
+}
+
+/// Turns simulator rows (live, or read back from a trace) into the raw
+/// samples a board's drivers give, as the counter says: the one path of
+/// the conformance rig and of `elastica replay`, so that a trace replays
+/// to the live run's readings bit for bit.
+#[derive(Debug)]
+pub struct Feeder {
+    counter: Counter,
+    quad: Option<Quadrature<Level, Level>>,
+    /// The polled decoder's count when the index pulse was last seen.
+    latched: Option<i32>,
+}
+
+impl Feeder {
+    /// A feeder taking the count as `counter` says.
+    pub fn new(counter: Counter) -> Self {
+        Feeder {
+            counter,
+            quad: None,
+            latched: None,
+        }
+    }
+
+    /// The counter it feeds by.
+    pub fn counter(&self) -> Counter {
+        self.counter
+    }
+
+    /// One poll of the software decoder on this row's lines (the first
+    /// row starts it at the row's counter, as a board's counter starts at
+    /// power-up); the index pulse seen on the row latches its count.
+    pub fn poll(&mut self, s: &Sample) {
+        let q = match self.quad.as_mut() {
+            Some(q) => {
+                let (a, b) = q.pins_mut();
+                (a.0, b.0) = (s.quad_a, s.quad_b);
+                let _ = q.poll();
+                q
+            }
+            None => {
+                let Ok(q) = Quadrature::new(Level(s.quad_a), Level(s.quad_b));
+                let q = self.quad.insert(q);
+                q.set_position(s.quad_counter as i32);
+                q
+            }
+        };
+        if s.quad_index.is_some() {
+            self.latched = Some(q.position());
+        }
+    }
+
+    /// The raw sample of this row, after the [`Feeder::poll`]s of its
+    /// tick (the polled counter; the hardware counter needs none).
+    pub fn take(&mut self, s: &Sample) -> RawSample {
+        match (self.counter, self.quad.as_ref()) {
+            (Counter::Polled, Some(q)) => RawSample {
+                psi0: angle(s.psi0),
+                psie: angle(s.psie),
+                quad_count: q.position(),
+                quad_invalid: q.invalid_transitions(),
+                home_switch: s.home_switch,
+                quad_index: self.latched.take(),
+            },
+            _ => raw_sample(s),
+        }
+    }
+
+    /// One poll and the raw sample: a row per pipeline update.
+    pub fn feed(&mut self, s: &Sample) -> RawSample {
+        if self.counter == Counter::Polled {
+            self.poll(s);
+        }
+        self.take(s)
+    }
+
+    /// Invalid transitions the software decoder has seen (0 for a
+    /// hardware counter, whose input filter hides them).
+    pub fn invalid_transitions(&self) -> u32 {
+        match (self.counter, self.quad.as_ref()) {
+            (Counter::Polled, Some(q)) => q.invalid_transitions(),
+            _ => 0,
+        }
+    }
+}
 
 fn angle(r: AngleReading) -> Option<AngleSample> {
     r.fresh.then_some(AngleSample {
@@ -83,4 +200,74 @@ pub fn config_for(p: &elastica_sim::SimParams) -> crate::pipeline::Config {
             ((libm::floor(q.index_at_m * q.counts_per_m) + 0.5) / q.counts_per_m).min(r.lbar_m);
     }
     c
+}
+
+/// A trace read back through the pipeline as the live run fed it: each
+/// row through the [`Feeder`] into a pipeline configured for the
+/// instrument the trace's header records ([`config_for`]).
+#[derive(Debug)]
+pub struct Replay {
+    reader: elastica_sim::trace::Reader,
+    feeder: Feeder,
+    pipe: crate::pipeline::Pipeline,
+}
+
+/// Why a trace cannot be replayed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReplayError {
+    /// The trace's columns or a row.
+    Trace(elastica_sim::trace::TraceError),
+    /// A hardware counter was asked for and the trace has none (a
+    /// version 1 trace: only the A/B lines).
+    NoCounter,
+    /// The header's instrument is not a valid configuration.
+    Config(crate::pipeline::ConfigError),
+}
+
+impl Replay {
+    /// A replay of the rows under `header` (the column names) on the
+    /// instrument `params`, counting as `counter` says (`None`: the
+    /// hardware counter when the trace records one, else the lines).
+    pub fn new(
+        header: &str,
+        params: &elastica_sim::SimParams,
+        counter: Option<Counter>,
+    ) -> Result<Self, ReplayError> {
+        let reader = elastica_sim::trace::Reader::new(header).map_err(ReplayError::Trace)?;
+        let counter = match counter {
+            Some(Counter::Hardware) if !reader.has_counter() => {
+                return Err(ReplayError::NoCounter);
+            }
+            Some(c) => c,
+            None if reader.has_counter() => Counter::Hardware,
+            None => Counter::Polled,
+        };
+        let pipe =
+            crate::pipeline::Pipeline::new(config_for(params)).map_err(ReplayError::Config)?;
+        Ok(Replay {
+            reader,
+            feeder: Feeder::new(counter),
+            pipe,
+        })
+    }
+
+    /// The counter it feeds by.
+    pub fn counter(&self) -> Counter {
+        self.feeder.counter()
+    }
+
+    /// The configuration in force.
+    pub fn config(&self) -> &crate::pipeline::Config {
+        self.pipe.config()
+    }
+
+    /// The next row: what it read and the pipeline's measurement.
+    pub fn row(
+        &mut self,
+        line: &str,
+    ) -> Result<(Sample, crate::pipeline::Measurement), elastica_sim::trace::TraceError> {
+        let s = self.reader.row(line)?;
+        let raw = self.feeder.feed(&s);
+        Ok((s, self.pipe.on_sample(now_ms(&s), raw)))
+    }
 }

@@ -641,6 +641,21 @@ pub struct ReplayArgs {
     /// Unit of the weights: g, kg, mg (at the configuration's local gravity), N or mN.
     #[arg(long, value_enum, default_value_t = UnitArg::Gram, ignore_case = true)]
     pub unit: UnitArg,
+    /// How the sliding length is counted: `hardware` (a timer in encoder
+    /// mode with the index captures, as the STM32 board; the default for a
+    /// version 2 trace) or `polled` (the software decoder on the A/B lines,
+    /// once a row; the only way for a version 1 trace).
+    #[arg(long, value_enum)]
+    pub counter: Option<CounterArg>,
+}
+
+/// How `replay` counts the sliding length.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CounterArg {
+    /// The board's hardware counter, its switch and index captures.
+    Hardware,
+    /// The software decoder polling the A/B lines once a row.
+    Polled,
 }
 
 /// What `calibrate --fit` can fit.

@@ -329,7 +329,7 @@ fn simulate_lists_writes_traces_and_is_reproducible() {
     assert_eq!(ta, tb);
     assert_ne!(ta, tc);
     let text = String::from_utf8(ta).unwrap();
-    assert!(text.starts_with("# elastica-trace v1\n# scenario = glitchy-encoder\n# seed = 5\n"));
+    assert!(text.starts_with("# elastica-trace v2\n# scenario = glitchy-encoder\n# seed = 5\n"));
     assert_eq!(
         text.lines().filter(|l| !l.starts_with('#')).count(),
         1 + 3000
@@ -549,6 +549,91 @@ fn plots_and_replay() {
         "{}",
         &w[..80]
     );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A homing board's trace replays as the board homes: the end-stop
+/// switch and the index captures of a version 2 trace reference the
+/// length, so the replay weighs; a version 1 trace (no such columns)
+/// still reads, on the A/B lines alone, and cannot home.
+#[test]
+fn replay_homes_from_a_version_2_trace_and_reads_version_1() {
+    let dir = std::env::temp_dir().join(format!("elastica-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for scenario in ["homing", "index-mark"] {
+        let trace = dir.join(format!("{scenario}.csv"));
+        let o = run(&[
+            "simulate",
+            "--scenario",
+            scenario,
+            "--seed",
+            "4",
+            "--out",
+            trace.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let o = run(&["replay", "--trace", trace.to_str().unwrap(), "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j = String::from_utf8(o.stdout).unwrap();
+        assert!(j.contains("\"counter\":\"hardware\""), "{j}");
+        let stable = field(&j, "stable_rows").unwrap();
+        assert!(stable > 1000.0, "{scenario}: {j}");
+        assert!(field(&j, "within_3_sigma_fraction").unwrap() > 0.99, "{j}");
+        // The same trace as version 1 wrote it: without the board's columns.
+        let text = std::fs::read_to_string(&trace).unwrap();
+        let v2: Vec<&str> = text
+            .lines()
+            .find(|l| !l.starts_with('#'))
+            .unwrap()
+            .split(',')
+            .collect();
+        let keep: Vec<usize> = (0..v2.len())
+            .filter(|&i| {
+                !v2[i].starts_with("home_switch")
+                    && !v2[i].starts_with("quad_counter")
+                    && !v2[i].starts_with("quad_index")
+            })
+            .collect();
+        let v1: String = text
+            .lines()
+            .map(|l| {
+                if l.starts_with("# elastica-trace") {
+                    "# elastica-trace v1".to_string()
+                } else if l.starts_with('#') {
+                    l.to_string()
+                } else {
+                    let f: Vec<&str> = l.split(',').collect();
+                    keep.iter().map(|&i| f[i]).collect::<Vec<_>>().join(",")
+                }
+            })
+            .map(|l| l + "\n")
+            .collect();
+        let old = dir.join(format!("{scenario}-v1.csv"));
+        std::fs::write(&old, v1).unwrap();
+        let o = run(&["replay", "--trace", old.to_str().unwrap(), "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j = String::from_utf8(o.stdout).unwrap();
+        assert!(j.contains("\"counter\":\"polled\""), "{j}");
+        assert_eq!(field(&j, "stable_rows"), Some(0.0), "{scenario} v1: {j}");
+        let o = run(&[
+            "replay",
+            "--trace",
+            old.to_str().unwrap(),
+            "--counter",
+            "hardware",
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("--counter polled"),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

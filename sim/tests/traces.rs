@@ -4,7 +4,9 @@
 // Helpers outside #[test] functions fail a test by unwrapping too.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use elastica_sim::trace::{COLUMNS, VERSION, write_header, write_row};
+use elastica_sim::trace::{
+    COLUMNS, Reader, TraceError, VERSION, params_of, write_header, write_row,
+};
 use elastica_sim::{NAMES, Simulator, scenario};
 
 fn trace(name: &str, seed: u64, seconds: f64) -> String {
@@ -45,8 +47,23 @@ fn header_records_everything_and_columns_carry_units() {
     let header = t.lines().find(|l| !l.starts_with('#')).unwrap();
     assert_eq!(header.split(',').collect::<Vec<_>>(), COLUMNS.to_vec());
     let units = [
-        "_s", "_code", "_valid", "_fresh", "_n", "_m", "_m_per_s", "_deg", "_nm2", "_c", "_motion",
-        "_count", "quad_a", "quad_b",
+        "_s",
+        "_code",
+        "_valid",
+        "_fresh",
+        "_n",
+        "_m",
+        "_m_per_s",
+        "_deg",
+        "_nm2",
+        "_c",
+        "_motion",
+        "_count",
+        "quad_a",
+        "quad_b",
+        "home_switch",
+        "quad_counter",
+        "quad_counter_last",
     ];
     for c in COLUMNS {
         assert!(
@@ -111,4 +128,87 @@ fn every_named_scenario_runs_and_behaves_as_described() {
         }
     }
     assert!(scenario("no-such-thing").is_none());
+}
+
+/// What is written reads back: every reading, the board's columns and the
+/// instrument, exactly; a version 1 header still reads; a bad field is
+/// named.
+#[test]
+fn a_trace_reads_back_as_written() {
+    let sc = scenario("index-mark").unwrap();
+    let mut sim = Simulator::new(sc.params, sc.timeline, 9).unwrap();
+    let mut out = String::new();
+    write_header(&mut out, "index-mark", 9, 3.0, &sc.params).unwrap();
+    let rows: Vec<_> = (0..3000).map(|_| sim.next_sample().unwrap()).collect();
+    for r in &rows {
+        write_row(&mut out, r).unwrap();
+    }
+    assert!(
+        rows.iter().any(|r| r.quad_index.is_some()),
+        "the rod passes the mark"
+    );
+    let comments = out.lines().take_while(|l| l.starts_with('#'));
+    assert_eq!(params_of(comments).unwrap(), sc.params);
+    let mut lines = out.lines().skip_while(|l| l.starts_with('#'));
+    let mut reader = Reader::new(lines.next().unwrap()).unwrap();
+    assert!(reader.has_counter());
+    for (r, l) in rows.iter().zip(lines) {
+        let s = reader.row(l).unwrap();
+        assert_eq!(
+            (s.t_s, s.psi0, s.psie, s.quad_a, s.quad_b, s.home_switch),
+            (r.t_s, r.psi0, r.psie, r.quad_a, r.quad_b, r.home_switch)
+        );
+        assert_eq!(
+            (
+                s.quad_counter,
+                s.quad_counter_last,
+                s.quad_index,
+                s.quad_index_fall
+            ),
+            (
+                r.quad_counter,
+                r.quad_counter_last,
+                r.quad_index,
+                r.quad_index_fall
+            )
+        );
+        assert_eq!(
+            (s.truth.p2_n, s.truth.a_m, s.truth.quad_count),
+            (r.truth.p2_n, r.truth.a_m, r.truth.quad_count)
+        );
+    }
+    // Version 1: no board columns; the counter is the recorded true count.
+    let mut v1 = Reader::new("t_s,psi0_code,psi0_valid,psi0_fresh,psie_code,psie_valid,psie_fresh,quad_a,quad_b,true_quad_count").unwrap();
+    assert!(!v1.has_counter());
+    let s = v1.row("0.5,100,1,1,9000,1,0,1,0,2000").unwrap();
+    assert_eq!(
+        (s.quad_counter, s.home_switch, s.quad_index),
+        (2000, false, None)
+    );
+    assert!(!s.psie.fresh && s.psie.code == 9000 && s.quad_a && !s.quad_b);
+    assert_eq!(
+        v1.row("0.5,100,1,1,9000,2,0,1,0,2000").unwrap_err(),
+        TraceError::BadField {
+            row: 1,
+            column: "psie_valid"
+        }
+    );
+    assert_eq!(
+        v1.row("0.5,100,1,1,70000,1,0,1,0,2000").unwrap_err(),
+        TraceError::BadField {
+            row: 1,
+            column: "psie_code"
+        }
+    );
+    assert_eq!(
+        v1.row("inf,100,1,1,9000,1,0,1,0,2000").unwrap_err(),
+        TraceError::BadField {
+            row: 1,
+            column: "t_s"
+        }
+    );
+    assert_eq!(
+        Reader::new("t_s,psi0_code").unwrap_err(),
+        TraceError::MissingColumn("psi0_valid")
+    );
 }

@@ -27,17 +27,7 @@ pub struct RodSet {
     pub counter: Counter,
 }
 
-/// How the sliding-length count reaches the pipeline.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Counter {
-    /// The firmware's software decoder polls the A/B lines once per
-    /// pipeline update (1 kHz): a rod faster than one count per poll
-    /// loses counts, and line glitches are seen as invalid transitions.
-    Polled,
-    /// A hardware counter (a timer in encoder mode, as on the STM32
-    /// board) decodes every edge behind its input filter: the true count.
-    Hardware,
-}
+pub use elastica_firmware::sim_source::Counter;
 
 /// The sets: the reference instrument, a stiff rod read by coarse sensors,
 /// and a flexible rod read by fine ones.

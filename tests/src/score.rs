@@ -157,10 +157,34 @@ struct Plateau {
     first_stable_s: Option<f64>,
 }
 
+/// A run's trace (in the format of `elastica simulate`) and every
+/// measurement the pipeline gave, in order.
+#[derive(Debug, Clone, Default)]
+pub struct Recording {
+    /// The trace: the instrument in its header, one row per update.
+    pub trace: String,
+    /// The live run's measurements, one per row.
+    pub measurements: Vec<Measurement>,
+}
+
 /// Runs one scenario on one rod and seed and scores every reading.
 pub fn run_case(name: &str, rod: &RodSet, seed: u64) -> Score {
+    run_case_recorded(name, rod, seed, None)
+}
+
+/// The same, recording the trace and the measurements into `rec` if given.
+pub fn run_case_recorded(
+    name: &str,
+    rod: &RodSet,
+    seed: u64,
+    mut rec: Option<&mut Recording>,
+) -> Score {
     let sc = scenario(name).expect("a named scenario");
     let params = rod.apply(&sc.params);
+    if let Some(r) = rec.as_deref_mut() {
+        elastica_sim::trace::write_header(&mut r.trace, name, seed, sc.duration_s, &params)
+            .expect("a String takes any text");
+    }
     let mut rig = Rig::with_counter(params, sc.timeline, seed, rod.counter);
     let events: Vec<_> = sc.timeline.iter().copied().collect();
     // Plateaus start at t = 0 and at every change of load or knock.
@@ -197,6 +221,10 @@ pub fn run_case(name: &str, rod: &RodSet, seed: u64) -> Score {
         let (s, m) = rig.tick();
         if s.t_s >= sc.duration_s {
             break;
+        }
+        if let Some(r) = rec.as_deref_mut() {
+            elastica_sim::trace::write_row(&mut r.trace, &s).expect("a String takes any text");
+            r.measurements.push(m);
         }
         while let Some(e) = events.get(next_event).filter(|e| e.t_s <= s.t_s + 1e-9) {
             if let EventKind::Fault(id, f) = e.kind {

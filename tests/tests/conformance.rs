@@ -3,8 +3,10 @@
 //! simulator's truth by the criteria of METROLOGY.md. The full run is the
 //! `scoreboard` binary (many seeds, the table in METROLOGY.md).
 
+use elastica_firmware::sim_source::{Counter, Replay};
+use elastica_sim::trace::params_of;
 use elastica_tests::rods::RODS;
-use elastica_tests::score::{Score, WITHIN_3_SIGMA, run_case};
+use elastica_tests::score::{Recording, Score, WITHIN_3_SIGMA, run_case, run_case_recorded};
 
 /// Seeds of the short run (the full run takes 1..=20).
 const SEEDS: [u64; 2] = [101, 102];
@@ -13,8 +15,16 @@ fn conforms(name: &str) {
     let mut failures = Vec::new();
     for rod in &RODS {
         let mut s = Score::default();
-        for seed in SEEDS {
-            s.merge(&run_case(name, rod, seed));
+        let mut rec = Recording::default();
+        s.merge(&run_case_recorded(name, rod, SEEDS[0], Some(&mut rec)));
+        for seed in &SEEDS[1..] {
+            s.merge(&run_case(name, rod, *seed));
+        }
+        if let Err(e) = replays_as_live(&rec, rod.counter) {
+            failures.push(format!(
+                "{name} on {}: the replay of its trace {e}",
+                rod.name
+            ));
         }
         println!(
             "{name:18} {:14} readings {:6} stable {:6} within 3 sigma {:.4} worst |z| {:5.2} time to stable median {:?} p95 {:?} broken {}",
@@ -41,6 +51,35 @@ fn conforms(name: &str) {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The recorded trace, replayed as `elastica replay` does (the rod's
+/// counter), gives the live run's measurements bit for bit.
+fn replays_as_live(rec: &Recording, counter: Counter) -> Result<(), String> {
+    let mut lines = rec.trace.lines().peekable();
+    let mut comments = Vec::new();
+    while let Some(l) = lines.next_if(|l| l.starts_with('#')) {
+        comments.push(l);
+    }
+    let params = params_of(comments).map_err(|e| format!("has a bad parameter {e:?}"))?;
+    let header = lines.next().ok_or("has no header line")?;
+    let mut replay =
+        Replay::new(header, &params, Some(counter)).map_err(|e| format!("cannot start: {e:?}"))?;
+    let mut n = 0;
+    for (i, (l, live)) in lines.zip(&rec.measurements).enumerate() {
+        let (_, m) = replay.row(l).map_err(|e| format!("stops: {e}"))?;
+        if m != *live {
+            return Err(format!("differs at row {i}: {m:?}, live {live:?}"));
+        }
+        n += 1;
+    }
+    if n != rec.measurements.len() || n == 0 {
+        return Err(format!(
+            "has {n} rows for {} updates",
+            rec.measurements.len()
+        ));
+    }
+    Ok(())
 }
 
 macro_rules! scenario_tests {

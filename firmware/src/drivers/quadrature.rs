@@ -89,6 +89,11 @@ impl<A: InputPin, B: InputPin<Error = A::Error>> Quadrature<A, B> {
         self.invalid
     }
 
+    /// The pins, in place (a test rig or a replay drives its own).
+    pub fn pins_mut(&mut self) -> (&mut A, &mut B) {
+        (&mut self.a, &mut self.b)
+    }
+
     /// Gives the pins back.
     pub fn release(self) -> (A, B) {
         (self.a, self.b)

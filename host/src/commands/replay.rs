@@ -1,99 +1,54 @@
-//! `elastica replay`: the firmware pipeline over a trace, offline. The
-//! quadrature lines go through the firmware's decoder, the codes through
-//! the pipeline, with the instrument's parameters taken from the trace's
+//! `elastica replay`: the firmware pipeline over a trace, offline, fed as
+//! the conformance rig feeds it live (`sim_source::Feeder`): the board's
+//! hardware counter with its end-stop switch and index captures, or the
+//! A/B lines through the firmware's decoder; the codes through the
+//! pipeline, with the instrument's parameters taken from the trace's
 //! header.
 
-use crate::cli::ReplayArgs;
+use crate::cli::{CounterArg, ReplayArgs};
 use crate::error::CliError;
 use crate::output::Report;
 use crate::status_words::status_words;
 use crate::units::Shown;
-use elastica_firmware::drivers::quadrature::Quadrature;
-use elastica_firmware::pipeline::{AngleSample, Config, Pipeline, RawSample, Status};
-use elastica_firmware::sim_source::config_for;
-use std::cell::Cell;
-use std::collections::HashMap;
+use elastica_firmware::pipeline::Status;
+use elastica_firmware::sim_source::{Counter, Replay, ReplayError};
+use elastica_sim::trace::params_of;
 use std::io::Write;
-use std::rc::Rc;
-
-/// A line level the decoder reads through `InputPin`.
-#[derive(Clone)]
-struct Line(Rc<Cell<bool>>);
-impl embedded_hal::digital::ErrorType for Line {
-    type Error = std::convert::Infallible;
-}
-impl embedded_hal::digital::InputPin for Line {
-    fn is_high(&mut self) -> Result<bool, Self::Error> {
-        Ok(self.0.get())
-    }
-    fn is_low(&mut self) -> Result<bool, Self::Error> {
-        Ok(!self.0.get())
-    }
-}
-
-/// The pipeline's configuration from a trace header (`# name = value`):
-/// the simulated instrument's parameters by name, calibrated exactly
-/// (`sim_source::config_for`); a parameter the header lacks keeps the
-/// reference instrument's value.
-fn config_from(h: &HashMap<String, f64>) -> Result<Config, CliError> {
-    let mut p = elastica_sim::SimParams::default();
-    for (name, _) in p.entries() {
-        if let Some(&v) = h.get(name) {
-            p.set(name, v).map_err(|_| {
-                CliError::invalid(format!(
-                    "the trace header's {name} = {v} is out of its domain"
-                ))
-            })?;
-        }
-    }
-    Ok(config_for(&p))
-}
 
 /// Runs the replay.
 pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
     let text = std::fs::read_to_string(&a.trace)
         .map_err(|e| CliError::invalid(format!("cannot read {}: {e}", a.trace.display())))?;
-    let mut header = HashMap::new();
     let mut lines = text.lines().peekable();
-    while let Some(l) = lines.peek() {
-        let Some(rest) = l.strip_prefix('#') else {
-            break;
-        };
-        if let Some((k, v)) = rest.split_once('=') {
-            if let Ok(v) = v.trim().parse::<f64>() {
-                header.insert(k.trim().to_string(), v);
-            }
-        }
-        lines.next();
+    let mut comments = Vec::new();
+    while let Some(l) = lines.next_if(|l| l.starts_with('#')) {
+        comments.push(l);
     }
-    let cols: Vec<&str> = lines
+    // The simulated instrument's parameters by name, calibrated exactly
+    // (`sim_source::config_for`); a parameter the header lacks keeps the
+    // reference instrument's value.
+    let params = params_of(comments).map_err(|(name, v)| {
+        CliError::invalid(format!(
+            "the trace header's {name} = {v} is out of its domain"
+        ))
+    })?;
+    let header = lines
         .next()
-        .ok_or_else(|| CliError::invalid("the trace has no header line"))?
-        .split(',')
-        .collect();
-    let col = |name: &str| {
-        cols.iter()
-            .position(|c| *c == name)
-            .ok_or_else(|| CliError::invalid(format!("the trace has no column {name}")))
-    };
-    let (ct, c0, c0v, c0f, ce, cev, cef, ca, cb) = (
-        col("t_s")?,
-        col("psi0_code")?,
-        col("psi0_valid")?,
-        col("psi0_fresh")?,
-        col("psie_code")?,
-        col("psie_valid")?,
-        col("psie_fresh")?,
-        col("quad_a")?,
-        col("quad_b")?,
-    );
-    let truth_p2 = col("true_p2_n").ok();
-    let truth_count = col("true_quad_count").ok();
-    let cfg = config_from(&header)?;
-    let mut pipe = Pipeline::new(cfg)
-        .map_err(|e| CliError::invalid(format!("the trace's instrument: {e}")))?;
-    let (la, lb) = (Rc::new(Cell::new(false)), Rc::new(Cell::new(false)));
-    let mut quad: Option<Quadrature<Line, Line>> = None;
+        .ok_or_else(|| CliError::invalid("the trace has no header line"))?;
+    let counter = a.counter.map(|c| match c {
+        CounterArg::Hardware => Counter::Hardware,
+        CounterArg::Polled => Counter::Polled,
+    });
+    let mut replay = Replay::new(header, &params, counter).map_err(|e| match e {
+        ReplayError::Trace(e) => CliError::invalid(e.to_string()),
+        ReplayError::NoCounter => CliError::invalid(
+            "--counter hardware needs a version 2 trace (its quad_counter column); \
+             this one has only the A/B lines: replay it with --counter polled",
+        ),
+        ReplayError::Config(e) => CliError::invalid(format!("the trace's instrument: {e}")),
+    })?;
+    let cfg = *replay.config();
+    let counter = replay.counter();
     let mut out = match &a.csv {
         Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p).map_err(
             |e| CliError::invalid(format!("cannot create {}: {e}", p.display())),
@@ -119,52 +74,16 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
     // for a second (the filtered reading lags a step by design).
     let (mut rows, mut stable_rows, mut judged, mut within) = (0u64, 0u64, 0u64, 0u64);
     let (mut last_truth, mut truth_since) = (f64::NAN, 0.0);
-    for (i, l) in lines.enumerate() {
-        let f: Vec<&str> = l.split(',').collect();
-        let num = |c: usize| {
-            f.get(c)
-                .and_then(|v| v.parse::<f64>().ok())
-                .ok_or_else(|| CliError::invalid(format!("row {}: bad field {}", i + 1, cols[c])))
-        };
-        la.set(num(ca)? != 0.0);
-        lb.set(num(cb)? != 0.0);
-        let q = match quad.as_mut() {
-            Some(q) => {
-                let _ = q.poll();
-                q
-            }
-            None => {
-                let mut q = Quadrature::new(Line(la.clone()), Line(lb.clone()))
-                    .map_err(|_| CliError::invalid("decoder"))?;
-                // Absolute position: from the simulator's truth if recorded.
-                let start = truth_count
-                    .and_then(|c| f.get(c)?.parse::<i64>().ok())
-                    .unwrap_or(cfg.quad.zero_count as i64);
-                q.set_position(start as i32);
-                quad.insert(q)
-            }
-        };
-        let angle =
-            |code: usize, valid: usize, fresh: usize| -> Result<Option<AngleSample>, CliError> {
-                Ok((num(fresh)? != 0.0).then_some(AngleSample {
-                    code: num(code)? as u16,
-                    valid: num(valid)? != 0.0,
-                }))
-            };
-        let raw = RawSample {
-            psi0: angle(c0, c0v, c0f)?,
-            psie: angle(ce, cev, cef)?,
-            quad_count: q.position(),
-            quad_invalid: q.invalid_transitions(),
-            home_switch: false,
-            quad_index: None,
-        };
-        let t = num(ct)?;
-        let m = pipe.on_sample((t * 1000.0).round() as u32, raw);
+    for l in lines {
+        let (s, m) = replay
+            .row(l)
+            .map_err(|e| CliError::invalid(e.to_string()))?;
+        let t = s.t_s;
         rows += 1;
         let stable = m.status.has(Status::STABLE);
         stable_rows += stable as u64;
-        if let Some(tp) = truth_p2.and_then(|c| f.get(c)?.parse::<f64>().ok()) {
+        let truth = Some(s.truth.p2_n).filter(|p| p.is_finite());
+        if let Some(tp) = truth {
             if tp != last_truth {
                 (last_truth, truth_since) = (tp, t);
             }
@@ -178,7 +97,7 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
         if let Some(o) = out.as_mut() {
             let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:?}"));
             let w = |v: Option<f64>| opt(v.map(|x| shown.value(x)));
-            let tp = truth_p2.and_then(|c| f.get(c)?.parse::<f64>().ok());
+            let tp = truth;
             writeln!(
                 o,
                 "{t:?},{},{},{},{},{},{},{},{d:?}",
@@ -198,11 +117,18 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
             .map_err(|e| CliError::invalid(format!("write: {e}")))?;
     }
     let mut r = Report::default();
-    r.int("rows", rows as i64)
-        .int("stable_rows", stable_rows as i64)
-        .text("unit", shown.symbol())
-        .num(&shown.key("d"), d, shown.symbol());
-    if truth_p2.is_some() && judged > 0 {
+    r.text(
+        "counter",
+        match counter {
+            Counter::Hardware => "hardware",
+            Counter::Polled => "polled",
+        },
+    )
+    .int("rows", rows as i64)
+    .int("stable_rows", stable_rows as i64)
+    .text("unit", shown.symbol())
+    .num(&shown.key("d"), d, shown.symbol());
+    if judged > 0 {
         r.int("judged_rows", judged as i64).num(
             "within_3_sigma_fraction",
             within as f64 / judged as f64,
