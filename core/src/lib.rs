@@ -34,6 +34,7 @@
 mod arm;
 mod arms;
 mod axial;
+pub mod calibrate;
 pub mod design;
 pub mod elliptic;
 mod error;

@@ -87,6 +87,19 @@ proptest! {
                 prop_assert!((f.chi2 - x.chi2).abs() < 1e-5 * (1.0 + x.chi2), "chi2 {} vs {}", f.chi2, x.chi2);
                 prop_assert!(rel(f.friction_sigma_n, x.friction_sigma_n) < 1e-5 || (f.friction_sigma_n - x.friction_sigma_n).abs() < 1e-9 * scale);
                 prop_assert_eq!(f.dof, x.dof);
+                // The slopes carry each reading's sigma to P2's, in both fits,
+                // and agree between them.
+                let sd = |o: Option<Observation>| o.map_or(0.0, |o| o.sigma);
+                let (se, sa, s0) = (sd(c.r.psie_rad), sd(c.r.a_eq_m), sd(c.r.psi0_rad));
+                prop_assert!(rel(x.slopes.sigma_n(se, sa, s0), x.sigma_n) < 1e-5, "{:?} {} {}", x.slopes, x.sigma_n, x.slopes.sigma_n(se, sa, s0));
+                prop_assert!(rel(f.slopes.sigma_n(se, sa, s0), f.sigma_n) < 1e-5, "{:?} {} {}", f.slopes, f.sigma_n, f.slopes.sigma_n(se, sa, s0));
+                for (a, b, sdv) in [
+                    (f.slopes.psie_n_per_rad, x.slopes.psie_n_per_rad, se),
+                    (f.slopes.a_eq_n_per_m, x.slopes.a_eq_n_per_m, sa),
+                    (f.slopes.psi0_n_per_rad, x.slopes.psi0_n_per_rad, s0),
+                ] {
+                    prop_assert!((a - b).abs() * sdv < 1e-5 * x.sigma_n + 1e-12 * x.p2_n, "slopes {:?} vs {:?}", f.slopes, x.slopes);
+                }
                 // Started from a nearby length (the previous sample's fit),
                 // the same minimum.
                 let near = fast.fit_near(&c.r, Some(x.a_eq_m + 0.3 * c.r.a_eq_m.map_or(0.0, |o| o.sigma))).unwrap();
@@ -233,4 +246,45 @@ fn a_reading_with_tiny_sigmas_gets_the_same_answer_from_both() {
         assert!(rel(x.p2_n, mode3.value) < 1e-12, "{x:?} {mode3:?}");
         assert!(rel(f.sigma_n, x.sigma_n) < 1e-6, "{f:?} {x:?}");
     }
+}
+
+/// The slopes are the fit's own: P2 refitted on a reading moved by a
+/// hundredth of its sigma moves by the slope times that, to 1 %.
+#[test]
+fn slopes_are_the_fits_derivatives() {
+    let s = Scale::new(0.5, 5.0, 0.1, 0.5, 0.1).unwrap();
+    let x = axial_state(&s, 8.0, 0.27).unwrap();
+    let r = Readings {
+        psi0_rad: obs(x.psi0_rad + 2e-4, 3e-4),
+        psie_rad: obs(x.psie_rad - 1e-4, 2e-4),
+        a_eq_m: obs(0.27 + 5e-5, 1e-4),
+    };
+    let fast = FrictionInverter::new(&s);
+    for fit in [
+        |s: &Scale, r: &Readings| fused_with_friction(s, r),
+        |s: &Scale, r: &Readings| FrictionInverter::new(s).fit(r),
+    ] {
+        let f = fit(&s, &r).unwrap();
+        let moved = |which: usize| {
+            let mut q = r;
+            let o = [&mut q.psie_rad, &mut q.a_eq_m, &mut q.psi0_rad][which]
+                .as_mut()
+                .unwrap();
+            let h = 0.01 * o.sigma;
+            o.value += h;
+            (fit(&s, &q).unwrap().p2_n - f.p2_n) / h
+        };
+        let sl = f.slopes;
+        for (i, want) in [sl.psie_n_per_rad, sl.a_eq_n_per_m, sl.psi0_n_per_rad]
+            .into_iter()
+            .enumerate()
+        {
+            let got = moved(i);
+            assert!(
+                want != 0.0 && rel(got, want) < 1e-2,
+                "reading {i}: {got} vs {want}"
+            );
+        }
+    }
+    let _ = fast;
 }

@@ -87,6 +87,7 @@ fn written() -> Config {
         quad_index: 0,
         initial_zero: 0,
         calibration_gravity_mps2: 0.0,
+        cal_corr: [0.0; 3],
     }
 }
 
@@ -289,4 +290,12 @@ fn format_5_of_38_keys_takes_the_default_of_a_newer_setting() {
 #[test]
 fn format_5_of_39_keys_takes_the_stored_zero_as_the_adjusted_one() {
     check("format5-39keys", written(), zero_tare());
+}
+
+/// The log as firmware 0.4 last wrote it, with 41 keys (before the
+/// calibration's correlations): it loads, the correlations at 0 (the
+/// offsets' and B's errors taken as independent, as then).
+#[test]
+fn format_5_of_41_keys_loads_without_the_correlations() {
+    check("format5-41keys", written(), zero_tare());
 }

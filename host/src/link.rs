@@ -68,6 +68,9 @@ pub struct Link {
     seq: u16,
     /// Frames that arrived while waiting for a reply (stream readings).
     queued: VecDeque<Frame>,
+    /// The protocol version of an intact frame of another version, if one
+    /// arrived (the device speaks it): said when no answer comes.
+    foreign_version: Option<u8>,
 }
 
 fn io_error(what: &str, e: impl std::fmt::Display) -> CliError {
@@ -128,6 +131,7 @@ impl Link {
             dec: Decoder::new(),
             seq: first_seq(),
             queued: VecDeque::new(),
+            foreign_version: None,
         }
     }
 
@@ -188,8 +192,12 @@ impl Link {
                 Ok(0) => {}
                 Ok(n) => {
                     for &b in &buf[..n] {
-                        if let Some(Ok(f)) = self.dec.push(b) {
-                            self.queued.push_back(f);
+                        match self.dec.push(b) {
+                            Some(Ok(f)) => self.queued.push_back(f),
+                            Some(Err(elastica_proto::FrameError::Version { version, .. })) => {
+                                self.foreign_version = Some(version);
+                            }
+                            _ => {}
                         }
                     }
                     if let Some(f) = self.queued.pop_front() {
@@ -206,12 +214,20 @@ impl Link {
                 Err(e) => return Err(io_error("the device went away", e)),
             }
             if t0.elapsed() >= timeout {
-                return Err(CliError {
-                    kind: "timeout",
-                    message: format!(
+                let message = match self.foreign_version {
+                    Some(v) => format!(
+                        "the device speaks protocol version {v} and this host version {}: \
+                         update the firmware or the host so that both speak the same",
+                        elastica_proto::VERSION
+                    ),
+                    None => format!(
                         "no answer from the device within {:.1} s",
                         timeout.as_secs_f64()
                     ),
+                };
+                return Err(CliError {
+                    kind: "timeout",
+                    message,
                     code: EXIT_DEVICE,
                 });
             }

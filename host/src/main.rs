@@ -9,6 +9,7 @@ mod gateway;
 mod link;
 mod output;
 mod plot;
+mod reading;
 mod status_words;
 mod units;
 

@@ -512,26 +512,30 @@ fn plots_and_replay() {
     let w = std::fs::read_to_string(&out).unwrap();
     assert_eq!(
         w.lines().next(),
-        Some("t_s,p2_g,sigma_g,friction_n,status,flags,stable,true_p2_g,d_g")
+        Some("t_s,p2_g,sigma_g,repeat_sigma_g,friction_n,status,flags,stable,true_p2_g,d_g")
     );
     assert_eq!(w.lines().count(), 12_001);
     // Grams at standard gravity; a row has a weight exactly when its
     // status words do not say no_weight.
     let rows: Vec<Vec<&str>> = w.lines().skip(1).map(|l| l.split(',').collect()).collect();
     for r in &rows {
-        assert_eq!(r[1].is_empty(), r[4].contains("no_weight"), "{r:?}");
+        assert_eq!(r[1].is_empty(), r[5].contains("no_weight"), "{r:?}");
     }
     let settled = rows
         .iter()
         .find(|r| (r[0].parse::<f64>().unwrap() - 1.9).abs() < 5e-4)
         .unwrap();
-    let (p, truth): (f64, f64) = (settled[1].parse().unwrap(), settled[7].parse().unwrap());
+    let (p, truth): (f64, f64) = (settled[1].parse().unwrap(), settled[8].parse().unwrap());
+    // The repeatability is part of the combined sigma, and well below it
+    // (B's 5e-4 of the weight is in the sigma only).
+    let (sigma, repeat): (f64, f64) = (settled[2].parse().unwrap(), settled[3].parse().unwrap());
+    assert!(repeat > 0.0 && repeat < 0.5 * sigma, "{settled:?}");
     assert!((truth - 6.0 / 9.80665 * 1000.0).abs() < 1e-9, "{settled:?}");
     assert!(
         (p - truth).abs() < 3.0 * settled[2].parse::<f64>().unwrap(),
         "{settled:?}"
     );
-    assert_eq!(settled[6], "1", "stable at 1.9 s: {settled:?}");
+    assert_eq!(settled[7], "1", "stable at 1.9 s: {settled:?}");
     // In newtons on request.
     let o = run(&[
         "replay",
@@ -545,7 +549,7 @@ fn plots_and_replay() {
     assert!(o.status.success());
     let w = std::fs::read_to_string(&out).unwrap();
     assert!(
-        w.starts_with("t_s,p2_n,sigma_n,friction_n,"),
+        w.starts_with("t_s,p2_n,sigma_n,repeat_sigma_n,friction_n,"),
         "{}",
         &w[..80]
     );

@@ -52,7 +52,9 @@ fn monitor_logs_every_reading_without_drops_and_converges() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("time_utc,t_s,seq,p2_n,sigma_n,status,flags,stable,held_n,limit_n,to_balance_m,d_n")
+        Some(
+            "time_utc,t_s,seq,p2_n,sigma_n,repeat_sigma_n,status,flags,stable,held_n,limit_n,to_balance_m,d_n"
+        )
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 600);
@@ -61,15 +63,20 @@ fn monitor_logs_every_reading_without_drops_and_converges() {
     // zero carries one sigma too).
     let tail = &rows[rows.len() - 50..];
     for r in tail {
-        let (p, sd): (f64, f64) = (r[3].parse().unwrap(), r[4].parse().unwrap());
-        assert!(r[7] == "1" && (p - 0.3).abs() <= 3.0 * sd, "{r:?}");
-        assert!(r[5].split(' ').any(|w| w == "stable"), "{r:?}");
+        let (p, sd, rep): (f64, f64, f64) = (
+            r[3].parse().unwrap(),
+            r[4].parse().unwrap(),
+            r[5].parse().unwrap(),
+        );
+        assert!(r[8] == "1" && (p - 0.3).abs() <= 3.0 * sd, "{r:?}");
+        assert!(rep > 0.0 && rep < sd, "{r:?}");
+        assert!(r[6].split(' ').any(|w| w == "stable"), "{r:?}");
         // Guidance: the sleeve holds less than its 2 N, and the balance of
         // the weight read is somewhere on the rod.
         let (held, limit, to): (f64, f64, f64) = (
-            r[8].parse().unwrap(),
             r[9].parse().unwrap(),
             r[10].parse().unwrap(),
+            r[11].parse().unwrap(),
         );
         assert!(held.abs() < limit && limit == 2.0, "{r:?}");
         assert!(to.abs() < 0.5, "{r:?}");
@@ -117,7 +124,7 @@ fn status_zero_and_tare_round_trip_through_the_device_and_survive_a_restart() {
         let o = run("status", &port);
         let j = String::from_utf8(o.stdout).unwrap();
         assert!(
-            j.contains("zeroed") && j.contains("tared") && j.contains("\"protocol\":1"),
+            j.contains("zeroed") && j.contains("tared") && j.contains("\"protocol\":2"),
             "{j}"
         );
     }
@@ -631,7 +638,7 @@ fn monitor_exits_cleanly_on_ctrl_c_and_loses_no_line() {
     assert!(n > 20, "{err}");
     assert_eq!(rows.len() as u64, n, "{err}");
     assert!(text.ends_with('\n'));
-    assert!(rows.iter().all(|r| r.split(',').count() == 12), "{text}");
+    assert!(rows.iter().all(|r| r.split(',').count() == 13), "{text}");
     assert_eq!(dropped, 0);
     std::fs::remove_file(&csv).ok();
 }

@@ -170,10 +170,10 @@ fn every_command_answers_in_the_manuals_format() {
     assert_eq!(i0[15], "I0 A 1 \"TAC\"\r\n");
     assert_eq!(c.one("I1"), "I1 A \"0\" \"1.00\" \"1.00\" \"\" \"\"\r\n");
     assert_eq!(c.one("I2"), "I2 A \"elastica-arm-scale 1224 g\"\r\n");
-    assert_eq!(c.one("I3"), "I3 A \"0.4.0\"\r\n");
+    assert_eq!(c.one("I3"), "I3 A \"0.5.0\"\r\n");
     // The device id of the virtual instrument: 0x0E1A5000 | seed.
     assert_eq!(c.one("I4"), "I4 A \"000000000E1A5003\"\r\n");
-    assert_eq!(c.one("I5"), "I5 A \"EAS-0.4.0\"\r\n");
+    assert_eq!(c.one("I5"), "I5 A \"EAS-0.5.0\"\r\n");
     let s = weight(&c.one("S"), "S", 'S', "g");
     // The 6 N pan, or the 6.2 N the sequence places at 2 s.
     assert!(
@@ -263,7 +263,11 @@ fn text_and_the_host_tool_take_turns_on_one_running_device() {
     }
     let o = dev.client(&["status", "--port", &port, "--json"], 2.2, 0.1);
     let st = String::from_utf8(o.stdout).unwrap();
-    assert_eq!(json_num(&st, "protocol"), 1.0, "{st}");
+    assert_eq!(
+        json_num(&st, "protocol"),
+        f64::from(elastica_proto::VERSION),
+        "{st}"
+    );
     let cfg = run_ok(&["config", "get", "--port", &port, "b_nm2", "--json"]);
     assert_eq!(json_num(&cfg, "value"), 0.1);
     let mut c = Client::open(&port);

@@ -275,6 +275,17 @@ keys! {
     /// (m/s^2); 0 when it was given forces (or none is known).
     CALIBRATION_GRAVITY_MPS2 = 41: ConfigKey::real("calibration_gravity_mps2", "m/s^2", 0.0, (0.0, 30.0),
         "local gravity the calibration's masses were weighed at, written by calibrate; 0 none (m/s^2)").keeps();
+    /// Correlation of the calibration's errors of B and of the left-tip
+    /// offset (the calibrate fit's).
+    B_PSI0_OFFSET_CORR = 42: ConfigKey::real("b_psi0_offset_corr", "1", 0.0, (-1.0, 1.0),
+        "correlation of the calibration's errors of B and psi0_offset_rad, from the calibrate fit (1)");
+    /// Correlation of the calibration's errors of B and of the right-tip
+    /// offset.
+    B_PSIE_OFFSET_CORR = 43: ConfigKey::real("b_psie_offset_corr", "1", 0.0, (-1.0, 1.0),
+        "correlation of the calibration's errors of B and psie_offset_rad, from the calibrate fit (1)");
+    /// Correlation of the calibration's errors of the two offsets.
+    OFFSETS_CORR = 44: ConfigKey::real("offsets_corr", "1", 0.0, (-1.0, 1.0),
+        "correlation of the calibration's errors of psi0_offset_rad and psie_offset_rad, from the calibrate fit (1)");
 }
 
 /// The key of this name.

@@ -6,7 +6,7 @@ use crate::crc::crc32;
 use crate::message::{Message, Writer};
 
 /// Protocol version carried in every frame.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 
 /// Largest frame before COBS encoding (bytes).
 pub const MAX_FRAME: usize = 64;

@@ -28,8 +28,12 @@ pub struct Measurement {
     pub t_ms: u32,
     /// Weight (N), net of tare.
     pub p2_n: f32,
-    /// Its standard deviation (N).
+    /// Its standard deviation (N): the combined standard uncertainty,
+    /// with the calibration's.
     pub sigma_n: f32,
+    /// Its repeatability (N): the type A standard uncertainty, what
+    /// repeated weighings of the load scatter by (0 with no weight).
+    pub repeat_sigma_n: f32,
     /// Status bits (see PROTOCOL.md).
     pub status: u16,
 }
@@ -417,6 +421,7 @@ fn write_meas(w: &mut Writer, m: &Measurement) {
     w.u32(m.t_ms);
     w.f32(m.p2_n);
     w.f32(m.sigma_n);
+    w.f32(m.repeat_sigma_n);
     w.u16(m.status);
 }
 
@@ -425,6 +430,7 @@ fn read_meas(r: &mut Reader) -> Option<Measurement> {
         t_ms: r.u32()?,
         p2_n: r.f32()?,
         sigma_n: r.f32()?,
+        repeat_sigma_n: r.f32()?,
         status: r.u16()?,
     })
 }

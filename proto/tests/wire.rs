@@ -29,12 +29,20 @@ fn cal() -> impl Strategy<Value = Calibration> {
 }
 
 fn meas() -> impl Strategy<Value = Measurement> {
-    (any::<u32>(), any::<f32>(), any::<f32>(), any::<u16>()).prop_map(|(t, p, s, st)| Measurement {
-        t_ms: t,
-        p2_n: p,
-        sigma_n: s,
-        status: st,
-    })
+    (
+        any::<u32>(),
+        any::<f32>(),
+        any::<f32>(),
+        any::<f32>(),
+        any::<u16>(),
+    )
+        .prop_map(|(t, p, s, r, st)| Measurement {
+            t_ms: t,
+            p2_n: p,
+            sigma_n: s,
+            repeat_sigma_n: r,
+            status: st,
+        })
 }
 
 fn message() -> impl Strategy<Value = Message> {
@@ -175,7 +183,7 @@ fn too_small_buffers_are_errors_not_panics() {
 #[test]
 fn unknown_kinds_are_kept_and_bad_payloads_rejected() {
     // Hand-made frame of kind 0x7E with a payload: decodes to Unknown.
-    let mut raw = vec![1u8, 0x7E, 5, 0, 1, 2, 3];
+    let mut raw = vec![elastica_proto::VERSION, 0x7E, 5, 0, 1, 2, 3];
     let crc = elastica_proto::crc32(&raw);
     raw.extend_from_slice(&crc.to_le_bytes());
     let mut enc = [0u8; 80];
@@ -188,7 +196,7 @@ fn unknown_kinds_are_kept_and_bad_payloads_rejected() {
         })
     );
     // An Ack with two payload bytes instead of one: rejected.
-    let mut raw = vec![1u8, 0x83, 0, 0, 1, 2];
+    let mut raw = vec![elastica_proto::VERSION, 0x83, 0, 0, 1, 2];
     let crc = elastica_proto::crc32(&raw);
     raw.extend_from_slice(&crc.to_le_bytes());
     let n = elastica_proto::cobs::encode(&raw, &mut enc).unwrap();
@@ -242,6 +250,7 @@ fn sample_frame(r: &mut Lcg) -> Frame {
             t_ms: r.next() as u32,
             p2_n: 6.5,
             sigma_n: 0.01,
+            repeat_sigma_n: 0.002,
             status: 3,
         }),
         Message::MeasurementRaw(
@@ -249,6 +258,7 @@ fn sample_frame(r: &mut Lcg) -> Frame {
                 t_ms: 7,
                 p2_n: -1.0,
                 sigma_n: 0.5,
+                repeat_sigma_n: 0.125,
                 status: 0,
             },
             Raw {
@@ -350,12 +360,14 @@ fn golden() -> Vec<(Message, Vec<u8>)> {
         t_ms: 0x0102_0304,
         p2_n: 1.5,
         sigma_n: 0.25,
+        repeat_sigma_n: 0.0625,
         status: 0x1201,
     };
     let m_bytes: Vec<u8> = [
         &0x0102_0304u32.to_le_bytes()[..],
         &1.5f32.to_le_bytes(),
         &0.25f32.to_le_bytes(),
+        &0.0625f32.to_le_bytes(),
         &0x1201u16.to_le_bytes(),
     ]
     .concat();
@@ -482,7 +494,7 @@ fn golden() -> Vec<(Message, Vec<u8>)> {
     ]
 }
 
-/// The bytes of every kind, pinned: `[version 1][kind][seq LE][payload][CRC-32 LE]`.
+/// The bytes of every kind, pinned: `[version 2][kind][seq LE][payload][CRC-32 LE]`.
 #[test]
 fn golden_frames() {
     for (msg, payload) in golden() {
@@ -490,7 +502,7 @@ fn golden_frames() {
         let n = encode(&Frame { seq: 0x1234, msg }, &mut enc).unwrap();
         let mut raw = [0u8; 80];
         let r = elastica_proto::cobs::decode(&enc[..n - 1], &mut raw).unwrap();
-        let mut want = vec![1, msg.kind(), 0x34, 0x12];
+        let mut want = vec![2, msg.kind(), 0x34, 0x12];
         want.extend_from_slice(&payload);
         let crc = elastica_proto::crc32(&want);
         want.extend_from_slice(&crc.to_le_bytes());
@@ -527,7 +539,7 @@ fn protocol_md_describes_every_kind() {
         } else if described.starts_with("Calibration (44 bytes)") {
             44
         } else if let Some(rest) = described.strip_prefix("as Measurement, then ") {
-            12 + 2 + rest.split(", ").map(size).sum::<usize>()
+            16 + 2 + rest.split(", ").map(size).sum::<usize>()
         } else {
             // Fields separated by commas; "firmware major u8, minor u8" is one each.
             described

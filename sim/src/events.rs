@@ -15,8 +15,14 @@ pub enum SensorId {
 /// A sensor fault, from its event time until a `Clear`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Fault {
-    /// The reading freezes at its last value.
+    /// The reading freezes at its last value, and nothing says so (an
+    /// encoder without diagnostics, or one whose diagnostics the board
+    /// does not read).
     Stuck,
+    /// The reading freezes at its last value and the encoder says so (the
+    /// AS5048A's error flag, or its diagnostics register read by the
+    /// board: the field lost, the CORDIC overflowed): its valid flag drops.
+    StuckFlagged,
     /// No reading at all (the valid flag drops).
     Dropout,
     /// Each sample is garbage (angles: a random code; quadrature: an

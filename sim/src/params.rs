@@ -88,6 +88,14 @@ pub struct SimParams {
     pub p2_start_n: f64,
     /// Temperature at t = 0 (deg C).
     pub temp_start_c: f64,
+    /// The bench's vibration: its frequency (Hz).
+    pub vibration_hz: f64,
+    /// The vibration's amplitude along the sleeve, as the length encoder
+    /// sees it (m): the count dithers where it exceeds a count's edge.
+    pub vibration_a_m: f64,
+    /// The vibration's amplitude at both tips, as the angle encoders see
+    /// it (rad).
+    pub vibration_tip_rad: f64,
 }
 
 impl Default for SimParams {
@@ -131,12 +139,15 @@ impl Default for SimParams {
             sample_rate_hz: 1000.0,
             p2_start_n: 6.0,
             temp_start_c: 20.0,
+            vibration_hz: 0.0,
+            vibration_a_m: 0.0,
+            vibration_tip_rad: 0.0,
         }
     }
 }
 
 /// Number of named parameters (see [`SimParams::entries`]).
-pub const PARAM_COUNT: usize = 30;
+pub const PARAM_COUNT: usize = 33;
 
 impl SimParams {
     /// Every parameter as (name, value): the names of the trace header and
@@ -174,6 +185,9 @@ impl SimParams {
             ("sample_rate_hz", self.sample_rate_hz),
             ("p2_start_n", self.p2_start_n),
             ("temp_start_c", self.temp_start_c),
+            ("vibration_hz", self.vibration_hz),
+            ("vibration_a_m", self.vibration_a_m),
+            ("vibration_tip_rad", self.vibration_tip_rad),
         ]
     }
 
@@ -213,6 +227,9 @@ impl SimParams {
             "sample_rate_hz" => &mut self.sample_rate_hz,
             "p2_start_n" => &mut self.p2_start_n,
             "temp_start_c" => &mut self.temp_start_c,
+            "vibration_hz" => &mut self.vibration_hz,
+            "vibration_a_m" => &mut self.vibration_a_m,
+            "vibration_tip_rad" => &mut self.vibration_tip_rad,
             // The whole-numbered ones (the domain checked they are whole).
             "psi0_bits" => {
                 self.psi0.bits = v as u8;
@@ -336,6 +353,9 @@ pub const DOMAINS: [Domain; PARAM_COUNT] = [
     dom("sample_rate_hz", 1.0, 10_000.0, false),
     dom("p2_start_n", 1e-9, 1e6, false),
     dom("temp_start_c", -273.15, 1000.0, false),
+    dom("vibration_hz", 0.0, 500.0, false),
+    dom("vibration_a_m", 0.0, 1e-2, false),
+    dom("vibration_tip_rad", 0.0, 0.1, false),
 ];
 
 /// The domain of the parameter `name`; `None` for an unknown name.

@@ -27,7 +27,7 @@ pub struct Scenario {
 }
 
 /// Every scenario name, for listings.
-pub const NAMES: [&str; 15] = [
+pub const NAMES: [&str; 17] = [
     "step-load",
     "weight-sequence",
     "friction",
@@ -43,6 +43,8 @@ pub const NAMES: [&str; 15] = [
     "spring",
     "index-mark",
     "routine-test",
+    "stuck-flagged",
+    "vibration",
 ];
 
 /// The `routine-test` scenario's loads as masses (kg) at standard gravity:
@@ -130,6 +132,34 @@ pub fn scenario(name: &str) -> Option<Scenario> {
                 "the right-tip encoder freezes at 2 s, a weight arrives at 3 s, the left one drops out at 4.5 s",
                 6.0,
                 p,
+            )
+        }
+        "stuck-flagged" => {
+            t.push(2.0, EventKind::Fault(SensorId::Psie, Fault::StuckFlagged));
+            t.push(3.0, EventKind::SetWeight(6.4));
+            (
+                "the right-tip encoder freezes at 2 s and flags it (the AS5048A's error flag or diagnostics), a weight arrives at 3 s",
+                5.0,
+                p,
+            )
+        }
+        "vibration" => {
+            // A bench that shakes at 12 Hz: the rod along the sleeve by
+            // 45 um (under half a count of the reference encoder: its
+            // count dithers between two neighbours where it rests near a
+            // cell's edge), the tips by 1e-4 rad. Loads placed on it, then
+            // a knock that slides the rod (real motion, counts away).
+            let mut q = p;
+            q.vibration_hz = 12.0;
+            q.vibration_a_m = 4.5e-5;
+            q.vibration_tip_rad = 1e-4;
+            t.push(2.0, EventKind::SetWeight(6.5));
+            t.push(5.0, EventKind::SetWeight(7.0));
+            t.push(8.0, EventKind::Bump(0.05));
+            (
+                "a bench vibrating at 12 Hz (45 um along the sleeve, a one-count dither; 1e-4 rad at the tips); 0.5 N at 2 s, 1 N at 5 s, a knock at 8 s",
+                11.0,
+                q,
             )
         }
         "below-range" => {

@@ -82,6 +82,11 @@ impl AngleEncoder {
                 fresh: true,
                 ..self.last
             },
+            Fault::StuckFlagged => AngleReading {
+                code: self.last.code,
+                valid: false,
+                fresh: true,
+            },
             Fault::Dropout => AngleReading {
                 code: self.last.code,
                 valid: false,
@@ -154,7 +159,7 @@ impl QuadEncoder {
         let draw = rng.uniform();
         let miss = rng.uniform();
         self.out = match self.fault {
-            Fault::Stuck => self.out,
+            Fault::Stuck | Fault::StuckFlagged => self.out,
             Fault::Dropout => (false, false),
             // An invalid transition: both lines flip at once.
             Fault::Glitches(q) if draw < q => (!self.out.0, !self.out.1),

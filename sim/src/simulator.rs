@@ -182,9 +182,19 @@ impl Simulator {
         let s = scale_for(&self.params.rod, &self.loads)?;
         self.state =
             crate::mechanics::force_at(&self.params.rod, &s, self.loads.p2_n, self.rod.a_m)?;
-        let psi0 = self.psi0.read(t, self.state.psi0_rad, &mut self.rng);
-        let psie = self.psie.read(t, self.state.psie_rad, &mut self.rng);
-        let (quad_a, quad_b) = self.quad.read(self.rod.a_m, &mut self.rng);
+        // The bench's vibration, as the sensors see it (the rod's mean
+        // position and the arms' mean bend are the mechanics').
+        let p = &self.params;
+        let shake = if p.vibration_hz > 0.0 {
+            libm::sin(core::f64::consts::TAU * p.vibration_hz * t)
+        } else {
+            0.0
+        };
+        let tip = p.vibration_tip_rad * shake;
+        let psi0 = self.psi0.read(t, self.state.psi0_rad + tip, &mut self.rng);
+        let psie = self.psie.read(t, self.state.psie_rad - tip, &mut self.rng);
+        let sensed_a = self.rod.a_m + p.vibration_a_m * shake;
+        let (quad_a, quad_b) = self.quad.read(sensed_a, &mut self.rng);
         let truth = Truth {
             p2_n: self.loads.p2_n,
             p1_n: self.loads.p1_n,
@@ -198,7 +208,8 @@ impl Simulator {
             motion: self.rod.motion,
             quad_count: self.quad.count(self.rod.a_m),
         };
-        let c = truth.quad_count;
+        // What the counter reads: the count of the sensed length.
+        let c = self.quad.count(sensed_a);
         let w = i64::from(self.params.quad.index_width_counts.max(1));
         let p = self.last_count.unwrap_or(c);
         // The pulse is high over the counts i to i + w - 1: the edge met
@@ -228,7 +239,7 @@ impl Simulator {
             psie,
             quad_a,
             quad_b,
-            quad_counter: truth.quad_count - self.counter_zero,
+            quad_counter: c - self.counter_zero,
             home_switch: self.rod.a_m <= 2e-4,
             quad_index: quad_index.map(|i| i - self.counter_zero),
             quad_index_fall: quad_index_fall.map(|i| i - self.counter_zero),

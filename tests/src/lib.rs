@@ -16,6 +16,7 @@
 //! that loses power at every step.
 
 pub mod board;
+pub mod calibrated;
 pub mod rig;
 pub mod rods;
 pub mod score;

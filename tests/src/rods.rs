@@ -80,6 +80,9 @@ impl RodSet {
             a.bits = self.angle_bits;
             a.noise_rad = self.angle_noise_rad;
         }
+        // A scenario's vibration along the sleeve stays the same in counts
+        // (a dither of under a count on every set's encoder).
+        q.vibration_a_m = p.vibration_a_m * p.quad.counts_per_m / self.counts_per_m;
         q.quad.counts_per_m = self.counts_per_m;
         q
     }

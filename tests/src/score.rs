@@ -17,23 +17,34 @@ pub const TIME_TO_STABLE_S: f64 = 1.0;
 pub const MAX_Z: f64 = 5.0;
 /// The share of stable readings within 3 sigma, at least.
 pub const WITHIN_3_SIGMA: f64 = 0.99;
+/// The observed scatter of repeated weighings over the declared
+/// repeatability must lie in this range (a declared one neither too
+/// narrow nor too wide); judged where a load is weighed three times or
+/// more in a run.
+pub const REPEAT_RATIO: (f64, f64) = (0.6, 1.5);
 /// Scenarios of steady loads: every plateau must become stable.
-pub const STEADY: [&str; 5] = [
+pub const STEADY: [&str; 6] = [
     "step-load",
     "weight-sequence",
     "bump",
     "temperature-drift",
     "spring",
+    "vibration",
 ];
 
 /// The plateaus (0 from t = 0, then one per load change, knock or hand)
 /// that are right never to become stable, and why. Every other plateau of
 /// every scenario must become stable before it ends.
-pub const NEVER_STABLE_BY_DESIGN: [(&str, usize, &str); 5] = [
+pub const NEVER_STABLE_BY_DESIGN: [(&str, usize, &str); 6] = [
     (
         "stuck-sensor",
         1,
         "the weight arrives on a frozen right-tip encoder: no weight without it",
+    ),
+    (
+        "stuck-flagged",
+        1,
+        "the weight arrives on a right-tip encoder that flags itself frozen: no weight without it",
     ),
     ("below-range", 1, "under range"),
     ("overload", 1, "over range"),
@@ -77,6 +88,24 @@ pub struct Score {
     pub statuses: BTreeSet<u16>,
     /// Runs merged into this score.
     pub runs: u32,
+    /// Repeatability: over the plateaus of one load within a run (the
+    /// last stable reading of each), the sum of squared deviations from
+    /// their mean (N^2) and its degrees of freedom.
+    pub repeat_ss_n2: f64,
+    /// Degrees of freedom of [`Score::repeat_ss_n2`].
+    pub repeat_dof: u32,
+    /// The declared repeatability's variance of those readings, summed
+    /// (N^2), and how many.
+    pub repeat_declared_n2: f64,
+    /// How many readings [`Score::repeat_declared_n2`] sums.
+    pub repeat_readings: u32,
+    /// Combined uncertainty: each run's mean z of its judged stable
+    /// readings (the calibration error every reading of a run shares).
+    pub run_mean_z: Vec<f64>,
+    /// The calibration's part: each run's mean error over the rms of the
+    /// calibration's declared sigma (`cal_sigma_n`), for the same
+    /// readings.
+    pub run_cal_z: Vec<f64>,
 }
 
 impl Score {
@@ -100,6 +129,35 @@ impl Score {
         }
         self.statuses.extend(&o.statuses);
         self.runs += o.runs;
+        self.repeat_ss_n2 += o.repeat_ss_n2;
+        self.repeat_dof += o.repeat_dof;
+        self.repeat_declared_n2 += o.repeat_declared_n2;
+        self.repeat_readings += o.repeat_readings;
+        self.run_mean_z.extend(&o.run_mean_z);
+        self.run_cal_z.extend(&o.run_cal_z);
+    }
+
+    /// The observed scatter of repeated weighings over the declared
+    /// repeatability (1 for an honest one), if any load was repeated.
+    pub fn repeat_ratio(&self) -> Option<f64> {
+        (self.repeat_dof > 0 && self.repeat_readings > 0).then(|| {
+            let observed = self.repeat_ss_n2 / f64::from(self.repeat_dof);
+            let declared = self.repeat_declared_n2 / f64::from(self.repeat_readings);
+            (observed / declared).sqrt()
+        })
+    }
+
+    /// The standard deviation across runs of each run's mean z, if two
+    /// runs or more judged a reading.
+    pub fn run_mean_z_sd(&self) -> Option<f64> {
+        sd(&self.run_mean_z)
+    }
+
+    /// The standard deviation across runs of each run's mean error in
+    /// units of the calibration's declared sigma (1 for an honest one, a
+    /// little more where the readings share a count's quantisation too).
+    pub fn run_cal_z_sd(&self) -> Option<f64> {
+        sd(&self.run_cal_z)
     }
 
     /// Judged stable readings within 3 sigma, as a fraction (1 when none
@@ -129,6 +187,9 @@ impl Score {
             && self.late == 0
             && self.missing == 0
             && self.within_3_fraction() >= WITHIN_3_SIGMA
+            && self
+                .repeat_ratio()
+                .is_none_or(|r| (REPEAT_RATIO.0..=REPEAT_RATIO.1).contains(&r))
     }
 
     fn violate(&mut self, what: String) {
@@ -155,6 +216,9 @@ struct Plateau {
     from_s: f64,
     to_s: f64,
     first_stable_s: Option<f64>,
+    /// The last stable reading on it: the weight (N), its declared
+    /// repeatability (N), and the true load (N).
+    last_stable: Option<(f64, f64, f64)>,
 }
 
 /// A run's trace (in the format of `elastica simulate`) and every
@@ -177,15 +241,35 @@ pub fn run_case_recorded(
     name: &str,
     rod: &RodSet,
     seed: u64,
-    mut rec: Option<&mut Recording>,
+    rec: Option<&mut Recording>,
 ) -> Score {
     let sc = scenario(name).expect("a named scenario");
     let params = rod.apply(&sc.params);
+    run_instrument(name, rod, &params, None, seed, rec)
+}
+
+/// Runs scenario `name` on the simulated instrument `params` (the rod's
+/// counter), the pipeline configured as `cfg` (by default calibrated
+/// exactly, `config_for`), and scores every reading.
+pub fn run_instrument(
+    name: &str,
+    rod: &RodSet,
+    params: &elastica_sim::SimParams,
+    cfg: Option<elastica_firmware::pipeline::Config>,
+    seed: u64,
+    mut rec: Option<&mut Recording>,
+) -> Score {
+    let sc = scenario(name).expect("a named scenario");
+    let params = *params;
     if let Some(r) = rec.as_deref_mut() {
         elastica_sim::trace::write_header(&mut r.trace, name, seed, sc.duration_s, &params)
             .expect("a String takes any text");
     }
     let mut rig = Rig::with_counter(params, sc.timeline, seed, rod.counter);
+    if let Some(c) = cfg {
+        rig.pipe = elastica_firmware::pipeline::Pipeline::new(c).expect("a valid configuration");
+    }
+    let (mut z_sum, mut z_n, mut err_sum, mut cal_var_sum) = (0.0, 0u32, 0.0, 0.0);
     let events: Vec<_> = sc.timeline.iter().copied().collect();
     // Plateaus start at t = 0 and at every change of load or knock.
     let mut starts = vec![0.0];
@@ -205,6 +289,7 @@ pub fn run_case_recorded(
             from_s: t,
             to_s: starts.get(i + 1).copied().unwrap_or(sc.duration_s),
             first_stable_s: None,
+            last_stable: None,
         })
         .collect();
     let mut next_event = 0;
@@ -254,22 +339,45 @@ pub fn run_case_recorded(
         if s.truth.p2_n != last_truth {
             (last_truth, truth_since) = (s.truth.p2_n, s.t_s);
         }
-        // The rod slides, as a sensor can see it: it has moved a count
-        // from where it last rested.
+        // The rod slides, as a sensor can see it: it has moved as many
+        // counts as make motion (one is a dither) from where it last
+        // rested.
         if s.truth.motion != Motion::Sliding {
             rest_a = Some(s.truth.a_m);
         }
+        let motion_m = f64::from(elastica_firmware::pipeline::length::MOTION_COUNTS) * count_m;
         let slid = s.truth.motion == Motion::Sliding
-            && rest_a.is_none_or(|a| (s.truth.a_m - a).abs() >= count_m);
+            && rest_a.is_none_or(|a| (s.truth.a_m - a).abs() >= motion_m);
         let judged = s.t_s - truth_since >= SETTLE_S - 1e-9;
         judge(&mut score, &tag, (&s, &m), &watch, (judged, slid, count_m));
+        if let (true, true, Some(p), Some(sd)) =
+            (judged, m.status.has(Status::STABLE), m.p2_n, m.sigma_n)
+        {
+            z_sum += (p - s.truth.p2_n) / sd;
+            z_n += 1;
+            err_sum += p - s.truth.p2_n;
+            let c = m.cal_sigma_n.unwrap_or(0.0);
+            cal_var_sum += c * c;
+        }
         if m.status.has(Status::STABLE) {
             if let Some(p) = plateaus
                 .iter_mut()
                 .find(|p| s.t_s >= p.from_s + SETTLE_S - 1e-9 && s.t_s < p.to_s)
             {
                 p.first_stable_s.get_or_insert(s.t_s - p.from_s);
+                let settled = s.t_s - truth_since >= SETTLE_S - 1e-9;
+                if let (true, Some(w), Some(r)) = (settled, m.gross_n, m.repeat_sigma_n) {
+                    p.last_stable = Some((w, r, s.truth.p2_n));
+                }
             }
+        }
+    }
+    repeatability(&mut score, &plateaus);
+    if z_n > 0 {
+        let n = f64::from(z_n);
+        score.run_mean_z.push(z_sum / n);
+        if cal_var_sum > 0.0 {
+            score.run_cal_z.push(err_sum / n / (cal_var_sum / n).sqrt());
         }
     }
     let steady = STEADY.contains(&name);
@@ -297,6 +405,40 @@ pub fn run_case_recorded(
         }
     }
     score
+}
+
+/// The sample standard deviation of two values or more.
+fn sd(v: &[f64]) -> Option<f64> {
+    let n = v.len();
+    (n >= 2).then(|| {
+        let m = v.iter().sum::<f64>() / n as f64;
+        let ss: f64 = v.iter().map(|z| (z - m) * (z - m)).sum();
+        (ss / (n - 1) as f64).sqrt()
+    })
+}
+
+/// Scores the repeatability over the plateaus of one true load, three or
+/// more (the gross weight: a zero or tare between them does not move it).
+fn repeatability(score: &mut Score, plateaus: &[Plateau]) {
+    let read: Vec<(f64, f64, f64)> = plateaus.iter().filter_map(|p| p.last_stable).collect();
+    let mut loads: Vec<f64> = read.iter().map(|r| r.2).collect();
+    loads.sort_by(f64::total_cmp);
+    loads.dedup();
+    for load in loads {
+        let same: Vec<&(f64, f64, f64)> = read.iter().filter(|r| r.2 == load).collect();
+        if same.len() < 3 {
+            continue;
+        }
+        let n = same.len() as f64;
+        let mean = same.iter().map(|r| r.0).sum::<f64>() / n;
+        score.repeat_ss_n2 += same
+            .iter()
+            .map(|r| (r.0 - mean) * (r.0 - mean))
+            .sum::<f64>();
+        score.repeat_dof += same.len() as u32 - 1;
+        score.repeat_declared_n2 += same.iter().map(|r| r.1 * r.1).sum::<f64>();
+        score.repeat_readings += same.len() as u32;
+    }
 }
 
 fn sensor_index(id: SensorId) -> usize {

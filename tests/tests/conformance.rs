@@ -6,7 +6,9 @@
 use elastica_firmware::sim_source::{Counter, Replay};
 use elastica_sim::trace::params_of;
 use elastica_tests::rods::RODS;
-use elastica_tests::score::{Recording, Score, WITHIN_3_SIGMA, run_case, run_case_recorded};
+use elastica_tests::score::{
+    REPEAT_RATIO, Recording, Score, WITHIN_3_SIGMA, run_case, run_case_recorded,
+};
 
 /// Seeds of the short run (the full run takes 1..=20).
 const SEEDS: [u64; 2] = [101, 102];
@@ -27,7 +29,7 @@ fn conforms(name: &str) {
             ));
         }
         println!(
-            "{name:18} {:14} readings {:6} stable {:6} within 3 sigma {:.4} worst |z| {:5.2} time to stable median {:?} p95 {:?} broken {}",
+            "{name:18} {:14} readings {:6} stable {:6} within 3 sigma {:.4} worst |z| {:5.2} time to stable median {:?} p95 {:?} broken {} repeatability observed/declared {:?}",
             rod.name,
             s.readings,
             s.stable,
@@ -35,17 +37,19 @@ fn conforms(name: &str) {
             s.worst_z,
             s.time_to_stable_quantile(0.5),
             s.time_to_stable_quantile(0.95),
-            s.violations
+            s.violations,
+            s.repeat_ratio()
         );
         if !s.passes() {
             failures.push(format!(
-                "{name} on {}: {} broken rules, {} plateaus late, {} never stable unexpectedly (plateaus {:?}), {:.4} within 3 sigma (at least {WITHIN_3_SIGMA}); {:#?}",
+                "{name} on {}: {} broken rules, {} plateaus late, {} never stable unexpectedly (plateaus {:?}), {:.4} within 3 sigma (at least {WITHIN_3_SIGMA}), repeatability observed/declared {:?} (within {REPEAT_RATIO:?}); {:#?}",
                 rod.name,
                 s.violations,
                 s.late,
                 s.missing,
                 s.never_stable_at,
                 s.within_3_fraction(),
+                s.repeat_ratio(),
                 s.examples
             ));
         }
@@ -118,4 +122,6 @@ scenario_tests! {
     spring: "spring",
     index_mark: "index-mark",
     routine_test: "routine-test",
+    stuck_flagged: "stuck-flagged",
+    vibration: "vibration",
 }

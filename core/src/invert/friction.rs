@@ -43,6 +43,36 @@ pub struct FrictionFit {
     pub condition: f64,
     /// Gauss-Newton iterations used.
     pub iterations: u8,
+    /// How P2 moves with each reading (the linearised estimator's
+    /// weights): `sigma_n` is the root sum of squares of each slope times
+    /// its reading's sigma, so that any part of the readings' sigmas (their
+    /// noise alone, say) can be carried to P2 the same way.
+    pub slopes: Slopes,
+}
+
+/// dP2/d(reading) of a fit at its solution: zero for a reading the fit
+/// did not use.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Slopes {
+    /// dP2/dpsie (N/rad).
+    pub psie_n_per_rad: f64,
+    /// dP2/da_eq, the measured sliding length (N/m).
+    pub a_eq_n_per_m: f64,
+    /// dP2/dpsi0 (N/rad).
+    pub psi0_n_per_rad: f64,
+}
+
+impl Slopes {
+    /// The standard deviation of P2 (N) from readings of these standard
+    /// deviations (rad, m, rad), taken as independent.
+    pub fn sigma_n(&self, psie_rad: f64, a_eq_m: f64, psi0_rad: f64) -> f64 {
+        let (e, a, l) = (
+            self.psie_n_per_rad * psie_rad,
+            self.a_eq_n_per_m * a_eq_m,
+            self.psi0_n_per_rad * psi0_rad,
+        );
+        libm::sqrt(e * e + a * a + l * l)
+    }
 }
 
 impl FrictionFit {
@@ -59,6 +89,13 @@ impl FrictionFit {
         ]
         .iter()
         .all(|v| v.is_finite())
+            && [
+                self.slopes.psie_n_per_rad,
+                self.slopes.a_eq_n_per_m,
+                self.slopes.psi0_n_per_rad,
+            ]
+            .iter()
+            .all(|v| v.is_finite())
     }
 }
 
@@ -175,9 +212,8 @@ pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
     if let Some(l) = l {
         chi2 += sq((l.value - st.psi0_rad) / l.sigma);
     }
-    // Covariance = H^{-1}; sigma_F from the gradient of F(P2, a).
-    let (c11, c12, c22) = inverse_2x2(h).ok_or(Error::Indeterminate)?;
-    // dP2/dr_i = (c11 J1_i + c12 J2_i) / sigma_i for the linearised estimator.
+    // dP2/dr_i = (c11 J1_i + c12 J2_i) / sigma_i for the linearised
+    // estimator, with the Jacobian at the solution.
     let jac = [
         (
             e.value,
@@ -190,15 +226,34 @@ pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
             (l.value, 0.0, st.dpsi0_da / l.sigma, l.sigma)
         }),
     ];
+    // Covariance = H^{-1} at the solution (the last iteration's H is
+    // that of the point before); sigma_F from the gradient of F(P2, a).
+    let used = if l.is_some() { 3 } else { 2 };
+    let h_end = jac[..used]
+        .iter()
+        .fold([0.0; 3], |[h11, h12, h22], (_, j1, j2, _)| {
+            [h11 + j1 * j1, h12 + j1 * j2, h22 + j2 * j2]
+        });
+    let (c11, c12, c22) = inverse_2x2(h_end)
+        .or_else(|| inverse_2x2(h))
+        .ok_or(Error::Indeterminate)?;
     let k: f64 = jac
         .iter()
         .map(|(v, j1, j2, sd)| (v * (c11 * j1 + c12 * j2) / sd).abs())
         .sum();
+    let slope = |(_, j1, j2, sd): (f64, f64, f64, f64)| (c11 * j1 + c12 * j2) / sd;
+    let slopes = Slopes {
+        psie_n_per_rad: slope(jac[0]),
+        a_eq_n_per_m: slope(jac[1]),
+        psi0_n_per_rad: if l.is_some() { slope(jac[2]) } else { 0.0 },
+    };
     let (gp, ga) = (st.dforce_dp2, st.stiffness_n_per_m);
     let var_f = gp * gp * c11 + 2.0 * gp * ga * c12 + ga * ga * c22;
     let fit = FrictionFit {
         p2_n: p2,
-        sigma_n: libm::sqrt(c11),
+        // The slopes' own sigma: sqrt(c11) where H inverts cleanly, and
+        // the one consistent with the slopes where it barely does.
+        sigma_n: slopes.sigma_n(e.sigma, a.sigma, l.map_or(0.0, |l| l.sigma)),
         friction_n: st.force_n,
         friction_sigma_n: libm::sqrt(var_f.max(0.0)),
         a_eq_m: a_fit,
@@ -206,6 +261,7 @@ pub fn fused_with_friction(s: &Scale, r: &Readings) -> Result<FrictionFit> {
         dof: n - 2,
         condition: k / p2,
         iterations,
+        slopes,
     };
     if fit.is_finite() {
         Ok(fit)

@@ -29,7 +29,7 @@
 //! or a rod so flexible that `lbar sqrt(P1/B) > U_MAX`) the fit falls back
 //! to [`fused_with_friction`] itself, so the result is always core's.
 
-use super::friction::{FrictionFit, fused_with_friction, need};
+use super::friction::{FrictionFit, Slopes, fused_with_friction, need};
 use super::fused::{Observation, Readings};
 use super::length::solve_left_arm;
 use crate::arms::{Side, right_at};
@@ -883,7 +883,15 @@ impl FrictionInverter {
         let ga = -p1 * sin0 * dpsi0_da + p2 * sin_psie * per_arm / g;
         let along = gp * dp_da + ga;
         let var_f = gp * gp * from_e * from_e + along * along * var_a;
+        // a = var_a (wa a_eq + w0 d1 psi0 + ...) at the solution, so P2
+        // moves with each reading through dP2/da.
+        let slopes = Slopes {
+            psie_n_per_rad: dp_de,
+            a_eq_n_per_m: dp_da * var_a * wa,
+            psi0_n_per_rad: with_psi0.map_or(0.0, |(_, w0)| dp_da * var_a * w0 * dpsi0_da),
+        };
         let fit = FrictionFit {
+            slopes,
             p2_n: p2,
             sigma_n: libm::sqrt(var_p2),
             friction_n: force,

@@ -38,7 +38,7 @@ mod table;
 pub mod verdict;
 
 pub use angles::angles;
-pub use friction::{FrictionFit, fused_with_friction};
+pub use friction::{FrictionFit, Slopes, fused_with_friction};
 pub use friction_tables::FrictionInverter;
 pub use fused::{Fused, Observation, Readings, fused};
 pub use length::{LengthInverter, length, length_p2};

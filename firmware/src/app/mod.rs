@@ -31,7 +31,7 @@ pub use sics::{REPEAT_MS, STABLE_TIMEOUT_MS};
 pub const GUIDANCE_MS: u32 = 100;
 
 /// Firmware version reported by Identify and MT-SICS `I3`.
-pub const FIRMWARE: [u8; 3] = [0, 4, 0];
+pub const FIRMWARE: [u8; 3] = [0, 5, 0];
 
 /// The measurement stream a host asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -333,6 +333,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                     // (no_weight) and why.
                     p2_n: m.p2_n.unwrap_or(0.0) as f32,
                     sigma_n: m.sigma_n.unwrap_or(0.0) as f32,
+                    repeat_sigma_n: m.repeat_sigma_n.unwrap_or(0.0) as f32,
                     status: m.status.0,
                 };
                 let msg = if stream.raw {

@@ -42,8 +42,10 @@ pub struct AngleModel {
     hi: f64,
     /// Variance of one reading: noise and quantisation (rad^2).
     var_reading: f32,
-    /// Variance no averaging removes (rad^2).
+    /// Variance no averaging removes (rad^2): the offset's calibration
+    /// and the undithered quantisation.
     var_systematic: f64,
+
     /// Identical codes in a row that mean a frozen encoder.
     stuck_run: u32,
     /// 1 / filter time constant (1/ms).
@@ -309,6 +311,18 @@ impl AngleTrack {
     /// angle on a healthy encoder.
     pub fn since_ms(&self) -> u32 {
         self.since_ms
+    }
+
+    /// The part of [`AngleTrack::reading`]'s sigma that repeated
+    /// weighings of one load scatter by (rad): the filter's own, from the
+    /// readings' noise. What no averaging removes (the offset's
+    /// calibration, the quantisation the noise is too small to dither)
+    /// is the same at each weighing while the angle is.
+    pub fn repeat_sigma(&self, m: &AngleModel) -> Option<f64> {
+        if self.fault(m) {
+            return None;
+        }
+        self.filter.map(|f| libm::sqrt(f64::from(f.var)))
     }
 
     /// The filtered angle and its honest standard deviation, unless the

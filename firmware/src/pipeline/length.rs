@@ -1,8 +1,12 @@
 //! The sliding length from the quadrature count: motion, glitches, lost
 //! counts, and the reference that maps a count to a length.
 //!
-//! * **Motion**: the rod slides while its count changes (and for
-//!   [`MOTION_MS`] after the last change).
+//! * **Motion**: the rod slides while its count moves two counts or more
+//!   from where it rested (and for [`MOTION_MS`] after that). A count
+//!   that dithers between two neighbours (a bench's vibration, a rod
+//!   resting on a cell's edge) is no motion: the length is then the mean
+//!   of the counts over [`DITHER_FILTER_MS`], which lies between them where
+//!   the rod does.
 //! * **Glitches**: invalid transitions (both lines changed between two
 //!   polls) with the rod at rest are line noise: the decoder keeps the
 //!   count, and the encoder is faulty for a [`GlitchHold`].
@@ -16,8 +20,14 @@ use super::config::LengthCal;
 use super::convert;
 use super::hold::GlitchHold;
 
-/// The rod counts as sliding this long after its count last changed (ms).
+/// The rod counts as sliding this long after its count last moved (ms).
 pub const MOTION_MS: u32 = 50;
+
+/// Counts from the rest that are motion: one count either way is a dither.
+pub const MOTION_COUNTS: i32 = 2;
+
+/// Time constant of the mean count at rest (ms).
+pub const DITHER_FILTER_MS: f64 = 100.0;
 
 /// An end of the travel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,6 +45,11 @@ pub struct LengthTrack {
     /// an end stop gave); `None` while the length is unreferenced.
     reference: Option<LengthCal>,
     last_count: Option<i32>,
+    /// The count the rod rests at (motion moves it), and the mean of the
+    /// counts since (counts).
+    rest: Option<i32>,
+    mean: f64,
+    last_ms: u32,
     changed_ms: u32,
     last_invalid: Option<u32>,
     hold: GlitchHold,
@@ -48,6 +63,9 @@ impl LengthTrack {
         LengthTrack {
             reference: Some(cal),
             last_count: None,
+            rest: None,
+            mean: 0.0,
+            last_ms: 0,
             changed_ms: 0,
             last_invalid: None,
             hold: GlitchHold::new(),
@@ -80,12 +98,33 @@ impl LengthTrack {
     /// `t_ms`; `travel` is the rod's length and the margin beyond which a
     /// count is wrong (m).
     pub fn update(&mut self, count: i32, invalid: u32, t_ms: u32, travel: (f64, f64)) {
-        match self.last_count {
-            Some(c) if c != count => self.changed_ms = t_ms,
+        match self.rest {
+            Some(r) if (i64::from(count) - i64::from(r)).abs() >= i64::from(MOTION_COUNTS) => {
+                self.changed_ms = t_ms;
+                self.rest = Some(count);
+                self.mean = f64::from(count);
+            }
+            Some(r) => {
+                // The mean of the counts in time: the one before held since
+                // the last update, the new one from now on.
+                let dt = f64::from(t_ms.wrapping_sub(self.last_ms).min(1000));
+                let k = (dt / DITHER_FILTER_MS).min(1.0);
+                let held = f64::from(self.last_count.unwrap_or(count));
+                self.mean += k * (held - self.mean);
+                // Settled most of a count away (a rod that crept one count
+                // and stays): it rests there now.
+                if (self.mean - f64::from(r)).abs() > 0.75 {
+                    self.rest = Some(libm::round(self.mean) as i32);
+                }
+            }
             // The first count is no motion.
-            None => self.changed_ms = t_ms.wrapping_sub(MOTION_MS),
-            _ => {}
+            None => {
+                self.changed_ms = t_ms.wrapping_sub(MOTION_MS);
+                self.rest = Some(count);
+                self.mean = f64::from(count);
+            }
         }
+        self.last_ms = t_ms;
         let moving = self.last_count.is_some() && self.moving(t_ms);
         self.last_count = Some(count);
         let new_invalid = self.last_invalid.map_or(0, |v| invalid.wrapping_sub(v));
@@ -134,11 +173,13 @@ impl LengthTrack {
         self.reference.is_some()
     }
 
-    /// The length of the latest count (m): the centre of its cell, or
-    /// `None` while unreferenced.
+    /// The length at rest (m): the centre of the cell of the mean count
+    /// since the rod came to rest (the latest count's, unless it dithers),
+    /// or `None` while unreferenced.
     pub fn length(&self) -> Option<f64> {
-        let (c, r) = (self.last_count?, self.reference.as_ref()?);
-        Some(convert::length(c, r))
+        self.last_count?;
+        let r = self.reference.as_ref()?;
+        Some(convert::length_of_mean(self.mean, r))
     }
 
     /// The length of `count` under the reference in force (m), or `None`
@@ -192,6 +233,40 @@ mod tests {
     }
 
     #[test]
+    fn a_one_count_dither_is_no_motion_and_two_counts_are() {
+        let c = LengthCal {
+            direction: 1,
+            ..cal()
+        };
+        let mut t = LengthTrack::new(c);
+        let travel = (0.5, 1e-3);
+        // The count dithers between 1500 and 1501 (a vibrating bench).
+        for ms in 0..2000u32 {
+            t.update(1500 + ((ms / 7) % 2) as i32, 0, ms, travel);
+            assert!(ms < MOTION_MS || !t.moving(ms), "dither at {ms} ms");
+        }
+        // Its length lies between the two cells' centres, about where the
+        // rod is: the edge between them.
+        let edge = convert::length(1500, &c) + 0.5e-4;
+        assert!(
+            (t.length().unwrap() - edge).abs() < 0.2e-4,
+            "{:?}",
+            t.length()
+        );
+        assert!(t.since_ms() < MOTION_MS);
+        // Two counts from the rest: motion.
+        t.update(1502, 0, 2000, travel);
+        assert!(t.moving(2000) && t.since_ms() == 2000);
+        // A creep of one count that stays: no motion, and the length
+        // follows it within a few time constants.
+        for ms in 2001..3000u32 {
+            t.update(1503, 0, ms, travel);
+            assert!(!t.moving(ms + MOTION_MS));
+        }
+        assert!((t.length().unwrap() - convert::length(1503, &c)).abs() < 1e-8);
+    }
+
+    #[test]
     fn glitches_at_rest_keep_the_count_misses_in_motion_lose_it() {
         let mut t = LengthTrack::new(cal());
         let travel = (0.5, 1e-3);
@@ -202,17 +277,21 @@ mod tests {
         assert!(t.fault() && t.referenced(), "a glitch at rest");
         t.update(0, 2, 101 + GLITCH_HOLD_MS, travel);
         assert!(!t.fault() && t.since_ms() == 101 + GLITCH_HOLD_MS);
-        // Running: counts change, and an invalid transition loses the count.
+        // Running: counts change (motion from the second count on), and an
+        // invalid transition loses the count.
         for i in 1..10 {
             t.update(-i, 2, 700 + i as u32, travel);
-            assert!(t.moving(700 + i as u32));
+            assert_eq!(t.moving(700 + i as u32), i >= 2, "count {i}");
         }
         t.update(-12, 3, 711, travel);
         assert!(!t.referenced() && t.length().is_none() && !t.fault());
         // Referenced again at the weight's end stop: its first cell.
         t.reference_at(Stop::Weight, 0.5, &cal());
         assert!((t.length().unwrap() - 0.5e-4).abs() < 1e-15);
+        // One count further in, held: the length follows it (a single
+        // count enters the mean in time, as a dither does).
         t.update(-13, 3, 800, travel);
+        t.update(-13, 3, 900, travel);
         assert!(
             (t.length().unwrap() - 1.5e-4).abs() < 1e-15,
             "one count further in"

@@ -17,24 +17,15 @@ use crate::link::Link;
 use crate::link::TIMEOUT;
 use crate::output::Report;
 use crate::units::Load;
-use elastica_core::{Scale, axial_state};
 use elastica_firmware::pipeline::config::LengthCal;
 use elastica_firmware::pipeline::convert::length_of_mean;
-use elastica_proto::{Calibration, Message, config_key, status};
+use elastica_proto::{Message, config_key, status};
 use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
-/// One plateau: mean raw angles (rad), their sigma of the mean, and a (m).
-pub struct Plateau {
-    /// Mean raw left-tip angle (rad).
-    pub psi0: f64,
-    /// Mean raw right-tip angle (rad).
-    pub psie: f64,
-    /// Standard deviation of the means (rad).
-    pub sigma: f64,
-    /// Sliding length (m).
-    pub a_m: f64,
-}
+/// One plateau: the whole load (N), mean raw angles (rad), their sigma of
+/// the mean, and a (m): core's.
+pub use elastica_core::calibrate::Plateau;
 
 /// The loads of a calibration: as given, and in newtons at the gravity.
 pub struct Loads {
@@ -202,7 +193,8 @@ fn plateaus(
             if tty {
                 eprintln!();
             }
-            out.push(summarise(&run, enc));
+            let p2_n = loads.pan_n() + loads.added_n(out.len());
+            out.push(summarise(&run, enc, p2_n)?);
             eprintln!(
                 "plateau {} of {n}: {} added, taken after {:.1} s",
                 out.len(),
@@ -261,79 +253,24 @@ fn progress(shown: &crate::units::Shown, p2_n: f32, stable: bool, done: f64) {
     std::io::stderr().flush().ok();
 }
 
-fn summarise(run: &[(f64, f64, f64, f64)], enc: &Encoders) -> Plateau {
-    // The last second of the run.
+/// The plateau of the last second of a run of rows `(t, code0, codee,
+/// count)`: core's summary of the raw angles, the length by the firmware's
+/// conversion with the reference at a = 0.
+fn summarise(run: &[(f64, f64, f64, f64)], enc: &Encoders, p2_n: f64) -> Result<Plateau, CliError> {
     let end = run[run.len() - 1].0;
-    let tail: Vec<_> = run.iter().filter(|r| r.0 >= end - 1.0).collect();
-    let n = tail.len() as f64;
-    let mean = |f: fn(&&(f64, f64, f64, f64)) -> f64| tail.iter().map(f).sum::<f64>() / n;
-    let (c0, ce, cnt) = (mean(|r| r.1), mean(|r| r.2), mean(|r| r.3));
-    let var = tail.iter().map(|r| (r.2 - ce).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    // Codes are sampled at their own rate and held between samples, so the
-    // rows are not independent: count the distinct samples, about a tenth.
-    let sigma = (var + 1.0 / 12.0).sqrt() * enc.qe / (n / 10.0).max(1.0).sqrt();
-    Plateau {
-        psi0: c0 * enc.q0,
-        psie: ce * enc.qe,
-        sigma,
-        // The firmware's conversion, with the reference at a = 0.
-        a_m: length_of_mean(
-            cnt,
-            &LengthCal {
-                counts_per_m: enc.counts_per_m,
-                zero_count: enc.zero_count,
-                a_at_zero_m: 0.0,
-                direction: 1,
-                noise_m: 0.0,
-            },
-        ),
-    }
-}
-
-/// The fitted parameters, by index: B (N m^2), off0 (rad), offe (rad),
-/// alpha (rad).
-type Theta = [f64; 4];
-
-/// Residuals (rad) of all plateaus for (B, off0, offe, alpha).
-fn residuals(
-    cal: &Calibration,
-    pan: f64,
-    w: &[f64],
-    p: &[Plateau],
-    th: Theta,
-) -> Result<Vec<f64>, CliError> {
-    let s = Scale::new(th[3], cal.p1_n, th[0], cal.lbar_m, 0.1)?;
-    let mut r = Vec::new();
-    for (pl, wi) in p.iter().zip(w) {
-        let x = axial_state(&s, pan + wi, pl.a_m.clamp(0.0, cal.lbar_m))?;
-        r.push(pl.psi0 - th[1] - x.psi0_rad);
-        r.push(pl.psie - th[2] - x.psie_rad);
-    }
-    Ok(r)
-}
-
-/// Solves the (at most 4x4) normal equations by Gauss-Jordan.
-fn solve(mut m: Vec<Vec<f64>>, mut v: Vec<f64>) -> Option<Vec<f64>> {
-    let n = v.len();
-    for c in 0..n {
-        let piv = (c..n).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
-        m.swap(c, piv);
-        v.swap(c, piv);
-        if m[c][c].abs() < 1e-300 {
-            return None;
-        }
-        let pivot_row = m[c].clone();
-        for r in 0..n {
-            if r != c {
-                let f = m[r][c] / pivot_row[c];
-                for (x, p) in m[r].iter_mut().zip(&pivot_row) {
-                    *x -= f * p;
-                }
-                v[r] -= f * v[c];
-            }
-        }
-    }
-    Some((0..n).map(|i| v[i] / m[i][i]).collect())
+    let cal = LengthCal {
+        counts_per_m: enc.counts_per_m,
+        zero_count: enc.zero_count,
+        a_at_zero_m: 0.0,
+        direction: 1,
+        noise_m: 0.0,
+    };
+    let rows = run
+        .iter()
+        .filter(|r| r.0 >= end - 1.0)
+        .map(|r| (r.1 * enc.q0, r.2 * enc.qe, length_of_mean(r.3, &cal)));
+    Plateau::from_rows(p2_n, rows, enc.qe)
+        .ok_or_else(|| fail("a plateau's readings are not finite"))
 }
 
 /// Runs the calibration.
@@ -388,87 +325,35 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     let p = plateaus(&mut link, a, &loads, &enc)?;
     let _ = link.request(Message::StreamStop, TIMEOUT);
 
-    // Gauss-Newton over the chosen parameters; the others stay at the
-    // device's values.
-    let mut th: Theta = [
-        cal.b_nm2,
-        cal.psi0_offset_rad as f64,
-        cal.psie_offset_rad as f64,
-        cal.alpha_rad,
-    ];
-    let free: Vec<usize> = [(0, fit_b), (1, fit_off), (2, fit_off), (3, fit_alpha)]
-        .iter()
-        .filter(|x| x.1)
-        .map(|x| x.0)
-        .collect();
-    let sig: Vec<f64> = p.iter().flat_map(|pl| [pl.sigma, pl.sigma]).collect();
-    let mut jac = vec![vec![0.0; free.len()]; sig.len()];
-    let diverged = |_| {
-        fail(
-            "the fit does not converge for these weights; check the weights, their order and the pan weight",
-        )
+    // Gauss-Newton over the chosen parameters (core's calibration fit);
+    // the others stay at the device's values.
+    use elastica_core::calibrate::{Free, Start};
+    let start = Start {
+        alpha_rad: cal.alpha_rad,
+        p1_n: cal.p1_n,
+        b_nm2: cal.b_nm2,
+        lbar_m: cal.lbar_m,
+        psi0_offset_rad: f64::from(cal.psi0_offset_rad),
+        psie_offset_rad: f64::from(cal.psie_offset_rad),
     };
-    for _ in 0..30 {
-        let r0 = residuals(&cal, pan_n, &w_n, &p, th).map_err(diverged)?;
-        for (c, &k) in free.iter().enumerate() {
-            let h = if k == 0 { 1e-6 * th[0] } else { 1e-7 };
-            let mut t2 = th;
-            t2[k] += h;
-            let r1 = residuals(&cal, pan_n, &w_n, &p, t2).map_err(diverged)?;
-            for i in 0..sig.len() {
-                jac[i][c] = (r1[i] - r0[i]) / h / sig[i];
-            }
-        }
-        let nf = free.len();
-        let mut ata = vec![vec![0.0; nf]; nf];
-        let mut atr = vec![0.0; nf];
-        for i in 0..sig.len() {
-            for x in 0..nf {
-                atr[x] -= jac[i][x] * r0[i] / sig[i];
-                for y in 0..nf {
-                    ata[x][y] += jac[i][x] * jac[i][y];
-                }
-            }
-        }
-        let step = solve(ata, atr).ok_or_else(|| {
+    let free = Free {
+        b: fit_b,
+        offsets: fit_off,
+        alpha: fit_alpha,
+    };
+    let fitted = elastica_core::calibrate::fit(&start, &p, free).map_err(|e| match e {
+        elastica_core::Error::Indeterminate => {
             fail("the plateaus do not determine the parameters (are the weights different?)")
-        })?;
-        for (c, &k) in free.iter().enumerate() {
-            // B stays positive: at most halve it per step.
-            th[k] = if k == 0 {
-                (th[k] + step[c]).max(0.5 * th[k])
-            } else {
-                th[k] + step[c]
-            };
         }
-        if step
-            .iter()
-            .zip(&free)
-            .all(|(d, &k)| d.abs() <= 1e-12 * th[k].abs().max(1e-9))
-        {
-            break;
-        }
-    }
-    let r = residuals(&cal, pan_n, &w_n, &p, th).map_err(diverged)?;
-    let chi2: f64 = r.iter().zip(&sig).map(|(x, s)| (x / s).powi(2)).sum();
-    let dof = (r.len() as f64 - free.len() as f64).max(1.0);
-    // Covariance from the Jacobian at the solution, scaled by chi2/dof if larger.
-    let nf = free.len();
-    let mut ata = vec![vec![0.0; nf]; nf];
-    for row in &jac {
-        for x in 0..nf {
-            for y in 0..nf {
-                ata[x][y] += row[x] * row[y];
-            }
-        }
-    }
-    let scale = (chi2 / dof).max(1.0);
-    let var: Vec<f64> = (0..nf)
-        .map(|c| {
-            let mut e = vec![0.0; nf];
-            e[c] = 1.0;
-            solve(ata.clone(), e).map_or(f64::INFINITY, |x| x[c] * scale)
-        })
+        _ => fail(
+            "the fit does not converge for these weights; check the weights, their order and the pan weight",
+        ),
+    })?;
+    let (th, chi2, dof) = (fitted.theta, fitted.chi2, fitted.dof);
+    let r = fitted.residuals();
+    let sig: Vec<f64> = p
+        .iter()
+        .flat_map(|pl| [pl.sigma_rad, pl.sigma_rad])
         .collect();
     let rms = (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
     let expected = (sig.iter().map(|s| s * s).sum::<f64>() / sig.len() as f64).sqrt();
@@ -490,16 +375,17 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
             "residuals implausible: rms {rms:.2e} rad against an expected {expected:.2e} rad; check the weights, their order and the pan weight"
         )));
     }
-    let sd = |k: usize| {
-        free.iter()
-            .position(|&f| f == k)
-            .map_or(0.0, |c| var[c].sqrt())
-    };
+    let sd = |k: usize| fitted.sigma[k];
     // B, the offsets (in full precision) and what was fitted of alpha, with
     // the offsets' uncertainties: one change, validated by the device
     // whole and stored at once, or refused with nothing applied.
     use elastica_proto::config_key as key;
+    // B's uncertainty is the fit's: every weighing shares this
+    // calibration's error of B (METROLOGY.md).
     let mut values = vec![(key::B_NM2, th[0])];
+    if fit_b {
+        values.push((key::B_REL_SIGMA, fitted.b_rel_sigma()));
+    }
     if fit_off {
         values.extend([
             (key::PSI0_OFFSET_RAD, th[1]),
@@ -510,6 +396,17 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
     }
     if fit_alpha {
         values.push((key::ALPHA_RAD, th[3]));
+    }
+    // The correlations of the errors of what was fitted (0 for what was
+    // not): with them each weight carries the calibration's covariance.
+    {
+        use elastica_core::calibrate::{B, PSI0_OFFSET, PSIE_OFFSET};
+        let c = &fitted.corr;
+        values.extend([
+            (key::B_PSI0_OFFSET_CORR, c[B][PSI0_OFFSET]),
+            (key::B_PSIE_OFFSET_CORR, c[B][PSIE_OFFSET]),
+            (key::OFFSETS_CORR, c[PSI0_OFFSET][PSIE_OFFSET]),
+        ]);
     }
     // The gravity the masses were weighed at (0: forces only).
     values.push((
@@ -584,7 +481,7 @@ pub fn run(a: &CalibrateArgs) -> Result<Report, CliError> {
         instrument: super::calibration_report::identify(&mut link),
         loads: &loads,
         plateaus: &p,
-        residuals_rad: &r,
+        residuals_rad: r,
         before: &before,
         after: &values,
         theta: th,

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 /// Who was calibrated.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Instrument {
-    /// Firmware version (`0.4.0`).
+    /// Firmware version (`0.5.0`).
     pub firmware: String,
     /// Device serial number (16 hex digits).
     pub device_id: String,
@@ -175,10 +175,10 @@ fn markdown(r: &Record, stamp: &str) -> String {
             i + 1,
             l.added[i],
             l.pan_n() + l.added_n(i),
-            p.psi0,
-            p.psie,
+            p.psi0_rad,
+            p.psie_rad,
             p.a_m,
-            p.sigma,
+            p.sigma_rad,
             r.residuals_rad.get(2 * i).copied().unwrap_or(f64::NAN),
             r.residuals_rad.get(2 * i + 1).copied().unwrap_or(f64::NAN),
         ));

@@ -4,6 +4,7 @@ use crate::cli::MonitorArgs;
 use crate::error::CliError;
 use crate::link::{Link, TIMEOUT, reply_error};
 use crate::output::{Report, json_number};
+use crate::reading::{weighed, wide};
 use crate::status_words::{guidance_text, status_text, status_words};
 use crate::units::{Shown, device_shown};
 use elastica_proto::{Message, status};
@@ -169,12 +170,6 @@ pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
     Ok(Report::default())
 }
 
-/// An f32 from the wire as the decimal it was written from (0.6, not
-/// 0.6000000238): its shortest representation, read as an f64.
-fn wide(v: f32) -> f64 {
-    v.to_string().parse().unwrap_or(v as f64)
-}
-
 /// Flags of a reading with a weight whose action is worth printing.
 const ACT_ON: u16 = status::END_STOP
     | status::NEAR_BREAKAWAY
@@ -204,9 +199,9 @@ fn show(
     let stable = m.status & status::STABLE != 0;
     // No weight is shown as none, never as the 0 on the wire; a value that
     // is not finite is none too.
-    let weight = (m.status & status::NO_WEIGHT == 0)
-        .then_some((shown.value(wide(m.p2_n)), shown.value(wide(m.sigma_n))))
-        .filter(|(p, s)| p.is_finite() && s.is_finite());
+    let w = weighed(m);
+    let weight = w.map(|w| (shown.value(w.net_n), shown.value(w.sigma_n)));
+    let repeat = w.map(|w| shown.value(w.repeat_sigma_n));
     let held = r.g.filter(|g| g.flags & G::HELD != 0);
     let balance = r.g.filter(|g| g.flags & G::BALANCE != 0);
     if json {
@@ -217,6 +212,7 @@ fn show(
         o.insert("seq".into(), r.seq.into());
         o.insert((*p2_key).into(), num(weight.map(|w| w.0)));
         o.insert((*sigma_key).into(), num(weight.map(|w| w.1)));
+        o.insert(shown.key("repeat_sigma"), num(repeat));
         o.insert(shown.key("d"), json_number(shown.interval()));
         o.insert("status".into(), status_words(m.status).into());
         o.insert("flags".into(), m.status.into());
@@ -240,10 +236,7 @@ fn show(
         let words = status_text(m.status);
         let guide = r.g.as_ref().and_then(|g| guidance_text(g, m.status));
         let guide = guide.map_or(String::new(), |g| format!("  | {g}"));
-        let raw = (m.status & status::NO_WEIGHT == 0)
-            .then_some((wide(m.p2_n), wide(m.sigma_n)))
-            .filter(|(p, s)| p.is_finite() && s.is_finite());
-        match raw {
+        match w.map(|w| (w.net_n, w.sigma_n)) {
             Some((p, sd)) => {
                 // A weight with something to do about it says what.
                 let act = if m.status & ACT_ON != 0 {
@@ -274,9 +267,10 @@ fn show(
 /// The CSV log's header: the units in the column names.
 pub fn csv_header(shown: &Shown) -> String {
     format!(
-        "time_utc,t_s,seq,{},{},status,flags,stable,held_n,limit_n,to_balance_m,{}",
+        "time_utc,t_s,seq,{},{},{},status,flags,stable,held_n,limit_n,to_balance_m,{}",
         shown.key("p2"),
         shown.key("sigma"),
+        shown.key("repeat_sigma"),
         shown.key("d")
     )
 }
@@ -292,16 +286,15 @@ pub fn csv_line(
 ) -> String {
     use elastica_proto::Guidance as G;
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
-    let weight = (m.status & status::NO_WEIGHT == 0)
-        .then_some((shown.value(wide(m.p2_n)), shown.value(wide(m.sigma_n))))
-        .filter(|(p, s)| p.is_finite() && s.is_finite());
+    let w = weighed(m);
     let held = g.filter(|g| g.flags & G::HELD != 0);
     let balance = g.filter(|g| g.flags & G::BALANCE != 0);
     format!(
-        "{now},{},{seq},{},{},{},{},{},{},{},{},{}",
+        "{now},{},{seq},{},{},{},{},{},{},{},{},{},{}",
         m.t_ms as f64 / 1000.0,
-        opt(weight.map(|w| w.0)),
-        opt(weight.map(|w| w.1)),
+        opt(w.map(|w| shown.value(w.net_n))),
+        opt(w.map(|w| shown.value(w.sigma_n))),
+        opt(w.map(|w| shown.value(w.repeat_sigma_n))),
         status_words(m.status).join(" "),
         m.status,
         (m.status & status::STABLE != 0) as u8,

@@ -62,9 +62,10 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
     if let Some(o) = out.as_mut() {
         writeln!(
             o,
-            "t_s,{},{},friction_n,status,flags,stable,{},{}",
+            "t_s,{},{},{},friction_n,status,flags,stable,{},{}",
             shown.key("p2"),
             shown.key("sigma"),
+            shown.key("repeat_sigma"),
             shown.key("true_p2"),
             shown.key("d")
         )
@@ -100,9 +101,10 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
             let tp = truth;
             writeln!(
                 o,
-                "{t:?},{},{},{},{},{},{},{},{d:?}",
+                "{t:?},{},{},{},{},{},{},{},{},{d:?}",
                 w(m.p2_n),
                 w(m.sigma_n),
+                w(m.repeat_sigma_n),
                 opt(m.friction_n),
                 status_words(m.status.0).join(" "),
                 m.status.0,

@@ -121,12 +121,14 @@ pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
     // The weight now, in the unit asked for.
     let shown = device_shown(&mut link, a.unit)?;
     let reading = one_reading(&mut link, rate_hz > 0);
-    let weight = reading
-        .filter(|m| m.status & status::NO_WEIGHT == 0)
-        .map(|m| (m.p2_n as f64, m.sigma_n as f64))
-        .filter(|(p, s)| p.is_finite() && s.is_finite());
-    r.weight(&shown.key("weight"), &shown, weight.map(|w| w.0))
-        .sigma(&shown.key("sigma"), &shown, weight.map(|w| w.1))
+    let weight = reading.as_ref().and_then(crate::reading::weighed);
+    r.weight(&shown.key("weight"), &shown, weight.map(|w| w.net_n))
+        .sigma(&shown.key("sigma"), &shown, weight.map(|w| w.sigma_n))
+        .sigma(
+            &shown.key("repeat_sigma"),
+            &shown,
+            weight.map(|w| w.repeat_sigma_n),
+        )
         .num(&shown.key("d"), shown.interval(), shown.symbol());
     let capacity = match link.request(
         Message::GetConfig {

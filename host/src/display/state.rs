@@ -266,9 +266,7 @@ impl State {
 
 /// A reading's net weight and sigma (N), when it has one.
 pub fn weight(m: &Measurement) -> Option<(f64, f64)> {
-    (m.status & status::NO_WEIGHT == 0)
-        .then_some((m.p2_n as f64, m.sigma_n as f64))
-        .filter(|(p, s)| p.is_finite() && s.is_finite())
+    crate::reading::weighed(m).map(|w| (w.net_n, w.sigma_n))
 }
 
 #[cfg(test)]
@@ -281,6 +279,7 @@ mod tests {
             t_ms,
             p2_n,
             sigma_n: 0.0035,
+            repeat_sigma_n: 0.0004,
             status,
         }
     }

@@ -208,16 +208,15 @@ async fn frames(
 /// reads, the status in words.
 fn reading_json(inst: &Instrument, seq: u16, m: &elastica_proto::Measurement) -> serde_json::Value {
     let s = &inst.shown;
-    let weight = (m.status & status::NO_WEIGHT == 0)
-        .then_some((m.p2_n as f64, m.sigma_n as f64))
-        .filter(|(p, s)| p.is_finite() && s.is_finite());
+    let weight = crate::reading::weighed(m);
     let num = |v: Option<f64>| v.map_or(serde_json::Value::Null, crate::output::json_number);
     json!({
         "seq": seq,
         "t_s": m.t_ms as f64 / 1000.0,
-        "net_n": num(weight.map(|w| w.0)),
-        "sigma_n": num(weight.map(|w| w.1)),
-        "shown": weight.map(|w| s.with_unit(w.0)),
+        "net_n": num(weight.map(|w| w.net_n)),
+        "sigma_n": num(weight.map(|w| w.sigma_n)),
+        "repeat_sigma_n": num(weight.map(|w| w.repeat_sigma_n)),
+        "shown": weight.map(|w| s.with_unit(w.net_n)),
         "unit": s.symbol(),
         "d": crate::output::json_number(s.interval()),
         "stable": m.status & status::STABLE != 0,

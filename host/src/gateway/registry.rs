@@ -58,9 +58,25 @@ fn held(port: &str) -> Option<(String, String)> {
             continue;
         };
         let same = p == port || (want.is_some() && std::fs::canonicalize(p).ok() == want);
-        if same {
+        // A gateway that no longer accepts connections (stopping, its
+        // port since handed to another device) holds nothing.
+        if same && accepts(url) {
             return Some((url.to_string(), sics.to_string()));
         }
     }
     None
+}
+
+/// Whether the HTTP address `url` (`http://host:port`) accepts a TCP
+/// connection within a short wait.
+fn accepts(url: &str) -> bool {
+    use std::net::ToSocketAddrs;
+    let host = url.strip_prefix("http://").unwrap_or(url);
+    let host = host.split('/').next().unwrap_or(host);
+    let Ok(mut addrs) = host.to_socket_addrs() else {
+        return false;
+    };
+    addrs.any(|a| {
+        std::net::TcpStream::connect_timeout(&a, std::time::Duration::from_millis(300)).is_ok()
+    })
 }

@@ -6,7 +6,7 @@
 //! held anything else (a byte outside printable ASCII, a lone CR or LF) or
 //! more than [`MAX_LINE`] characters is [`Line::Garbled`], which a device
 //! answers with `ET`. A binary frame can never read as a text command: its
-//! second byte is the protocol version, 0x01, which is not printable.
+//! second byte is the protocol version (0x02), which is not printable.
 
 use heapless::Vec;
 

@@ -129,6 +129,12 @@ pub struct Config {
     /// (m/s^2), 0 for none: what the host warns about when
     /// `gravity_mps2` changes (the firmware does not use it).
     pub calibration_gravity_mps2: f64,
+    /// Correlations of the calibration's errors (the calibrate fit's):
+    /// B and the left-tip offset, B and the right-tip offset, the two
+    /// offsets (`elastica_proto::config_key::B_PSI0_OFFSET_CORR` and on).
+    /// Together with `b_rel_sigma` and the offsets' sigmas they carry the
+    /// calibration's covariance to each weight.
+    pub cal_corr: [f64; 3],
 }
 
 /// A configuration value out of its domain.
@@ -258,6 +264,7 @@ impl Default for Config {
             quad_index: 0,
             initial_zero: 0,
             calibration_gravity_mps2: 0.0,
+            cal_corr: [0.0; 3],
         };
         for k in KEYS {
             // Every default is in its key's domain (the schema's test), so
@@ -316,6 +323,9 @@ impl Config {
             key::QUAD_INDEX => Byte(&mut self.quad_index),
             key::INITIAL_ZERO => Byte(&mut self.initial_zero),
             key::CALIBRATION_GRAVITY_MPS2 => Real(&mut self.calibration_gravity_mps2),
+            key::B_PSI0_OFFSET_CORR => Real(&mut self.cal_corr[0]),
+            key::B_PSIE_OFFSET_CORR => Real(&mut self.cal_corr[1]),
+            key::OFFSETS_CORR => Real(&mut self.cal_corr[2]),
             _ => return None,
         })
     }

@@ -43,6 +43,13 @@ impl Config {
                 Err(ConfigError::Field(name))
             }
         };
+        // The calibration's correlations make a covariance (a correlation
+        // matrix with no negative eigenvalue: its determinant not below 0).
+        let [r1, r2, r3] = self.cal_corr;
+        f(
+            1.0 - r1 * r1 - r2 * r2 - r3 * r3 + 2.0 * r1 * r2 * r3 >= -1e-9,
+            "offsets_corr",
+        )?;
         let group = self.b_nm2 / (self.p1_n * self.lbar_m * self.lbar_m);
         f(group <= MAX_TABLE_FLEXIBILITY, "b_nm2")?;
         // Lengths along the travel, 0 to lbar.
@@ -117,5 +124,11 @@ mod tests {
         d = c;
         d.scale_interval_n = 0.2;
         assert_eq!(d.validate(), Err(ConfigError::Field("scale_interval_n")));
+        // Correlations of 0.9, 0.9 and -0.9 make no covariance.
+        d = c;
+        d.cal_corr = [0.9, 0.9, -0.9];
+        assert_eq!(d.validate(), Err(ConfigError::Field("offsets_corr")));
+        d.cal_corr = [0.9, -0.9, -0.8];
+        assert!(d.validate().is_ok());
     }
 }

@@ -132,6 +132,7 @@ mod tests {
             dof: 1,
             condition: 1.0,
             iterations: 3,
+            slopes: Default::default(),
         })
     }
 

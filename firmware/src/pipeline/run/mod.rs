@@ -69,6 +69,17 @@ pub struct Measurement {
     /// Standard deviation of the net weight (N): the readings' noise and
     /// quantisation, the calibration, the zero's and tare's own.
     pub sigma_n: Option<f64>,
+    /// Repeatability of the net weight (N), a type A standard
+    /// uncertainty: what repeated weighings of this load scatter by, from
+    /// the tip encoders' noise as the filter averaged it. `sigma_n` adds
+    /// the calibration (B, the encoders' offsets), the quantisation no
+    /// averaging removes (of the angles and of the count) and the zero's
+    /// and tare's.
+    pub repeat_sigma_n: Option<f64>,
+    /// The calibration's part of `sigma_n` (N): B's, the offsets' and
+    /// their correlations, which every weighing with this calibration
+    /// shares (not on the wire; the conformance suite judges it).
+    pub cal_sigma_n: Option<f64>,
     /// Axial force the sleeve holds (N), when the left tip is read too.
     pub friction_n: Option<f64>,
     /// The sliding length the weight was read at (m).
@@ -491,9 +502,20 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         let fit = fit.as_ref().ok();
         st.last_gross = gross;
         let net = gross.map(|g| st.zt.net(g));
-        let sigma = fit.filter(|_| gross.is_some()).map(|f| {
-            let b = st.cfg.b_rel_sigma * f.p2_n;
-            libm::sqrt(f.sigma_n * f.sigma_n * st.zt.sigmas() + b * b)
+        let sigmas = fit
+            .filter(|_| gross.is_some())
+            .map(|f| combined_sigma(&st.cfg, f, st.zt.sigmas()));
+        let sigma = sigmas.map(|s| s.0);
+        let repeat = fit.filter(|_| gross.is_some()).and_then(|f| {
+            let e = st.psie.repeat_sigma(&st.d.psie)?;
+            let l = if f.slopes.psi0_n_per_rad != 0.0 {
+                st.psi0.repeat_sigma(&st.d.psi0)?
+            } else {
+                0.0
+            };
+            // The count's quantisation is the same at each weighing while
+            // the rod rests at the same length (it does under one load).
+            Some(f.slopes.sigma_n(e, 0.0, l))
         });
         if net.is_none() {
             status.set(Status::NO_WEIGHT);
@@ -549,6 +571,8 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             p2_n: net,
             gross_n: gross,
             sigma_n: sigma,
+            repeat_sigma_n: repeat.filter(|_| sigma.is_some()),
+            cal_sigma_n: sigmas.map(|s| s.1),
             friction_n: fit
                 .filter(|f| f.dof > 0 && c.at_stop.is_none())
                 .map(|f| f.friction_n),
@@ -556,4 +580,29 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             status,
         }
     }
+}
+
+/// The combined standard uncertainty of a weighing (N): the readings' own
+/// (noise, quantisation), counted `readings` times (the gross weight, the
+/// zero's and the tare's), and the calibration's once, with its
+/// correlations: B's relative error moves P2 by `P2 b_rel`, an offset's
+/// error moves it against the reading's slope, and the calibrate fit's
+/// correlations between them (an error of B and one of the right-tip
+/// offset that cancel at the calibration's loads) enter with their sign.
+/// Returns it with the calibration's part alone.
+fn combined_sigma(c: &Config, f: &FrictionFit, readings: f64) -> (f64, f64) {
+    let sl = &f.slopes;
+    // The fit's sigma carries the offsets' calibration inside each
+    // reading's: taken out here, and put back with the correlations.
+    let (e, l) = (
+        sl.psie_n_per_rad * c.psie.offset_sigma_rad,
+        sl.psi0_n_per_rad * c.psi0.offset_sigma_rad,
+    );
+    let own = (f.sigma_n * f.sigma_n - e * e - l * l).max(0.0);
+    let b = c.b_rel_sigma * f.p2_n;
+    let [r_b0, r_be, r_0e] = c.cal_corr;
+    // dP2 = b eps_B - e eps_e - l eps_0 for unit errors eps.
+    let cal = b * b + e * e + l * l - 2.0 * b * e * r_be - 2.0 * b * l * r_b0 + 2.0 * e * l * r_0e;
+    let cal = cal.max(0.0);
+    (libm::sqrt(own * readings + cal), libm::sqrt(cal))
 }

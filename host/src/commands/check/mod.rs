@@ -319,9 +319,7 @@ pub fn run(a: &CheckArgs) -> Result<Report, CliError> {
             continue;
         };
         let t_s = m.t_ms as f64 / 1000.0;
-        let weight = (m.status & status::NO_WEIGHT == 0)
-            .then_some((m.p2_n as f64, m.sigma_n as f64))
-            .filter(|(p, s)| p.is_finite() && s.is_finite());
+        let weight = crate::reading::weighed(&m).map(|w| (w.net_n, w.sigma_n));
         let stable = m.status & status::STABLE != 0;
         log.push(Logged {
             t_s,
