@@ -204,15 +204,15 @@ fn unknown_kinds_are_kept_and_bad_payloads_rejected() {
         decode(&enc[..n]),
         Err(FrameError::Payload { kind: 0x83, seq: 0 })
     );
-    // Another version: rejected with the version.
-    let mut raw = vec![2u8, 0x01, 0, 0];
+    // Another version (the first one): rejected with the version.
+    let mut raw = vec![1u8, 0x01, 0, 0];
     let crc = elastica_proto::crc32(&raw);
     raw.extend_from_slice(&crc.to_le_bytes());
     let n = elastica_proto::cobs::encode(&raw, &mut enc).unwrap();
     assert_eq!(
         decode(&enc[..n]),
         Err(FrameError::Version {
-            version: 2,
+            version: 1,
             kind: 1,
             seq: 0
         })

@@ -76,9 +76,11 @@ impl Board {
         s
     }
 
-    /// Whether every row passes.
+    /// Whether every row passes (the rows not judged by design aside).
     pub fn passes(&self) -> bool {
-        self.rows.iter().all(|r| r.2.passes())
+        self.rows
+            .iter()
+            .all(|r| r.2.passes() || crate::rods::undetectable(r.0, r.1).is_some())
     }
 
     /// The table in Markdown.
@@ -86,23 +88,32 @@ impl Board {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "| scenario | rod | readings | stable | judged | within 3 sigma | worst abs(z) | time to stable, median / p95 (s) | plateaus never stable | broken rules | verdict |"
+            "| scenario | rod | readings | stable | judged | within 3 sigma | worst abs(z) | z sd | repeatability observed / declared | time to stable, median / p95 (s) | plateaus never stable | broken rules | verdict |"
         );
-        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
+        let _ = writeln!(
+            s,
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"
+        );
         for (name, rod, sc) in &self.rows {
+            let verdict = match (sc.passes(), crate::rods::undetectable(name, rod)) {
+                (true, _) => "pass",
+                (false, Some(_)) => "not judged: undetectable (below)",
+                (false, None) => "FAIL",
+            };
             let _ = writeln!(
                 s,
-                "| {name} | {rod} | {} | {} | {} | {:.4} | {:.2} | {} / {} | {} | {} | {} |",
+                "| {name} | {rod} | {} | {} | {} | {:.4} | {:.2} | {} | {} | {} / {} | {} | {} | {verdict} |",
                 sc.readings,
                 sc.stable,
                 sc.judged,
                 sc.within_3_fraction(),
                 sc.worst_z,
+                opt_s(sc.z_sd()),
+                opt_s(sc.repeat_ratio()),
                 opt_s(sc.time_to_stable_quantile(0.5)),
                 opt_s(sc.time_to_stable_quantile(0.95)),
                 never(sc),
                 sc.violations,
-                if sc.passes() { "pass" } else { "FAIL" }
             );
         }
         s

@@ -15,6 +15,11 @@ use elastica_sim::{EventKind, SimParams, scenario};
 /// datasheet's modulus and a caliper's thickness).
 pub const NOMINAL_B_FACTOR: f64 = 1.03;
 
+/// The spread across calibrations of each run's mean error in units of
+/// the calibration's declared sigma that an honest one gives (1, and a
+/// little more where readings share a count's quantisation too).
+pub const RUN_MEAN_Z_SD: (f64, f64) = (0.5, 1.5);
+
 /// The rows `elastica calibrate` reads: the stream's raw readings (20 Hz).
 const ROW_MS: u32 = 50;
 
@@ -112,4 +117,51 @@ pub fn weighing(
         cal.corr[PSI0_OFFSET][PSIE_OFFSET],
     ];
     (p, c)
+}
+
+/// What the chain scored on one rod over many calibrations.
+#[derive(Debug, Clone, Default)]
+pub struct Chain {
+    /// Every weighing's readings, scored as the suite scores them.
+    pub score: crate::score::Score,
+    /// The calibrations' `b_rel_sigma`, smallest and largest.
+    pub b_rel_sigma: (f64, f64),
+    /// The fitted B's error relative to the true B, over the
+    /// calibrations: its standard deviation.
+    pub b_error_sd: f64,
+}
+
+/// Calibrate, then weigh the weight sequence, on `rod` for each seed.
+pub fn chain(rod: &RodSet, seeds: impl IntoIterator<Item = u64>) -> Chain {
+    let mut c = Chain {
+        b_rel_sigma: (f64::INFINITY, 0.0),
+        ..Chain::default()
+    };
+    let mut errors = Vec::new();
+    for seed in seeds {
+        let (cal, calibrated) = calibrate(rod, seed);
+        let b = cal.b_rel_sigma();
+        c.b_rel_sigma = (c.b_rel_sigma.0.min(b), c.b_rel_sigma.1.max(b));
+        errors.push(cal.theta[elastica_core::calibrate::B] / calibrated.rod.b_nm2 - 1.0);
+        let (p, cfg) = weighing("weight-sequence", rod, &cal, &calibrated);
+        c.score.merge(&crate::score::run_instrument(
+            "weight-sequence",
+            rod,
+            &p,
+            Some(cfg),
+            seed,
+            None,
+        ));
+    }
+    let n = errors.len() as f64;
+    let m = errors.iter().sum::<f64>() / n;
+    c.b_error_sd = (errors.iter().map(|e| (e - m) * (e - m)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+    c
+}
+
+/// Whether a set's encoders dither (0.3 code of noise or more): below,
+/// every calibration on one simulated rod shares its undithered
+/// quantisation, so runs cannot show the calibration's spread.
+pub fn dithers(rod: &RodSet) -> bool {
+    rod.angle_noise_rad >= 0.3 * core::f64::consts::TAU / f64::from(1u32 << rod.angle_bits)
 }

@@ -30,8 +30,9 @@ pub struct RodSet {
 pub use elastica_firmware::sim_source::Counter;
 
 /// The sets: the reference instrument, a stiff rod read by coarse sensors,
-/// and a flexible rod read by fine ones.
-pub const RODS: [RodSet; 3] = [
+/// a flexible rod read by fine ones, and encoders from 0.1 to 2 codes of
+/// noise.
+pub const RODS: [RodSet; 5] = [
     RodSet {
         name: "reference",
         about: "B 0.1 N m^2, sleeve 2 N, 14-bit encoders with 2e-4 rad noise, 10,000 counts/m polled at 1 kHz",
@@ -62,7 +63,46 @@ pub const RODS: [RodSet; 3] = [
         counts_per_m: 4e4,
         counter: Counter::Hardware,
     },
+    RodSet {
+        name: "quiet-encoders",
+        about: "14-bit encoders with 0.1 code of noise (3.8e-5 rad), too quiet to dither: their codes cannot tell a frozen encoder (only its flag can); 10,000 counts/m on a hardware counter",
+        b_factor: 1.0,
+        friction_factor: 1.0,
+        angle_bits: 14,
+        angle_noise_rad: 0.1 * CODE_14_BITS_RAD,
+        counts_per_m: 1e4,
+        counter: Counter::Hardware,
+    },
+    RodSet {
+        name: "noisy-encoders",
+        about: "B x1.3, sleeve 2.2 N, 14-bit encoders with 2 codes of noise (7.7e-4 rad), 10,000 counts/m polled at 1 kHz",
+        b_factor: 1.3,
+        friction_factor: 1.1,
+        angle_bits: 14,
+        angle_noise_rad: 2.0 * CODE_14_BITS_RAD,
+        counts_per_m: 1e4,
+        counter: Counter::Polled,
+    },
 ];
+
+/// One code of a 14-bit encoder (rad).
+const CODE_14_BITS_RAD: f64 = core::f64::consts::TAU / 16384.0;
+
+/// The scenarios a sensor set cannot pass by design, and why: they run
+/// and are shown, not judged.
+pub const UNDETECTABLE: [(&str, &str, &str); 1] = [(
+    "stuck-sensor",
+    "quiet-encoders",
+    "a right-tip encoder with 0.1 code of noise freezes and nothing says so: a healthy one repeats its code for millions of readings, so the codes cannot tell (its flagged twin, stuck-flagged, is judged)",
+)];
+
+/// Why `scenario` on `rod` is not judged, if it is not.
+pub fn undetectable(scenario: &str, rod: &str) -> Option<&'static str> {
+    UNDETECTABLE
+        .iter()
+        .find(|u| u.0 == scenario && u.1 == rod)
+        .map(|u| u.2)
+}
 
 impl RodSet {
     /// The scenario's instrument with this set's rod and sensors.

@@ -88,6 +88,10 @@ pub struct Score {
     pub statuses: BTreeSet<u16>,
     /// Runs merged into this score.
     pub runs: u32,
+    /// The judged readings' z (signed): its sum and sum of squares.
+    pub z_sum: f64,
+    /// See [`Score::z_sum`].
+    pub z_sq: f64,
     /// Repeatability: over the plateaus of one load within a run (the
     /// last stable reading of each), the sum of squared deviations from
     /// their mean (N^2) and its degrees of freedom.
@@ -129,6 +133,8 @@ impl Score {
         }
         self.statuses.extend(&o.statuses);
         self.runs += o.runs;
+        self.z_sum += o.z_sum;
+        self.z_sq += o.z_sq;
         self.repeat_ss_n2 += o.repeat_ss_n2;
         self.repeat_dof += o.repeat_dof;
         self.repeat_declared_n2 += o.repeat_declared_n2;
@@ -144,6 +150,17 @@ impl Score {
             let observed = self.repeat_ss_n2 / f64::from(self.repeat_dof);
             let declared = self.repeat_declared_n2 / f64::from(self.repeat_readings);
             (observed / declared).sqrt()
+        })
+    }
+
+    /// The standard deviation of the judged readings' z (1 for an honest
+    /// sigma whose readings scatter as independent ones; below 1 where
+    /// the sigma holds errors each run shares, which a run does not show).
+    pub fn z_sd(&self) -> Option<f64> {
+        (self.judged >= 2).then(|| {
+            let n = self.judged as f64;
+            let m = self.z_sum / n;
+            (self.z_sq / n - m * m).max(0.0).sqrt()
         })
     }
 
@@ -540,6 +557,10 @@ fn judge(
     if judged {
         score.judged += 1;
         let z = (p2 - s.truth.p2_n) / sigma;
+        if z.is_finite() {
+            score.z_sum += z;
+            score.z_sq += z * z;
+        }
         let z = if z.is_finite() {
             z.abs()
         } else {

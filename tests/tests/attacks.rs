@@ -206,8 +206,9 @@ fn frames_of_another_version_and_malformed_payloads_are_answered() {
         enc.push(0);
         enc
     };
-    // Version 2 Identify, seq 0x0107.
-    let f = raw(&mut app, &frame(&[2, 0x01, 0x07, 0x01]));
+    // Version 1 (an older host's) Identify, seq 0x0107.
+    let v = elastica_proto::VERSION;
+    let f = raw(&mut app, &frame(&[v - 1, 0x01, 0x07, 0x01]));
     assert_eq!(f.len(), 1);
     assert_eq!(
         (f[0].seq, f[0].msg),
@@ -221,8 +222,8 @@ fn frames_of_another_version_and_malformed_payloads_are_answered() {
     );
     // GetConfig with two payload bytes instead of one; StreamStart with raw = 7.
     for (body, kind) in [
-        (vec![1u8, 0x02, 0x09, 0x00, 5, 6], 0x02),
-        (vec![1u8, 0x06, 0x0A, 0x00, 10, 0, 7], 0x06),
+        (vec![v, 0x02, 0x09, 0x00, 5, 6], 0x02),
+        (vec![v, 0x06, 0x0A, 0x00, 10, 0, 7], 0x06),
     ] {
         let f = raw(&mut app, &frame(&body));
         assert_eq!(f.len(), 1, "{body:?}");
@@ -237,7 +238,7 @@ fn frames_of_another_version_and_malformed_payloads_are_answered() {
     }
     // Garbage and a CRC error: no reply, counted.
     assert!(raw(&mut app, b"\x00garbage\x00").is_empty());
-    let mut bad = frame(&[1, 0x01, 0, 0]);
+    let mut bad = frame(&[v, 0x01, 0, 0]);
     bad[2] ^= 0x40;
     assert!(raw(&mut app, &bad).is_empty());
     match only(ask(&mut app, 1, Message::LinkStats)) {

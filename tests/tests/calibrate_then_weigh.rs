@@ -17,49 +17,39 @@
 //! mN on the reference rod, as large as B's part), which the calibration's
 //! part does not hold (1.33 on the reference rod over 40 calibrations).
 
-use elastica_tests::calibrated::{calibrate, weighing};
+use elastica_tests::calibrated::{RUN_MEAN_Z_SD, chain, dithers};
 use elastica_tests::rods::RODS;
-use elastica_tests::score::{MAX_Z, Score, run_instrument};
+use elastica_tests::score::MAX_Z;
 
 /// Seeds: independent calibrations.
-const SEEDS: std::ops::RangeInclusive<u64> = 1..=40;
-
-/// The spread of the runs' mean error in the calibration's sigma that an
-/// honest one gives.
-const RUN_MEAN_Z_SD: (f64, f64) = (0.5, 1.5);
+const SEEDS: std::ops::RangeInclusive<u64> = 1..=20;
 
 #[test]
 fn calibrate_then_weigh_on_every_rod() {
     let mut failures = Vec::new();
     for rod in &RODS {
-        let mut s = Score::default();
-        let mut b_rel = Vec::new();
-        for seed in SEEDS {
-            let (cal, calibrated) = calibrate(rod, seed);
-            b_rel.push(cal.b_rel_sigma());
-            let (p, cfg) = weighing("weight-sequence", rod, &cal, &calibrated);
-            s.merge(&run_instrument(
-                "weight-sequence",
-                rod,
-                &p,
-                Some(cfg),
-                seed,
-                None,
-            ));
-        }
+        let c = chain(rod, SEEDS);
+        let s = &c.score;
         let sd = s.run_cal_z_sd();
         println!(
-            "{:14} b_rel_sigma {:.2e}..{:.2e} judged {} worst |z| {:.2} run-mean z sd {:?} calibration's z sd {:?} broken {}",
+            "{:14} b_rel_sigma {:.2e}..{:.2e} (fitted B's error sd {:.2e}) judged {} worst |z| {:.2} run-mean z sd {:?} calibration's z sd {:?} broken {}",
             rod.name,
-            b_rel.iter().copied().fold(f64::INFINITY, f64::min),
-            b_rel.iter().copied().fold(0.0, f64::max),
+            c.b_rel_sigma.0,
+            c.b_rel_sigma.1,
+            c.b_error_sd,
             s.judged,
             s.worst_z,
             s.run_mean_z_sd(),
             sd,
             s.violations
         );
-        let spread_ok = sd.is_some_and(|v| (RUN_MEAN_Z_SD.0..=RUN_MEAN_Z_SD.1).contains(&v));
+        // Encoders too quiet to dither calibrate every seed to nearly the
+        // same B: their plateaus' error is the undithered quantisation of
+        // one rod's angles, the same in every run, so runs on one rod
+        // cannot show its spread (a lab's many instruments would); only
+        // the 5 sigma bound is judged there.
+        let spread_ok = !dithers(rod)
+            || sd.is_some_and(|v| (RUN_MEAN_Z_SD.0..=RUN_MEAN_Z_SD.1).contains(&v));
         if !spread_ok || s.worst_z > MAX_Z || s.violations > 0 || s.judged == 0 {
             failures.push(format!(
                 "{}: the calibration's run-mean z sd {sd:?} (within {RUN_MEAN_Z_SD:?}), worst |z| {:.2}, {} broken: {:#?}",

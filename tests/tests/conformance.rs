@@ -40,6 +40,10 @@ fn conforms(name: &str) {
             s.violations,
             s.repeat_ratio()
         );
+        if let Some(why) = elastica_tests::rods::undetectable(name, rod.name) {
+            println!("{name:18} {:14} not judged: {why}", rod.name);
+            continue;
+        }
         if !s.passes() {
             failures.push(format!(
                 "{name} on {}: {} broken rules, {} plateaus late, {} never stable unexpectedly (plateaus {:?}), {:.4} within 3 sigma (at least {WITHIN_3_SIGMA}), repeatability observed/declared {:?} (within {REPEAT_RATIO:?}); {:#?}",

@@ -25,7 +25,7 @@ fn full_session_with_reboot() {
             protocol,
             device_id,
             ..
-        } => assert_eq!((protocol, device_id), (1, 0xE1A5)),
+        } => assert_eq!((protocol, device_id), (elastica_proto::VERSION, 0xE1A5)),
         m => panic!("{m:?}"),
     }
     // Configure: the scale interval.

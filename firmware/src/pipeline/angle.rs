@@ -93,6 +93,14 @@ impl AngleModel {
     pub fn stuck_run(&self) -> u32 {
         self.stuck_run
     }
+
+    /// Identical codes in a row after which the reading is no longer
+    /// stable (half [`AngleModel::stuck_run`], at least 4): a frozen
+    /// encoder's weight is held off after this many readings, whatever the
+    /// load does meanwhile.
+    pub fn hold_off_run(&self) -> u32 {
+        (self.stuck_run / 2).max(4)
+    }
 }
 
 /// A candidate step: readings beyond the gate that agree.
@@ -304,7 +312,7 @@ impl AngleTrack {
     /// run that means a frozen encoder (a healthy one does that once in
     /// 30,000 runs; a frozen one would pull the filter to its one code).
     pub fn pending(&self, m: &AngleModel) -> bool {
-        self.pending.is_some() || self.run >= (m.stuck_run / 2).max(4)
+        self.pending.is_some() || self.run >= m.hold_off_run()
     }
 
     /// Since when (ms) the filter has averaged readings of an unchanged

@@ -51,6 +51,8 @@ pub struct LengthTrack {
     mean: f64,
     last_ms: u32,
     changed_ms: u32,
+    /// When the count last changed at all (a dither too).
+    stepped_ms: u32,
     last_invalid: Option<u32>,
     hold: GlitchHold,
     /// When the encoder last became quiet after glitches.
@@ -67,6 +69,7 @@ impl LengthTrack {
             mean: 0.0,
             last_ms: 0,
             changed_ms: 0,
+            stepped_ms: 0,
             last_invalid: None,
             hold: GlitchHold::new(),
             quiet_ms: 0,
@@ -124,6 +127,9 @@ impl LengthTrack {
                 self.mean = f64::from(count);
             }
         }
+        if self.last_count != Some(count) {
+            self.stepped_ms = t_ms;
+        }
         self.last_ms = t_ms;
         let moving = self.last_count.is_some() && self.moving(t_ms);
         self.last_count = Some(count);
@@ -151,6 +157,12 @@ impl LengthTrack {
     /// Whether the rod slides at `t_ms`.
     pub fn moving(&self, t_ms: u32) -> bool {
         t_ms.wrapping_sub(self.changed_ms) < MOTION_MS
+    }
+
+    /// How long (ms) the count has not changed at all, not even by the one
+    /// count of a dither: what referencing it at a stop needs.
+    pub fn still_ms(&self, t_ms: u32) -> u32 {
+        t_ms.wrapping_sub(self.stepped_ms)
     }
 
     /// Since when (ms) the count has stood still on a quiet encoder.

@@ -47,6 +47,33 @@ fn nearest_keys(name: &str) -> Vec<&'static str> {
     scored.into_iter().take(3).map(|(_, n)| n).collect()
 }
 
+/// The warnings a configuration deserves though it is valid (the
+/// firmware's `Config::warnings`), in words: those `new` has and `now`
+/// has not.
+pub fn config_warnings(now: &Config, new: &Config) -> Vec<String> {
+    use elastica_firmware::pipeline::config::Warning;
+    let had: Vec<Warning> = now.warnings().collect();
+    new.warnings()
+        .filter(|w| !had.contains(w))
+        .map(|w| match w {
+            Warning::FrozenCheckSlow {
+                tip,
+                readings,
+                noise_codes,
+            } => {
+                let after = if readings == u32::MAX {
+                    "never".to_string()
+                } else {
+                    format!("only after {readings} identical readings")
+                };
+                format!(
+                    "warning: {tip}_noise_rad is {noise_codes:.2} code of its encoder: too little to tell a frozen encoder from a still one by its codes (a healthy one repeats a code for long), so a frozen {tip} encoder shows {after}; the encoder's own error flag and diagnostics (read by the board) are then what catch it (METROLOGY.md, frozen encoders)"
+                )
+            }
+        })
+        .collect()
+}
+
 /// The warning for a local gravity that is not the one the calibration
 /// weighed its masses at (`None` when they agree or none is recorded).
 pub fn gravity_warning(now: &Config, new: &Config) -> Option<String> {
@@ -209,6 +236,9 @@ fn set(a: &ConfigSetArgs) -> Result<Report, CliError> {
     if let Some(w) = gravity_warning(&now, &new) {
         eprintln!("{w}");
     }
+    for w in config_warnings(&now, &new) {
+        eprintln!("{w}");
+    }
     // Whether a zero or tare is in force that this key would clear.
     let had_zero_tare = k.clears_zero_tare && zero_or_tare_in_force(&mut link);
     let applied = match link.request(Message::SetConfig { key: k.id, value }, TIMEOUT) {
@@ -353,6 +383,9 @@ fn push(a: &ConfigFileArgs) -> Result<Report, CliError> {
     if let Some(w) = gravity_warning(&now, &new) {
         eprintln!("{w}");
     }
+    for w in config_warnings(&now, &new) {
+        eprintln!("{w}");
+    }
     let clears = !now.keeps_zero_tare(&new);
     let had_zero_tare = clears && zero_or_tare_in_force(&mut link);
     commit(&mut link, &values)?;
@@ -415,6 +448,17 @@ mod tests {
             e.contains("did you mean \"capacity_n\"") || e.contains("did you mean capacity_n"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_tip_encoder_too_quiet_for_the_frozen_check_is_warned_of() {
+        let now = Config::default();
+        let mut new = now;
+        new.psie.noise_rad = 0.1 * elastica_firmware::pipeline::config::code_rad(new.psie.bits);
+        let w = config_warnings(&now, &new);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("warning: psie_noise_rad is 0.10 code"), "{}", w[0]);
+        assert!(config_warnings(&new, &new).is_empty(), "said once, when it comes");
     }
 
     #[test]

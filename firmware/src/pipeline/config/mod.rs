@@ -7,7 +7,7 @@
 
 mod validate;
 
-pub use validate::{MAX_TABLE_FLEXIBILITY, MIN_INTERVALS};
+pub use validate::{FROZEN_CHECK_MAX_READINGS, MAX_TABLE_FLEXIBILITY, MIN_INTERVALS, Warning};
 
 use elastica_proto::config_key::{self as key, KEYS};
 use elastica_proto::unit::Unit;

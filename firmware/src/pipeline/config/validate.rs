@@ -15,7 +15,46 @@ pub const MIN_INTERVALS: f64 = 100.0;
 /// end, `MIN_FLEXIBILITY`).
 pub const MAX_TABLE_FLEXIBILITY: f64 = 1e4;
 
+/// Readings of one code in a row beyond which a frozen tip encoder is
+/// told too late to trust its codes alone: at 100 Hz, a second.
+pub const FROZEN_CHECK_MAX_READINGS: u32 = 100;
+
+/// What a valid configuration still deserves a word about.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Warning {
+    /// A tip encoder's declared noise is too small for the frozen-code
+    /// check: a healthy one can repeat a code longer than
+    /// [`FROZEN_CHECK_MAX_READINGS`], so a frozen one shows only after
+    /// `readings` identical codes (`u32::MAX`: never). Its own error flag
+    /// and diagnostics, read by the board, are then what tells it.
+    FrozenCheckSlow {
+        /// The encoder's key prefix: `psi0` or `psie`.
+        tip: &'static str,
+        /// Identical readings after which stability is held off.
+        readings: u32,
+        /// The declared noise in codes.
+        noise_codes: f64,
+    },
+}
+
 impl Config {
+    /// The warnings of a configuration that validates: a tip encoder too
+    /// quiet for the frozen-code check ([`Warning::FrozenCheckSlow`]).
+    pub fn warnings(&self) -> impl Iterator<Item = Warning> + use<> {
+        let check = |tip: &'static str, cal: &super::AngleCal| {
+            let m = crate::pipeline::angle::AngleModel::new(*cal, 0.0, 4.0, 1.0);
+            let readings = m.hold_off_run();
+            (readings > FROZEN_CHECK_MAX_READINGS).then(|| Warning::FrozenCheckSlow {
+                tip,
+                readings,
+                noise_codes: cal.noise_rad / super::code_rad(cal.bits),
+            })
+        };
+        [check("psi0", &self.psi0), check("psie", &self.psie)]
+            .into_iter()
+            .flatten()
+    }
+
     /// Checks every value against its domain, once for every path: each
     /// configuration key against its range in
     /// `elastica_proto::config_key`, the scale through core's `Scale`
@@ -81,6 +120,27 @@ impl Config {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tip_encoder_too_quiet_for_the_frozen_check_is_said() {
+        let mut c = Config::default();
+        assert_eq!(c.warnings().count(), 0, "the default encoders dither");
+        // 0.1 code of noise at 14 bits: a run of millions of one code is
+        // healthy; 0.25 code: hundreds.
+        c.psie.bits = 14;
+        c.psie.noise_rad = 0.1 * super::super::code_rad(14);
+        let mut w = c.warnings();
+        let first = w.next();
+        assert!(
+            matches!(first, Some(Warning::FrozenCheckSlow { tip: "psie", readings, .. }) if readings > 1_000_000),
+            "{first:?}"
+        );
+        assert_eq!(w.next(), None);
+        c.psie.noise_rad = 0.25 * super::super::code_rad(14);
+        assert!(matches!(c.warnings().next(), Some(Warning::FrozenCheckSlow { readings: 150..=300, .. })));
+        c.psie.noise_rad = 0.5 * super::super::code_rad(14);
+        assert_eq!(c.warnings().count(), 0);
+    }
 
     #[test]
     fn refuses_every_value_out_of_its_domain() {

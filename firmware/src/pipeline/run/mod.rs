@@ -436,7 +436,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         // referenced there (not while the rod passes the switch's travel on
         // its way in or out, nor on a noisy sample).
         let moving = st.length.moving(t_ms);
-        home_switch(st, raw.home_switch, moving);
+        home_switch(st, raw.home_switch, moving, t_ms);
         let moving = st.length.moving(t_ms);
         let mut dirty = st.weighing.is_none();
         if let Some(s) = raw.psi0 {

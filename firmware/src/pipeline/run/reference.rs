@@ -187,13 +187,17 @@ pub const HOME_SWITCH_SAMPLES: u16 = 20;
 /// the count at the stop; while the length is referenced, only when it
 /// reads the rod near that stop (within twice the end margin and 8
 /// counts), so that a stray closure elsewhere moves nothing.
-pub(super) fn home_switch(st: &mut State, closed: bool, moving: bool) {
+pub(super) fn home_switch(st: &mut State, closed: bool, moving: bool, t_ms: u32) {
     st.switch_run = if closed {
         st.switch_run.saturating_add(1)
     } else {
         0
     };
-    if st.switch_run < HOME_SWITCH_SAMPLES || st.cfg.homing == 0 || moving {
+    // At rest against the stop: the count has not moved at all for as
+    // long as the switch has been closed (a count still creeping toward
+    // the stop is not yet there).
+    let settled = st.length.still_ms(t_ms) >= u32::from(HOME_SWITCH_SAMPLES);
+    if st.switch_run < HOME_SWITCH_SAMPLES || st.cfg.homing == 0 || moving || !settled {
         return;
     }
     let stop = home_stop(st.cfg.homing);
