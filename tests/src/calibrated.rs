@@ -155,7 +155,8 @@ pub fn chain(rod: &RodSet, seeds: impl IntoIterator<Item = u64>) -> Chain {
     }
     let n = errors.len() as f64;
     let m = errors.iter().sum::<f64>() / n;
-    c.b_error_sd = (errors.iter().map(|e| (e - m) * (e - m)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+    c.b_error_sd =
+        (errors.iter().map(|e| (e - m) * (e - m)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
     c
 }
 

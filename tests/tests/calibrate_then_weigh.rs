@@ -48,8 +48,8 @@ fn calibrate_then_weigh_on_every_rod() {
         // one rod's angles, the same in every run, so runs on one rod
         // cannot show its spread (a lab's many instruments would); only
         // the 5 sigma bound is judged there.
-        let spread_ok = !dithers(rod)
-            || sd.is_some_and(|v| (RUN_MEAN_Z_SD.0..=RUN_MEAN_Z_SD.1).contains(&v));
+        let spread_ok =
+            !dithers(rod) || sd.is_some_and(|v| (RUN_MEAN_Z_SD.0..=RUN_MEAN_Z_SD.1).contains(&v));
         if !spread_ok || s.worst_z > MAX_Z || s.violations > 0 || s.judged == 0 {
             failures.push(format!(
                 "{}: the calibration's run-mean z sd {sd:?} (within {RUN_MEAN_Z_SD:?}), worst |z| {:.2}, {} broken: {:#?}",

@@ -27,7 +27,7 @@ for _ in $(seq 20); do
     sleep 0.5
 done
 grep -q '"device_id":"000000000e1a5386"' <<<"$id" || fail "identify: $id"
-grep -q '"protocol":1' <<<"$id" || fail "protocol: $id"
+grep -q '"protocol":2' <<<"$id" || fail "protocol: $id"
 
 # Readings through the weighing scenario the board runs (weight-sequence,
 # seed 1): 60 at 5 Hz, none dropped, and every stable reading taken once

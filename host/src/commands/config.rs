@@ -457,8 +457,15 @@ mod tests {
         new.psie.noise_rad = 0.1 * elastica_firmware::pipeline::config::code_rad(new.psie.bits);
         let w = config_warnings(&now, &new);
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].starts_with("warning: psie_noise_rad is 0.10 code"), "{}", w[0]);
-        assert!(config_warnings(&new, &new).is_empty(), "said once, when it comes");
+        assert!(
+            w[0].starts_with("warning: psie_noise_rad is 0.10 code"),
+            "{}",
+            w[0]
+        );
+        assert!(
+            config_warnings(&new, &new).is_empty(),
+            "said once, when it comes"
+        );
     }
 
     #[test]

@@ -6,12 +6,11 @@
 //! ```
 
 use elastica_tests::board::run_board;
-use elastica_tests::rods::{Counter, RODS};
 use elastica_tests::calibrated::{RUN_MEAN_Z_SD, chain, dithers};
 use elastica_tests::rods::UNDETECTABLE;
+use elastica_tests::rods::{Counter, RODS};
 use elastica_tests::score::{
-    MAX_Z, NEVER_STABLE_BY_DESIGN, REPEAT_RATIO, SETTLE_S, STEADY, TIME_TO_STABLE_S,
-    WITHIN_3_SIGMA,
+    MAX_Z, NEVER_STABLE_BY_DESIGN, REPEAT_RATIO, SETTLE_S, STEADY, TIME_TO_STABLE_S, WITHIN_3_SIGMA,
 };
 use std::fmt::Write;
 
@@ -66,7 +65,8 @@ fn main() {
         s.worst_z <= MAX_Z
             && s.violations == 0
             && (!dithers(r)
-                || s.run_cal_z_sd().is_some_and(|v| (RUN_MEAN_Z_SD.0..=RUN_MEAN_Z_SD.1).contains(&v)))
+                || s.run_cal_z_sd()
+                    .is_some_and(|v| (RUN_MEAN_Z_SD.0..=RUN_MEAN_Z_SD.1).contains(&v)))
     });
     let mut chain_table = String::from(
         "| rod | b_rel_sigma of the calibrations | fitted B's error, sd | judged | worst abs(z) | run-mean z sd | run-mean error in the calibration's sigma, sd | verdict |\n|---|---:|---:|---:|---:|---:|---:|---|\n",
@@ -76,7 +76,8 @@ fn main() {
         let fmt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2}"));
         let ok = s.worst_z <= MAX_Z
             && s.violations == 0
-            && s.run_cal_z_sd().is_some_and(|v| (RUN_MEAN_Z_SD.0..=RUN_MEAN_Z_SD.1).contains(&v));
+            && s.run_cal_z_sd()
+                .is_some_and(|v| (RUN_MEAN_Z_SD.0..=RUN_MEAN_Z_SD.1).contains(&v));
         let verdict = match (ok, dithers(r)) {
             (true, _) => "pass",
             (false, false) if s.worst_z <= MAX_Z && s.violations == 0 => {
@@ -134,7 +135,7 @@ firmware pipeline as a board runs it, every reading scored against the
 simulator's truth. Measured {date} on commit `{commit}` in {secs:.0} s; every
 row {verdict}.
 
-Reproduce (a minute in release mode):
+Reproduce (a few minutes in release mode):
 
 ```
 cargo run --release -p elastica-tests --bin scoreboard -- --seeds {n} --out METROLOGY.md
@@ -178,11 +179,7 @@ unchanged for {settle} ms:
 ",
         rods = RODS.len(),
         secs = started.elapsed().as_secs_f64(),
-        verdict = if passes {
-            "passes"
-        } else {
-            "does NOT pass"
-        },
+        verdict = if passes { "passes" } else { "does NOT pass" },
         settle = SETTLE_S * 1e3,
         max_z = MAX_Z,
         within = WITHIN_3_SIGMA * 100.0,
@@ -208,7 +205,7 @@ calibrated exactly (`sim_source::config_for`), with B known to
 `b_rel_sigma` = 5e-4 (the temperature-drift scenario's B falls 7.5e-4 over
 its minute). {polled}
 
-## After: the pipeline of firmware 0.3
+## After: the pipeline of firmware 0.5
 
 {table}
 The time to stable is from the load's arrival (or the knock) to the first
@@ -265,7 +262,7 @@ times larger where B's uncertainty dominates, is not it.
 The column *z sd* is the standard deviation of the judged readings' z: at
 most 1, and well below it where the sigma holds errors every reading of a
 run shares (the calibration's, the count's cell), which one run cannot
-show. That is why the calibration's part is judged over many calibrations:
+show. That is why the calibration's part is judged over many calibrations.
 
 ## Calibrate, then weigh
 
@@ -288,15 +285,18 @@ What the numbers say:
   the calibrations against the fitted B's error sd. Before this round the
   plateaus' sigma counted the rows as a tenth independent and added a
   code's quantisation to readings that dither it: B's sigma was three
-  times too wide, and the fixed 5e-4 of `b_rel_sigma` twenty times.
+  times too wide. And with the fixed 5e-4 of `b_rel_sigma` and the
+  offsets' errors taken as independent of B's, the calibration's part of
+  sigma was some twenty times what the weights shared (run means spread
+  by 0.05 of it).
 * B's error and the right-tip offset's are strongly correlated (the fit
   trades one for the other); at the calibration's loads they cancel. The
   pipeline carries them with their correlations (keys 42 to 44), so the
   calibration's part of sigma is what the weights actually share.
 * The run-mean z of the combined sigma spreads by less than 0.5: that
   sigma also holds each reading's own noise, which a run averages away.
-  The issue asked for 0.5 to 1.2 on it; that would need a sigma narrower
-  than each reading's noise. Judged instead is the mean error in the
+  A spread of 0.5 to 1.2 there would need a sigma narrower than each
+  reading's noise. Judged instead is the mean error in the
   calibration's sigma, within 0.5 to 1.5: above 1 by the count's cell,
   which readings share while the rod rests at one length for several loads.
 * Encoders too quiet to dither (quiet-encoders) calibrate every seed of one
@@ -322,10 +322,10 @@ A frozen tip encoder repeats its last code. The pipeline tells it two ways:
 What cannot be told: a frozen encoder that flags nothing, with noise too
 small to move its code. With 0.1 code of noise a healthy encoder at a
 code's centre repeats its code for millions of readings, so its codes say
-nothing; the weight placed on it reads as the old one, stable (the
-quiet-encoders row of stuck-sensor, shown and not judged: {undetectable}).
+nothing; the weight placed on it reads as the old one, stable (shown and
+not judged: {undetectable}).
 Where the declared noise makes that run longer than
-{frozen_max} readings (a second at 100 Hz; about 0.35 code and less), `elastica config
+{frozen_max} readings (a second at 100 Hz; 0.3 code of noise and less), `elastica config
 set` and `config push` say so (`Config::warnings`): only the encoder's own
 flag and diagnostics can then catch a freeze, so such an encoder needs a
 board that reads them (the Black Pill image does). No status bit says it:
@@ -393,7 +393,7 @@ What moved, from before to after:
         chain_table = chain_table,
         undetectable = UNDETECTABLE
             .iter()
-            .map(|u| format!("{} on {}: {}", u.0, u.1, u.2))
+            .map(|u| format!("{} on {}, {}", u.0, u.1, u.2))
             .collect::<Vec<_>>()
             .join("; "),
         frozen_max = elastica_firmware::pipeline::config::FROZEN_CHECK_MAX_READINGS,

@@ -137,7 +137,13 @@ mod tests {
         );
         assert_eq!(w.next(), None);
         c.psie.noise_rad = 0.25 * super::super::code_rad(14);
-        assert!(matches!(c.warnings().next(), Some(Warning::FrozenCheckSlow { readings: 150..=300, .. })));
+        assert!(matches!(
+            c.warnings().next(),
+            Some(Warning::FrozenCheckSlow {
+                readings: 150..=300,
+                ..
+            })
+        ));
         c.psie.noise_rad = 0.5 * super::super::code_rad(14);
         assert_eq!(c.warnings().count(), 0);
     }
