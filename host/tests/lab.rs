@@ -114,6 +114,13 @@ fn the_routine_test_runs_unattended_and_its_figures_match_the_truth() {
     );
     let sigma = repeats.iter().map(|r| r.1).sum::<f64>() / repeats.len() as f64;
     assert!(s > 0.005 && s < sigma, "s {s} g, sigma {sigma} g");
+    // The declared repeatability is what s is expected to be: of its size
+    // (ten weighings: s within a factor of two of it), far below sigma.
+    let declared = num(&j, "repeatability_declared_g");
+    assert!(
+        s / declared > 0.5 && s / declared < 2.0 && declared < 0.5 * sigma,
+        "s {s} g, declared {declared} g, sigma {sigma} g"
+    );
     assert!((mean - truth_g).abs() <= 3.0 * sigma, "the mean {mean} g");
     // The minimum weight: 2000 s, s at least 0.41 d.
     assert_eq!(num(&j, "min_weight_g"), 2000.0 * s.max(0.41 * d), "{j}");

@@ -45,6 +45,10 @@ pub struct AngleModel {
     /// Variance no averaging removes (rad^2): the offset's calibration
     /// and the undithered quantisation.
     var_systematic: f64,
+    /// The share of a reading's variance that changes from reading to
+    /// reading: the noise, and the part of the quantisation it dithers
+    /// (all of it with a code of noise; a third with 0.1 code).
+    random_share: f32,
 
     /// Identical codes in a row that mean a frozen encoder.
     stuck_run: u32,
@@ -82,6 +86,11 @@ impl AngleModel {
             lo,
             hi,
             var_reading: (n * n + q * q / 12.0) as f32,
+            random_share: if n > 0.0 {
+                ((n * n + q * q / 12.0 * (1.0 - dither * dither)) / (n * n + q * q / 12.0)) as f32
+            } else {
+                0.0
+            },
             var_systematic: cal.offset_sigma_rad * cal.offset_sigma_rad + residual,
             stuck_run,
             per_ms: (1e-3 / filter_s) as f32,
@@ -323,14 +332,16 @@ impl AngleTrack {
 
     /// The part of [`AngleTrack::reading`]'s sigma that repeated
     /// weighings of one load scatter by (rad): the filter's own, from the
-    /// readings' noise. What no averaging removes (the offset's
-    /// calibration, the quantisation the noise is too small to dither)
-    /// is the same at each weighing while the angle is.
+    /// readings' noise and the quantisation it dithers. What no averaging
+    /// removes (the offset's calibration, the quantisation the noise is
+    /// too small to dither) is the same at each weighing while the angle
+    /// is.
     pub fn repeat_sigma(&self, m: &AngleModel) -> Option<f64> {
         if self.fault(m) {
             return None;
         }
-        self.filter.map(|f| libm::sqrt(f64::from(f.var)))
+        self.filter
+            .map(|f| libm::sqrt(f64::from(f.var * m.random_share)))
     }
 
     /// The filtered angle and its honest standard deviation, unless the
@@ -456,6 +467,25 @@ mod tests {
         assert!(t.since_ms() > since, "the filter restarted");
         let r = t.reading(&m).unwrap();
         assert!((r.value - 2.0006).abs() < 3.0 * r.sigma + 1e-5, "{r:?}");
+    }
+
+    #[test]
+    fn the_repeatability_is_the_share_of_the_variance_that_scatters() {
+        // A code of noise dithers the whole quantisation: all of the
+        // filter's variance scatters. A tenth of a code dithers a third of
+        // it (q^2/12 (1 - exp(-4 pi^2 0.01)), with the noise's 0.01 q^2).
+        for (noise_codes, share) in [(1.0, 1.0), (0.1, 0.40)] {
+            let m = model(14, noise_codes * code_rad(14));
+            let mut t = AngleTrack::new();
+            for i in 0..50 {
+                t.update(4000 + (i % 2) as u16, true, 10 * i, false, &m);
+            }
+            let f = t.filter.unwrap();
+            let r = t.repeat_sigma(&m).unwrap();
+            let got = r * r / f64::from(f.var);
+            assert!((got - share).abs() < 0.02, "{noise_codes} code: {got}");
+            assert!(r <= t.reading(&m).unwrap().sigma);
+        }
     }
 
     #[test]

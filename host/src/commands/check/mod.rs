@@ -129,6 +129,9 @@ pub struct Findings {
     pub accuracy: Vec<(f64, f64, f64, bool)>,
     /// The largest emptied-pan reading's magnitude (unit).
     pub worst_zero_return: f64,
+    /// The repeatability the instrument declared for the repeatability
+    /// readings, their root mean square (unit): what s is expected to be.
+    pub declared_repeat: Option<f64>,
 }
 
 impl Findings {
@@ -177,6 +180,7 @@ pub fn findings(r: &Routine, a: &Plan, shown: &Shown, capacity_n: f64) -> Findin
         repeat_pass,
         accuracy,
         worst_zero_return,
+        declared_repeat: None,
     }
 }
 
@@ -312,6 +316,8 @@ pub fn run(a: &CheckArgs) -> Result<Report, CliError> {
     );
     let tty = std::io::stderr().is_terminal();
     let mut log: Vec<Logged> = Vec::new();
+    // The declared repeatability (N) of each repeatability reading taken.
+    let mut declared: Vec<f64> = Vec::new();
     let mut asked: Option<(usize, f64)> = None;
     while let Some(step) = r.step() {
         let f = link.next_frame(TIMEOUT)?;
@@ -319,7 +325,8 @@ pub fn run(a: &CheckArgs) -> Result<Report, CliError> {
             continue;
         };
         let t_s = m.t_ms as f64 / 1000.0;
-        let weight = crate::reading::weighed(&m).map(|w| (w.net_n, w.sigma_n));
+        let weighed = crate::reading::weighed(&m);
+        let weight = weighed.map(|w| (w.net_n, w.sigma_n));
         let stable = m.status & status::STABLE != 0;
         log.push(Logged {
             t_s,
@@ -382,13 +389,26 @@ pub fn run(a: &CheckArgs) -> Result<Report, CliError> {
                 if tty {
                     eprintln!();
                 }
+                if let (
+                    routine::Step::Place {
+                        purpose: routine::Purpose::Repeat(_),
+                        ..
+                    },
+                    Some(w),
+                ) = (t.step, weighed)
+                {
+                    declared.push(w.repeat_sigma_n);
+                }
                 eprintln!("  read {} at {:.1} s", shown.with_unit(t.net_n), t.t_s);
             }
             None => {}
         }
     }
     let _ = link.request(Message::StreamStop, TIMEOUT);
-    let f = findings(&r, &p, &shown, capacity_n);
+    let mut f = findings(&r, &p, &shown, capacity_n);
+    f.declared_repeat = (!declared.is_empty()).then(|| {
+        shown.value((declared.iter().map(|d| d * d).sum::<f64>() / declared.len() as f64).sqrt())
+    });
     let files = report::write(&report::Inputs {
         dir: &a.out_dir,
         instrument: &instrument,
@@ -409,6 +429,9 @@ pub fn run(a: &CheckArgs) -> Result<Report, CliError> {
     rep.text("result", if f.pass() { "pass" } else { "fail" })
         .int("repeatability_n", f.repeat.len() as i64);
     stat(&mut rep, "repeatability_s", f.s);
+    if let Some(dr) = f.declared_repeat {
+        stat(&mut rep, "repeatability_declared", dr);
+    }
     stat(&mut rep, "min_weight", f.min_weight);
     rep.text("repeatability", if f.repeat_pass { "pass" } else { "fail" });
     for (i, (reading, err, tol, ok)) in f.accuracy.iter().enumerate() {

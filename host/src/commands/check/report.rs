@@ -312,6 +312,13 @@ fn markdown(i: &Inputs, stamp: &str, plot: &Path, csv: &Path) -> String {
     for (k, r) in f.repeat.iter().enumerate() {
         m.push_str(&format!("| {} | {} |\n", k + 1, v(*r)));
     }
+    if let Some(dr) = f.declared_repeat {
+        m.push_str(&format!(
+            "\nThe instrument declared a repeatability (type A, `repeat_sigma`) of {} for these readings: s is {:.2} times it.\n",
+            v(dr),
+            f.s / dr
+        ));
+    }
     let against = match p.smallest_net_n {
         Some(n) => format!("the smallest net weight to be weighed, {}", s.with_unit(n)),
         None => format!("a net weight up to Max ({})", s.with_unit(c.capacity_n)),
