@@ -113,7 +113,13 @@ impl LengthTrack {
                 let dt = f64::from(t_ms.wrapping_sub(self.last_ms).min(1000));
                 let k = (dt / DITHER_FILTER_MS).min(1.0);
                 let held = f64::from(self.last_count.unwrap_or(count));
-                self.mean += k * (held - self.mean);
+                if held != self.mean {
+                    self.mean += k * (held - self.mean);
+                    // Within a thousandth of a count: there.
+                    if (held - self.mean).abs() < 1e-3 {
+                        self.mean = held;
+                    }
+                }
                 // Settled most of a count away (a rod that crept one count
                 // and stays): it rests there now.
                 if (self.mean - f64::from(r)).abs() > 0.75 {

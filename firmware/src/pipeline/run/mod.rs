@@ -205,6 +205,19 @@ struct Sensed {
 struct Weighing {
     fit: Result<FrictionFit, Error>,
     uses_psi0: bool,
+    /// Its sigma's parts, worked out once per weighing.
+    sig: Option<Sigmas>,
+}
+
+/// A weighing's standard deviations, in parts (N^2, N).
+#[derive(Debug, Clone, Copy)]
+struct Sigmas {
+    /// The readings' own variance, once (the zero and tare take it again).
+    own_var: f64,
+    /// The calibration's variance, with its correlations.
+    cal_var: f64,
+    /// The repeatability (N).
+    repeat_n: Option<f64>,
 }
 
 /// The pipeline's state apart from its tables: what a configuration
@@ -415,7 +428,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             &st.cfg,
             st.d.over_n,
         );
-        self.settle(t_ms, c, &w.fit)
+        self.settle(t_ms, c, &w)
     }
 
     /// The sensors' tracks at one tick, and the sliding length's reference
@@ -454,8 +467,18 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         }
         let st = &mut self.st;
         let a = st.length.length().filter(|_| !st.length.fault());
-        dirty |= a != st.last_a;
-        st.last_a = a;
+        // Weigh again when the length has moved by a twentieth of a count
+        // since the last weighing (the mean count at rest glides after a
+        // one-count step or a dither: not a weighing every sample).
+        let q = 0.05 / st.cfg.quad.counts_per_m;
+        dirty |= match (a, st.last_a) {
+            (Some(x), Some(y)) => (x - y).abs() > q,
+            (None, None) => false,
+            _ => true,
+        };
+        if dirty {
+            st.last_a = a;
+        }
         Sensed {
             r0,
             re,
@@ -473,14 +496,18 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             // to the exact one, 3.5 M instructions).
             st.weighing = None;
         } else if s.dirty {
+            let fit = weigh(self.fit.borrow(), st, s.r0, s.re, s.a);
+            let sig = fit.as_ref().ok().map(|f| sigmas(st, f));
             st.weighing = Some(Weighing {
-                fit: weigh(self.fit.borrow(), st, s.r0, s.re, s.a),
+                fit,
                 uses_psi0: s.r0.is_some(),
+                sig,
             });
         }
         let w = st.weighing.unwrap_or(Weighing {
             fit: Err(Error::NoReadings),
             uses_psi0: false,
+            sig: None,
         });
         if w.uses_psi0 != st.uses_psi0 {
             st.uses_psi0 = w.uses_psi0;
@@ -491,32 +518,16 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
 
     /// The measurement from the classified weighing: the net weight and
     /// its sigma, stability over the window, zero tracking while stable.
-    fn settle(
-        &mut self,
-        t_ms: u32,
-        c: classify::Classified,
-        fit: &Result<FrictionFit, Error>,
-    ) -> Measurement {
+    fn settle(&mut self, t_ms: u32, c: classify::Classified, w: &Weighing) -> Measurement {
         let st = &mut self.st;
         let (mut status, gross) = (c.status, c.gross);
-        let fit = fit.as_ref().ok();
+        let fit = w.fit.as_ref().ok();
         st.last_gross = gross;
         let net = gross.map(|g| st.zt.net(g));
-        let sigmas = fit
-            .filter(|_| gross.is_some())
-            .map(|f| combined_sigma(&st.cfg, f, st.zt.sigmas()));
-        let sigma = sigmas.map(|s| s.0);
-        let repeat = fit.filter(|_| gross.is_some()).and_then(|f| {
-            let e = st.psie.repeat_sigma(&st.d.psie)?;
-            let l = if f.slopes.psi0_n_per_rad != 0.0 {
-                st.psi0.repeat_sigma(&st.d.psi0)?
-            } else {
-                0.0
-            };
-            // The count's quantisation is the same at each weighing while
-            // the rod rests at the same length (it does under one load).
-            Some(f.slopes.sigma_n(e, 0.0, l))
-        });
+        let sig = w.sig.filter(|_| gross.is_some());
+        let sigma = sig.map(|p| libm::sqrt(p.own_var * st.zt.sigmas() + p.cal_var));
+        let cal_sigma = sig.map(|p| libm::sqrt(p.cal_var));
+        let repeat = sig.and_then(|p| p.repeat_n);
         if net.is_none() {
             status.set(Status::NO_WEIGHT);
         }
@@ -572,7 +583,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             gross_n: gross,
             sigma_n: sigma,
             repeat_sigma_n: repeat.filter(|_| sigma.is_some()),
-            cal_sigma_n: sigmas.map(|s| s.1),
+            cal_sigma_n: cal_sigma,
             friction_n: fit
                 .filter(|f| f.dof > 0 && c.at_stop.is_none())
                 .map(|f| f.friction_n),
@@ -582,15 +593,37 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     }
 }
 
-/// The combined standard uncertainty of a weighing (N): the readings' own
-/// (noise, quantisation), counted `readings` times (the gross weight, the
-/// zero's and the tare's), and the calibration's once, with its
+/// The parts of a weighing's sigma: [`combined_sigma`]'s, and the
+/// repeatability (the readings' noise the filters averaged, through the
+/// fit's slopes; the count's quantisation is the same at each weighing
+/// while the rod rests at one length, as it does under one load).
+fn sigmas(st: &State, f: &FrictionFit) -> Sigmas {
+    let (own_var, cal_var) = combined_sigma(&st.cfg, f);
+    let repeat_n = st.psie.repeat_sigma(&st.d.psie).and_then(|e| {
+        let l = if f.slopes.psi0_n_per_rad != 0.0 {
+            st.psi0.repeat_sigma(&st.d.psi0)?
+        } else {
+            0.0
+        };
+        Some(f.slopes.sigma_n(e, 0.0, l))
+    });
+    Sigmas {
+        own_var,
+        cal_var,
+        repeat_n,
+    }
+}
+
+/// The combined standard uncertainty of a weighing, in parts: the
+/// readings' own (noise, quantisation), which the net weight counts once
+/// per reading it takes (the gross weight, the zero's and the tare's), and
+/// the calibration's once, with its
 /// correlations: B's relative error moves P2 by `P2 b_rel`, an offset's
 /// error moves it against the reading's slope, and the calibrate fit's
 /// correlations between them (an error of B and one of the right-tip
 /// offset that cancel at the calibration's loads) enter with their sign.
-/// Returns it with the calibration's part alone.
-fn combined_sigma(c: &Config, f: &FrictionFit, readings: f64) -> (f64, f64) {
+/// Returns the readings' own variance (once) and the calibration's (N^2).
+fn combined_sigma(c: &Config, f: &FrictionFit) -> (f64, f64) {
     let sl = &f.slopes;
     // The fit's sigma carries the offsets' calibration inside each
     // reading's: taken out here, and put back with the correlations.
@@ -603,6 +636,5 @@ fn combined_sigma(c: &Config, f: &FrictionFit, readings: f64) -> (f64, f64) {
     let [r_b0, r_be, r_0e] = c.cal_corr;
     // dP2 = b eps_B - e eps_e - l eps_0 for unit errors eps.
     let cal = b * b + e * e + l * l - 2.0 * b * e * r_be - 2.0 * b * l * r_b0 + 2.0 * e * l * r_0e;
-    let cal = cal.max(0.0);
-    (libm::sqrt(own * readings + cal), libm::sqrt(cal))
+    (own, cal.max(0.0))
 }
