@@ -71,23 +71,6 @@ fn json(url: &str) -> serde_json::Value {
     ureq::get(url).call().unwrap().into_json().unwrap()
 }
 
-/// Runs `elastica ARGS` while the clock runs on in 50 ms steps (a
-/// command that reads the stream needs readings to come), at most 30 s.
-fn during(dev: &mut Clocked, args: &[&str]) -> std::process::Output {
-    let mut child = bin()
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let until = dev.now() + 30.0;
-    assert!(
-        dev.run_while(&mut child, dev.now(), 0.05, until),
-        "{args:?} still runs"
-    );
-    child.wait_with_output().unwrap()
-}
-
 /// Runs the clock on from where it stands to `to_s` in 50 ms steps.
 fn run_clock(dev: &mut Clocked, to_s: f64) {
     let mut t = dev.now();
@@ -150,7 +133,7 @@ fn one_holder_of_the_port_many_clients() {
     // status through the gateway (its reading a moment later, while the
     // clock runs on for it).
     let port = dev.port.clone();
-    let st = during(&mut dev, &["status", "--port", &port, "--json"]);
+    let st = dev.during(&["status", "--port", &port, "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
     assert_eq!(v["zero_g"].as_f64().map(|z| z.round()), Some(612.0), "{v}");
     assert_eq!(v["tare_g"].as_f64().map(|z| z.round()), Some(20.0), "{v}");
@@ -217,21 +200,18 @@ fn calibrate_works_through_the_gateway() {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("calibration.toml");
     let port = dev.port.clone();
-    let o = during(
-        &mut dev,
-        &[
-            "calibrate",
-            "--port",
-            &port,
-            "--weights",
-            "0,1N,2N,5N",
-            "--pan",
-            "6N",
-            "--auto",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    let o = dev.during(&[
+        "calibrate",
+        "--port",
+        &port,
+        "--weights",
+        "0,1N,2N,5N",
+        "--pan",
+        "6N",
+        "--auto",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     let b: f64 = t

@@ -295,23 +295,48 @@ fn key_value(k: &elastica_proto::config_key::ConfigKey, value: f64) -> Response 
         .into_response()
 }
 
+/// Runs `work` (requests to the instrument, which block) off the async
+/// threads. Its error is the response a client gets: the instrument's
+/// failure as `failed` says (503 for a link that is gone, 400 for a value
+/// the host refused), the gateway's own failure as 500.
+async fn blocking<F>(failed: StatusCode, work: F) -> Result<Message, Response>
+where
+    F: FnOnce() -> Result<Message, crate::error::CliError> + Send + 'static,
+{
+    match tokio::task::spawn_blocking(work).await {
+        Ok(Ok(m)) => Ok(m),
+        Ok(Err(e)) => Err(refused(failed, e.kind, &e.message)),
+        Err(_) => Err(refused(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "gateway",
+            "failed",
+        )),
+    }
+}
+
+/// A reply that is none of those the request expects.
+fn unexpected(m: &Message) -> Response {
+    refused(
+        StatusCode::BAD_GATEWAY,
+        "device",
+        &format!("unexpected reply {m:?}"),
+    )
+}
+
 /// `GET /api/config/{key}`: one key's value.
 async fn config_get(State(inst): State<Arc<Instrument>>, Path(key): Path<String>) -> Response {
     let k = match crate::commands::config::key_of(&key) {
         Ok(k) => k,
         Err(e) => return refused(StatusCode::NOT_FOUND, e.kind, &e.message),
     };
-    let r =
-        tokio::task::spawn_blocking(move || inst.request(Message::GetConfig { key: k.id })).await;
+    let r = blocking(StatusCode::SERVICE_UNAVAILABLE, move || {
+        inst.request(Message::GetConfig { key: k.id })
+    })
+    .await;
     match r {
-        Ok(Ok(Message::ConfigValue { value, .. })) => key_value(&k, value),
-        Ok(Ok(m)) => refused(
-            StatusCode::BAD_GATEWAY,
-            "device",
-            &format!("unexpected reply {m:?}"),
-        ),
-        Ok(Err(e)) => refused(StatusCode::SERVICE_UNAVAILABLE, e.kind, &e.message),
-        Err(_) => refused(StatusCode::INTERNAL_SERVER_ERROR, "gateway", "failed"),
+        Ok(Message::ConfigValue { value, .. }) => key_value(&k, value),
+        Ok(m) => unexpected(&m),
+        Err(r) => r,
     }
 }
 
@@ -353,7 +378,7 @@ async fn config_set(
         Ok(v) => v,
         Err(e) => return refused(StatusCode::BAD_REQUEST, e.kind, &e.message),
     };
-    let r = tokio::task::spawn_blocking(move || {
+    let r = blocking(StatusCode::BAD_REQUEST, move || {
         // The whole configuration as it would be, checked first.
         let mut now = elastica_firmware::pipeline::Config::default();
         for key in elastica_proto::config_key::KEYS {
@@ -368,14 +393,13 @@ async fn config_set(
     })
     .await;
     match r {
-        Ok(Ok(Message::ConfigValue { value, .. })) => key_value(&k, value),
-        Ok(Ok(m)) => refused(
+        Ok(Message::ConfigValue { value, .. }) => key_value(&k, value),
+        Ok(m) => refused(
             StatusCode::CONFLICT,
             "refused",
             &crate::link::reply_error(k.name, m).message,
         ),
-        Ok(Err(e)) => refused(StatusCode::BAD_REQUEST, e.kind, &e.message),
-        Err(_) => refused(StatusCode::INTERNAL_SERVER_ERROR, "gateway", "failed"),
+        Err(r) => r,
     }
 }
 
@@ -395,20 +419,15 @@ async fn action(State(inst): State<Arc<Instrument>>, Path(action): Path<String>)
         }
     };
     let what = action.clone();
-    let r = tokio::task::spawn_blocking(move || inst.request(msg)).await;
+    let r = blocking(StatusCode::SERVICE_UNAVAILABLE, move || inst.request(msg)).await;
     match r {
-        Ok(Ok(Message::Ack { .. })) => Json(json!({"result": "ok"})).into_response(),
-        Ok(Ok(Message::Error { code, .. })) => refused(
+        Ok(Message::Ack { .. }) => Json(json!({"result": "ok"})).into_response(),
+        Ok(Message::Error { code, .. }) => refused(
             StatusCode::CONFLICT,
             "refused",
             &crate::display::state::refusal(&what, code),
         ),
-        Ok(Ok(m)) => refused(
-            StatusCode::BAD_GATEWAY,
-            "device",
-            &format!("unexpected reply {m:?}"),
-        ),
-        Ok(Err(e)) => refused(StatusCode::SERVICE_UNAVAILABLE, e.kind, &e.message),
-        Err(_) => refused(StatusCode::INTERNAL_SERVER_ERROR, "gateway", "failed"),
+        Ok(m) => unexpected(&m),
+        Err(r) => r,
     }
 }

@@ -239,13 +239,37 @@ impl Clocked {
     /// are the scenario's from `from_s` on, however slow the machine. Its
     /// output.
     pub fn client(&mut self, args: &[&str], from_s: f64, step_s: f64) -> std::process::Output {
+        self.run_command(args, Some(from_s), step_s)
+    }
+
+    /// Runs `elastica ARGS` while the clock runs on from where it stands
+    /// in 50 ms steps, at most 30 s on (a command whose requests, through a
+    /// gateway, need the device's time to move; no StreamStart awaited).
+    pub fn during(&mut self, args: &[&str]) -> std::process::Output {
+        self.run_command(args, None, 0.05)
+    }
+
+    /// `client` (awaiting the command's StreamStart, then from `from_s`)
+    /// or `during` (from now).
+    fn run_command(
+        &mut self,
+        args: &[&str],
+        from_s: Option<f64>,
+        step_s: f64,
+    ) -> std::process::Output {
         let mut child = bin()
             .args(args)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        self.wait_request(elastica_proto::kind::STREAM_START);
+        let from_s = match from_s {
+            Some(t) => {
+                self.wait_request(elastica_proto::kind::STREAM_START);
+                t
+            }
+            None => self.now(),
+        };
         assert!(
             self.run_while(&mut child, from_s, step_s, from_s + 30.0),
             "{args:?} still runs 30 s on"
