@@ -209,6 +209,21 @@ pub fn header_param(line: &str) -> Option<(&str, f64)> {
     Some((k.trim(), v.trim().parse().ok()?))
 }
 
+/// A trace's text in its three parts: the comment lines, the header line
+/// naming the columns (`None` when the text has none) and the rows.
+pub fn parts(
+    text: &str,
+) -> (
+    impl Iterator<Item = &str>,
+    Option<&str>,
+    impl Iterator<Item = &str>,
+) {
+    let comments = text.lines().take_while(|l| l.starts_with('#'));
+    let mut rest = text.lines().skip_while(|l| l.starts_with('#'));
+    let header = rest.next();
+    (comments, header, rest)
+}
+
 /// The simulated instrument a trace's comment lines record: the
 /// reference instrument ([`SimParams::default`]) with every parameter line
 /// set (the scenario's name, seed and duration are not parameters and are

@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use elastica_sim::trace::{
-    COLUMNS, Reader, TraceError, VERSION, params_of, write_header, write_row,
+    COLUMNS, Reader, TraceError, VERSION, params_of, parts, write_header, write_row,
 };
 use elastica_sim::{NAMES, Simulator, scenario};
 
@@ -147,10 +147,9 @@ fn a_trace_reads_back_as_written() {
         rows.iter().any(|r| r.quad_index.is_some()),
         "the rod passes the mark"
     );
-    let comments = out.lines().take_while(|l| l.starts_with('#'));
+    let (comments, header, lines) = parts(&out);
     assert_eq!(params_of(comments).unwrap(), sc.params);
-    let mut lines = out.lines().skip_while(|l| l.starts_with('#'));
-    let mut reader = Reader::new(lines.next().unwrap()).unwrap();
+    let mut reader = Reader::new(header.unwrap()).unwrap();
     assert!(reader.has_counter());
     for (r, l) in rows.iter().zip(lines) {
         let s = reader.row(l).unwrap();

@@ -4,7 +4,7 @@
 //! `scoreboard` binary (many seeds, the table in METROLOGY.md).
 
 use elastica_firmware::sim_source::{Counter, Replay};
-use elastica_sim::trace::params_of;
+use elastica_sim::trace::{params_of, parts};
 use elastica_tests::rods::RODS;
 use elastica_tests::score::{
     REPEAT_RATIO, Recording, Score, WITHIN_3_SIGMA, run_case, run_case_recorded,
@@ -64,13 +64,9 @@ fn conforms(name: &str) {
 /// The recorded trace, replayed as `elastica replay` does (the rod's
 /// counter), gives the live run's measurements bit for bit.
 fn replays_as_live(rec: &Recording, counter: Counter) -> Result<(), String> {
-    let mut lines = rec.trace.lines().peekable();
-    let mut comments = Vec::new();
-    while let Some(l) = lines.next_if(|l| l.starts_with('#')) {
-        comments.push(l);
-    }
+    let (comments, header, lines) = parts(&rec.trace);
     let params = params_of(comments).map_err(|e| format!("has a bad parameter {e:?}"))?;
-    let header = lines.next().ok_or("has no header line")?;
+    let header = header.ok_or("has no header line")?;
     let mut replay =
         Replay::new(header, &params, Some(counter)).map_err(|e| format!("cannot start: {e:?}"))?;
     let mut n = 0;

@@ -12,18 +12,14 @@ use crate::status_words::status_words;
 use crate::units::Shown;
 use elastica_firmware::pipeline::Status;
 use elastica_firmware::sim_source::{Counter, Replay, ReplayError};
-use elastica_sim::trace::params_of;
+use elastica_sim::trace::{params_of, parts};
 use std::io::Write;
 
 /// Runs the replay.
 pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
     let text = std::fs::read_to_string(&a.trace)
         .map_err(|e| CliError::invalid(format!("cannot read {}: {e}", a.trace.display())))?;
-    let mut lines = text.lines().peekable();
-    let mut comments = Vec::new();
-    while let Some(l) = lines.next_if(|l| l.starts_with('#')) {
-        comments.push(l);
-    }
+    let (comments, header, lines) = parts(&text);
     // The simulated instrument's parameters by name, calibrated exactly
     // (`sim_source::config_for`); a parameter the header lacks keeps the
     // reference instrument's value.
@@ -32,9 +28,7 @@ pub fn run(a: &ReplayArgs) -> Result<Report, CliError> {
             "the trace header's {name} = {v} is out of its domain"
         ))
     })?;
-    let header = lines
-        .next()
-        .ok_or_else(|| CliError::invalid("the trace has no header line"))?;
+    let header = header.ok_or_else(|| CliError::invalid("the trace has no header line"))?;
     let counter = a.counter.map(|c| match c {
         CounterArg::Hardware => Counter::Hardware,
         CounterArg::Polled => Counter::Polled,

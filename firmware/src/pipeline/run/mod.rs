@@ -582,7 +582,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             p2_n: net,
             gross_n: gross,
             sigma_n: sigma,
-            repeat_sigma_n: repeat.filter(|_| sigma.is_some()),
+            repeat_sigma_n: repeat,
             cal_sigma_n: cal_sigma,
             friction_n: fit
                 .filter(|f| f.dof > 0 && c.at_stop.is_none())
