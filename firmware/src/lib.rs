@@ -16,6 +16,7 @@ pub(crate) use log;
 
 pub mod app;
 pub mod drivers;
+pub mod feed;
 pub mod legacy;
 pub mod pipeline;
 pub mod ram_flash;

@@ -5,7 +5,7 @@
 //! pipeline update per simulator row.
 
 use crate::rods::Counter;
-use elastica_firmware::pipeline::{Measurement, Pipeline};
+use elastica_firmware::pipeline::{Measurement, Pipeline, RawSample};
 use elastica_firmware::sim_source::{Feeder, config_for, now_ms};
 use elastica_sim::{Sample, SimParams, Simulator, Timeline};
 
@@ -53,6 +53,15 @@ impl Rig {
     /// fresh ones of the tick, its index capture the last of the tick)
     /// and the measurement.
     pub fn tick(&mut self) -> (Sample, Measurement) {
+        let (s, raw) = self.next_raw();
+        let m = self.pipe.on_sample(now_ms(&s), raw);
+        (s, m)
+    }
+
+    /// The next row and the raw sample a board's drivers give for it, as
+    /// [`Rig::tick`] takes them, without the pipeline (what the lockstep
+    /// feed of an emulated board records).
+    pub fn next_raw(&mut self) -> (Sample, RawSample) {
         let polled = self.feeder.counter() == Counter::Polled;
         let mut s = self.sim.next_sample().expect("the simulator runs");
         let (mut psi0, mut psie, mut index) = (s.psi0, s.psie, s.quad_index);
@@ -74,8 +83,7 @@ impl Rig {
             ..s
         };
         let raw = self.feeder.take(&s);
-        let m = self.pipe.on_sample(now_ms(&s), raw);
-        (s, m)
+        (s, raw)
     }
 
     /// The invalid transitions the pipeline has been told of so far.

@@ -1,0 +1,227 @@
+//! Instructions per 1 kHz tick of the application alone, on the emulated
+//! Cortex-M4F built as the STM32 image is (opt-level "s"), fed a
+//! conformance case in lockstep (`feed.bin`, `elastica_firmware::feed`:
+//! the simulator ran on the host). `tools/qemu/ticks.sh` writes the feeds
+//! and runs it under `-icount shift=0`, where SysTick at the 25 MHz core
+//! clock counts once per 40 instructions.
+//!
+//! A tick's work is what a board's loop does for one sample before it
+//! looks at the clock again: the host bytes of that millisecond
+//! (requests, MT-SICS), the sample (the pipeline's update, the stream's
+//! frames, what MT-SICS owes) and one background step (the table build
+//! after a configuration change), plus the time the F411's flash would
+//! stall the CPU for what the store programmed and erased in it
+//! (`charged`). Prints one line of `name value` pairs.
+#![no_std]
+#![no_main]
+
+#[path = "../charged.rs"]
+mod charged;
+#[path = "../feed.rs"]
+mod feed;
+#[path = "../uart.rs"]
+#[allow(dead_code)] // the count only writes
+mod uart;
+
+use core::fmt::Write;
+use cortex_m::peripheral::SYST;
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::entry;
+use elastica_core::invert::FrictionInverter;
+use elastica_firmware::app::App;
+use elastica_firmware::ram_flash::RamFlash;
+use elastica_firmware::storage::Store;
+use elastica_firmware::tx_queue::TxQueue;
+use static_cell::ConstStaticCell;
+
+/// Instructions per SysTick count: 1 GHz of virtual instructions over the
+/// 25 MHz SysTick clock.
+const INSN_PER_COUNT: u64 = 40;
+/// The store's two sectors (the F411's are 128 KiB: a run never fills
+/// one, as a day at the bench does not).
+const SECTOR: usize = 16 * 1024;
+type Flash = RamFlash<{ 2 * SECTOR }, SECTOR>;
+type Board = App<charged::Charged<&'static mut Flash>, &'static mut FrictionInverter>;
+
+static FLASH: ConstStaticCell<Flash> = ConstStaticCell::new(RamFlash::new());
+static TABLES: ConstStaticCell<FrictionInverter> = ConstStaticCell::new(FrictionInverter::EMPTY);
+
+/// Stack painting: a word pattern below the stack pointer.
+const MARK: u32 = 0xA5A5_A5A5;
+/// How far below the stack pointer at entry to paint (bytes).
+const PAINT: usize = 256 * 1024;
+
+struct Out(uart::Uart);
+impl Write for Out {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        self.0.write_all(s.as_bytes());
+        Ok(())
+    }
+}
+
+/// The SysTick counter now.
+fn now() -> u32 {
+    SYST::get_current()
+}
+
+/// Instructions between two SysTick readings (it counts down, 24 bits).
+fn since(t0: u32) -> u64 {
+    ((t0.wrapping_sub(now())) & 0x00FF_FFFF) as u64 * INSN_PER_COUNT
+}
+
+/// Paints `[sp - PAINT, sp - 512)`; the stack pointer it started from.
+#[inline(never)]
+fn paint_stack() -> usize {
+    let sp = cortex_m::register::msp::read() as usize;
+    for a in (sp - PAINT..sp - 512).step_by(4) {
+        // SAFETY: free stack below the live frames, inside QEMU's 4 MiB RAM.
+        unsafe { (a as *mut u32).write_volatile(MARK) };
+    }
+    sp
+}
+
+/// Bytes of stack below `sp` that the run overwrote.
+fn stack_used(sp: usize) -> usize {
+    let mut a = sp - PAINT;
+    // SAFETY: the same painted range.
+    while a < sp && unsafe { (a as *const u32).read_volatile() } == MARK {
+        a += 4;
+    }
+    sp - a
+}
+
+/// The worst tick and what it was made of.
+#[derive(Default, Clone, Copy)]
+struct Worst {
+    total: u64,
+    t_ms: u32,
+    bytes: u64,
+    sample: u64,
+    background: u64,
+    stall: u64,
+}
+
+#[entry]
+fn main() -> ! {
+    let sp = paint_stack();
+    run(sp)
+}
+
+#[inline(never)]
+fn run(sp: usize) -> ! {
+    let Some(mut cp) = cortex_m::Peripherals::take() else {
+        exit(1)
+    };
+    cp.SYST.set_clock_source(SystClkSource::Core);
+    cp.SYST.set_reload(0x00FF_FFFF);
+    cp.SYST.clear_current();
+    cp.SYST.enable_counter();
+    // SAFETY: UART0 of the MPS2 memory map, driven only here.
+    let mut out = Out(unsafe { uart::Uart::new(0x4000_4000) });
+    let (mut feed, cfg) = match feed::Feed::open(b"feed.bin\0") {
+        Ok(f) => f,
+        Err(e) => {
+            let _ = writeln!(out, "error: feed.bin: {e:?}");
+            exit(1)
+        }
+    };
+    let (Some(flash), Some(tables)) = (FLASH.try_take(), TABLES.try_take()) else {
+        exit(1)
+    };
+    let Ok(store) = Store::new(charged::Charged::new(flash), 0, SECTOR as u32) else {
+        exit(1)
+    };
+    // As the STM32 board makes it: in a static, its buffers on the stack.
+    let Some(app) = cortex_m::singleton!(: Board = App::with_factory(store, 1, tables, cfg)) else {
+        exit(1)
+    };
+    let mut tx = [0u8; 1024];
+    let mut queue = TxQueue::<2048>::new();
+    let mut bytes = [0u8; elastica_firmware::feed::MAX_BYTES];
+    let (mut n, mut sum, mut over, mut bg_worst) = (0u64, 0u64, 0u64, 0u64);
+    let mut worst = Worst::default();
+    let (mut stall_most, mut work_worst, mut work_at) = (0u64, 0u64, 0u32);
+    let end = loop {
+        let tick = match feed.next(&mut bytes) {
+            Ok(t) => t,
+            Err(e) => break e,
+        };
+        let flash0 = charged::counts();
+        let t0 = now();
+        let k = tick.n_bytes as usize;
+        let m = app.on_bytes(tick.t_ms, &bytes[..k], &mut tx);
+        if !queue.push(&tx[..m]) {
+            app.note_dropped();
+        }
+        let c_bytes = since(t0);
+        let t1 = now();
+        let m = app.on_sample(tick.t_ms, tick.raw, &mut tx);
+        if !queue.push(&tx[..m]) {
+            app.note_dropped();
+        }
+        let c_sample = since(t1);
+        let t2 = now();
+        app.background();
+        let c_bg = since(t2);
+        let flash1 = charged::counts();
+        let (stall, most) = charged::stall(flash1.0 - flash0.0, flash1.1 - flash0.1);
+        // The line is drained outside the count (a board's UART does it).
+        queue.drain(|_| true);
+        let total = c_bytes + c_sample + c_bg + stall;
+        n += 1;
+        sum += total;
+        over += (total > 50_000) as u64;
+        bg_worst = bg_worst.max(c_bg);
+        if c_bytes + c_sample + c_bg > work_worst {
+            work_worst = c_bytes + c_sample + c_bg;
+            work_at = tick.t_ms;
+        }
+        stall_most = stall_most.max(most);
+        if total > worst.total {
+            worst = Worst {
+                total,
+                t_ms: tick.t_ms,
+                bytes: c_bytes,
+                sample: c_sample,
+                background: c_bg,
+                stall,
+            };
+        }
+    };
+    if end != feed::Stop::End {
+        let _ = writeln!(out, "error: feed.bin: {end:?}");
+        exit(1)
+    }
+    let (words, erases) = charged::counts();
+    let _ = writeln!(
+        out,
+        "ticks {n} mean {} worst {} worst_at_ms {} worst_bytes {} worst_sample {} worst_background {} worst_stall {} over_50k {over} work_worst {work_worst} work_at_ms {work_at} background_worst {bg_worst} flash_words {words} erases {erases} stall_most {stall_most} stack_bytes {} dropped {}",
+        sum / n.max(1),
+        worst.total,
+        worst.t_ms,
+        worst.bytes,
+        worst.sample,
+        worst.background,
+        worst.stall,
+        stack_used(sp),
+        app.dropped(),
+    );
+    exit(0)
+}
+
+fn exit(code: i32) -> ! {
+    let status = if code == 0 {
+        cortex_m_semihosting::debug::EXIT_SUCCESS
+    } else {
+        cortex_m_semihosting::debug::EXIT_FAILURE
+    };
+    cortex_m_semihosting::debug::exit(status);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    exit(1)
+}

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Instructions per 1 kHz tick of the application alone, on the emulated
+# Cortex-M4F (QEMU mps2-an386, -icount shift=0: counts, not timings),
+# built as the STM32 image is (opt-level "s"), for every scenario of the
+# conformance suite on one rod, each fed in lockstep from a recorded feed
+# (the simulator runs on the host: tests/src/bin/feed.rs), with a host's
+# requests (stream with guidance, MT-SICS, tare, configuration changes
+# and their table builds). The store's flash work is charged at the
+# F411 datasheet's times. Prints a table and fails when any tick is over
+# the budget.
+#
+#   tools/qemu/ticks.sh                      # every scenario, reference rod
+#   tools/qemu/ticks.sh --rod noisy-encoders step-load overload
+#   TICK_BUDGET=50000 tools/qemu/ticks.sh --report-only   # never fails
+set -euo pipefail
+here="$(cd "$(dirname "$0")/../.." && pwd)"
+board="$here/boards/qemu-an386"
+budget="${TICK_BUDGET:-50000}"
+rod=reference
+fail=1
+scenarios=()
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --rod) rod="$2"; shift 2 ;;
+        --report-only) fail=0; shift ;;
+        -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+        *) scenarios+=("$1"); shift ;;
+    esac
+done
+command -v qemu-system-arm >/dev/null || {
+    echo "error: qemu-system-arm not found (apt-get install qemu-system-arm)" >&2
+    exit 1
+}
+(cd "$here" && cargo build --release --quiet -p elastica-tests --bin feed)
+(cd "$board" && cargo build --release --quiet --bin ticks)
+feed="$here/target/release/feed"
+elf="$board/target/thumbv7em-none-eabihf/release/ticks"
+if [ ${#scenarios[@]} -eq 0 ]; then
+    # Every scenario the simulator knows (the conformance suite's list).
+    mapfile -t scenarios < <("$feed" 2>&1 | sed -n 's/^scenarios: //p' | tr ',' '\n' | tr -d ' ')
+fi
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+printf '%-20s %7s %7s %9s %7s %8s %8s %8s %9s %7s %7s %7s %6s\n' \
+    scenario ticks mean worst at_ms bytes sample backgr stall over work at_ms stack
+bad=0
+for sc in "${scenarios[@]}"; do
+    "$feed" "$sc" "$rod" --out "$work/feed.bin" 2>/dev/null
+    line="$(cd "$work" && timeout 900 qemu-system-arm -machine mps2-an386 -icount shift=0 \
+        -display none -monitor none -serial stdio -semihosting \
+        -kernel "$elf" | tr -d '\r' | grep -E '^(ticks|error)')" || true
+    case "$line" in
+        ticks*) ;;
+        *) echo "$sc: ${line:-no result}" >&2; bad=1; continue ;;
+    esac
+    val() { echo "$line" | awk -v k="$1" '{ for (i = 1; i < NF; i++) if ($i == k) print $(i + 1) }'; }
+    printf '%-20s %7s %7s %9s %7s %8s %8s %8s %9s %7s %7s %7s %6s\n' "$sc" \
+        "$(val ticks)" "$(val mean)" "$(val worst)" "$(val worst_at_ms)" \
+        "$(val worst_bytes)" "$(val worst_sample)" "$(val worst_background)" \
+        "$(val worst_stall)" "$(val over_50k)" "$(val work_worst)" "$(val work_at_ms)" "$(val stack_bytes)"
+    [ "$(val worst)" -le "$budget" ] || bad=1
+done
+echo "budget: $budget instructions per tick. worst: the worst tick (its host bytes + its sample + one background step + the flash stall of that tick at the datasheet's typical times), made of the next four columns; over: ticks over the budget; work: the worst tick without the flash stall; stack: peak bytes"
+if [ "$bad" -ne 0 ]; then
+    echo "FAIL: a tick over the budget (or a run without a result)" >&2
+    [ "$fail" -eq 0 ] || exit 1
+fi
