@@ -29,6 +29,19 @@ done
 grep -q '"device_id":"000000000e1a5386"' <<<"$id" || fail "identify: $id"
 grep -q '"protocol":2' <<<"$id" || fail "protocol: $id"
 
+# The board samples at 1 kHz, its samples handed over by the host in
+# lockstep: a stream asked at 1000 readings a second gets one for (almost)
+# every millisecond of the board's clock.
+"$elastica" monitor --port "$port" --count 200 --rate 1000 --json --unit N >"$out.fast" 2>"$out.err" || fail "monitor at 1 kHz: $(cat "$out.err")"
+python3 - "$out.fast" <<'PY' || fail "the board's sample rate"
+import json, sys
+t = [json.loads(l)["t_s"] for l in open(sys.argv[1])]
+steps = sorted(round((b - a) * 1000) for a, b in zip(t, t[1:]))
+median = steps[len(steps) // 2]
+assert median == 1, f"readings {median} ms apart (1 expected at 1 kHz): {steps[:5]}...{steps[-5:]}"
+print(f"1 kHz: {len(t)} readings, median step {median} ms, longest {steps[-1]} ms", file=sys.stderr)
+PY
+
 # Readings through the weighing scenario the board runs (weight-sequence,
 # seed 1): 60 at 5 Hz, none dropped, and every stable reading taken once
 # the load has been unchanged for 1 s within 3 sigma of the simulated
@@ -128,4 +141,4 @@ assert abs(t["psi0_offset_rad"] - 0.001) < 1e-9 and abs(t["psie_offset_rad"] + 0
 assert abs(t["scale_interval_n"] - 0.02) < 1e-12, t
 PY
 rm -f "$out.err" "$out.cal.toml" "$out.back.toml" "$out.trace.csv" "$out.mon" "$out.g"
-echo "qemu end-to-end: ok (identify, 60 readings through the weighing scenario, MT-SICS I4 S T TAC Z SI, zero, tare, guidance, homing, config and calibration round trips)"
+echo "qemu end-to-end: ok (identify, 1 kHz, 60 readings through the weighing scenario, MT-SICS I4 S T TAC Z SI, zero, tare, guidance, homing, config and calibration round trips)"

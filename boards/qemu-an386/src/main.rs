@@ -1,10 +1,15 @@
 //! The elastica scale firmware on QEMU's `mps2-an386` (Cortex-M4F): the
-//! unchanged application, the simulator as sensor source, the CMSDK UART0
-//! (0x40004000) as the host link, SysTick as the millisecond clock and the
-//! configuration in RAM flash. Board code only: wiring, no measurement logic.
+//! unchanged application at the real board's 1 kHz, its sensor samples
+//! handed over by the host in lockstep (a feed file over semihosting,
+//! `feed.bin` in QEMU's working directory, that `tools/qemu/run.sh`
+//! writes from the simulator: the emulated CPU runs only the firmware, as
+//! on a hardware-in-the-loop rig), the CMSDK UART0 (0x40004000) as the
+//! host link, SysTick as the millisecond clock and the configuration in
+//! RAM flash. Board code only: wiring, no measurement logic.
 #![no_std]
 #![no_main]
 
+mod feed;
 mod uart;
 
 use core::sync::atomic::{AtomicU32, Ordering};
@@ -13,19 +18,13 @@ use cortex_m_rt::{entry, exception};
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
 use elastica_firmware::ram_flash::RamFlash;
-use elastica_firmware::sim_source::{now_ms, raw_sample};
 use elastica_firmware::storage::Store;
-use elastica_sim::{Simulator, scenario};
 use static_cell::ConstStaticCell;
 
 /// The MPS2 system clock (Hz).
 const SYSCLK_HZ: u32 = 25_000_000;
 /// Flash for the configuration: two 1 KiB slots.
 const SECTOR: usize = 1024;
-/// The scenario the emulated scale runs (a weighing sequence).
-const SCENARIO: &str = "weight-sequence";
-/// Sensor samples per simulated second.
-const SAMPLE_RATE_HZ: f64 = 50.0;
 /// Device id reported by Identify.
 const DEVICE_ID: u64 = 0x0E1A_5386;
 
@@ -56,6 +55,11 @@ fn main() -> ! {
     // SAFETY: UART0 of the MPS2 memory map, driven only here.
     let mut uart = unsafe { uart::Uart::new(0x4000_4000) };
 
+    // The instrument the feed was recorded on (its configuration over
+    // the defaults).
+    let Ok((mut feed, cfg)) = feed::Feed::open(b"feed.bin\0") else {
+        halt()
+    };
     let Ok(store) = Store::new(RamFlash::<{ 2 * SECTOR }, SECTOR>::new(), 0, SECTOR as u32) else {
         halt()
     };
@@ -64,63 +68,55 @@ fn main() -> ! {
     let Some(tables) = TABLES.try_take() else {
         halt()
     };
-    let mut app = App::with_tables(store, DEVICE_ID, tables);
-    let Some(sc) = scenario(SCENARIO) else { halt() };
-    // The pipeline's software double arithmetic costs more per update than
-    // the emulated CPU gives at 1 kHz: sample at SAMPLE_RATE_HZ (the
-    // dynamics keep their own 1 ms step).
-    let mut params = sc.params;
-    params.sample_rate_hz = SAMPLE_RATE_HZ;
-    let Ok(mut sim) = Simulator::new(params, sc.timeline, 1) else {
-        halt()
-    };
+    let mut app = App::with_factory(store, DEVICE_ID, tables, cfg);
     let mut tx = [0u8; 1024];
-    // The application's clock is the simulated time of the latest sample.
-    let mut t_app_ms = 0;
+    let mut fed = [0u8; elastica_firmware::feed::MAX_BYTES];
+    // The application's clock is the feed's time of the latest sample.
+    let mut last: Option<elastica_firmware::feed::Tick> = None;
+    let mut last_ms = MILLIS.load(Ordering::Relaxed);
     loop {
         // Host bytes first: the UART holds one byte at a time.
-        // Bytes of a frame follow each other closely: keep reading until the
-        // line has been quiet for 2 ms.
-        let mut last_byte = None;
-        loop {
-            let t = MILLIS.load(Ordering::Relaxed);
-            if let Some(b) = uart.read() {
-                let n = app.on_bytes(t_app_ms, &[b], &mut tx);
-                uart.write_all(&tx[..n]);
-                if app.take_reset() {
-                    // The reply is out (the UART is polled to completion).
-                    cortex_m::peripheral::SCB::sys_reset();
-                }
-                last_byte = Some(t);
-            } else if last_byte.is_none_or(|t0: u32| t.wrapping_sub(t0) >= 2) {
-                break;
+        let t_app_ms = last.map_or(0, |t| t.t_ms);
+        while let Some(b) = uart.read() {
+            let n = app.on_bytes(t_app_ms, &[b], &mut tx);
+            uart.write_all(&tx[..n]);
+            if app.take_reset() {
+                // The reply is out (the UART is polled to completion).
+                cortex_m::peripheral::SCB::sys_reset();
             }
         }
         let now = MILLIS.load(Ordering::Relaxed);
-        // Sensor ticks that are due (the simulated clock follows SysTick,
-        // and falls behind if the CPU cannot keep up).
-        if (sim.time_s() * 1000.0) as u32 > now {
+        if now == last_ms {
             // Nothing due: the weighing tables (after start or a new
             // configuration), a step at a time.
             app.background();
             continue;
         }
-        match sim.next_sample() {
-            Ok(s) => {
-                t_app_ms = now_ms(&s);
-                let n = app.on_sample(t_app_ms, raw_sample(&s), &mut tx);
-                uart.write_all(&tx[..n]);
-                // The simulator leaves this board no idle time: a few more
-                // table-build steps per sample (each at most 350,000
-                // instructions, a third of one simulator sample).
-                for _ in 0..8 {
-                    if !app.background() {
-                        break;
-                    }
-                }
+        // One sample per millisecond; those a late loop missed are
+        // skipped, as a board misses them. Past the feed's end the last
+        // sample holds (the rod at rest as the feed left it).
+        let mut tick = None;
+        for _ in 0..now.wrapping_sub(last_ms) {
+            match feed.next(&mut fed) {
+                Ok(t) => tick = Some(t),
+                Err(feed::Stop::End) => break,
+                Err(_) => halt(),
             }
-            Err(_) => halt(),
         }
+        last_ms = now;
+        let Some(t) = tick.or(last.map(|t| elastica_firmware::feed::Tick {
+            t_ms: t.t_ms.wrapping_add(1),
+            n_bytes: 0,
+            ..t
+        })) else {
+            halt()
+        };
+        last = Some(t);
+        // The feed's own host bytes (none in a feed for a live host).
+        let n = app.on_bytes(t.t_ms, &fed[..t.n_bytes as usize], &mut tx);
+        uart.write_all(&tx[..n]);
+        let n = app.on_sample(t.t_ms, t.raw, &mut tx);
+        uart.write_all(&tx[..n]);
     }
 }
 
