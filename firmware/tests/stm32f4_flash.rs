@@ -225,7 +225,9 @@ fn an_error_is_reported_once_and_the_next_write_succeeds() {
 }
 
 /// The store on this driver: a hundred saves (zeros, tares, a setting)
-/// erase nothing once the log is written; only a full sector does.
+/// erase nothing; the first writes the blank sector without erasing it
+/// (a 128 KiB erase stalls the CPU for 1 to 2 s); only a full sector
+/// erases.
 #[test]
 fn saves_append_without_an_erase() {
     use elastica_firmware::storage::Store;
@@ -237,7 +239,7 @@ fn saves_append_without_an_erase() {
             .unwrap();
     }
     let m = s.release().release();
-    assert_eq!(m.erases, 1, "the first save only (the log's first sector)");
+    assert_eq!(m.erases, 0, "a blank sector is not erased again");
     let mut s = Store::new(flash(m), 0x4_0000, 128 * 1024).unwrap();
     s.reload().unwrap();
     assert_eq!(s.items().get(0xF0), Some(6.099));

@@ -104,6 +104,23 @@ fn a_fresh_flash_holds_nothing_and_the_first_commit_everything() {
     assert!(s.has_log());
 }
 
+/// A fresh store's first save programs its blank sector without erasing
+/// it first (an erase stalls an STM32F411 for 1 to 2 s): the commit's 64
+/// bytes are all the flash work it takes, one step fewer is a cut.
+#[test]
+fn a_blank_sector_is_written_without_an_erase() {
+    let commit = |budget| {
+        let mut s = open(SimFlash {
+            mem: vec![0xFF; 8 * SECTOR],
+            budget: Some(budget),
+        });
+        s.commit(&[(3, 0.1), (5, 0.01)]).is_ok()
+    };
+    // Header, two values, commit: four units of 16 bytes.
+    assert!(commit(64));
+    assert!(!commit(63));
+}
+
 /// Items this firmware does not know (a newer firmware's keys) are kept
 /// across appends and compactions.
 #[test]

@@ -66,6 +66,10 @@ pub struct Store<F> {
     active: Option<(u32, u32, u32)>,
     /// The sector a compaction writes (the one not read from).
     spare: u32,
+    /// The spare sector reads erased throughout: a compaction writes it
+    /// without erasing it first (on an STM32F411 a 128 KiB erase stalls
+    /// the CPU for 1 to 2 s, so that a fresh store's first save does not).
+    spare_erased: bool,
     /// The next save writes a whole state into the spare sector (a bad
     /// unit, or a state adopted from elsewhere).
     compact: bool,
@@ -96,6 +100,7 @@ impl<F: NorFlash> Store<F> {
             items: Items::new(),
             active: None,
             spare: 0,
+            spare_erased: false,
             compact: true,
             damaged: false,
             loaded: false,
@@ -121,6 +126,7 @@ impl<F: NorFlash> Store<F> {
             self.items = items;
             self.active = s.seq.map(|q| (i, q, s.end));
             self.spare = 1 - i;
+            self.spare_erased = other.erased;
             // A bad unit here, or a sector beside it that is neither
             // erased nor an older whole state (a compaction cut short, or
             // garbage): damaged until the next save rewrites it.
@@ -130,6 +136,7 @@ impl<F: NorFlash> Store<F> {
         } else {
             self.active = None;
             self.spare = 0;
+            self.spare_erased = a.erased;
             self.compact = true;
             self.damaged = !(a.erased || self.legacy_at(0)?) || !(b.erased || self.legacy_at(1)?);
         }
@@ -188,6 +195,7 @@ impl<F: NorFlash> Store<F> {
     pub fn adopt(&mut self, items: Items, slot: u32) {
         self.items = items;
         self.spare = 1 - slot.min(1);
+        self.spare_erased = false;
         self.compact = true;
     }
 
@@ -241,9 +249,11 @@ impl<F: NorFlash> Store<F> {
         let i = self.spare;
         let seq = self.active.map_or(1, |(_, s, _)| s.wrapping_add(1));
         let at = self.base + i * self.sector_size;
-        self.flash
-            .erase(at, at + self.sector_size)
-            .map_err(Error::Flash)?;
+        if !core::mem::take(&mut self.spare_erased) {
+            self.flash
+                .erase(at, at + self.sector_size)
+                .map_err(Error::Flash)?;
+        }
         self.write_unit(i, 0, Unit::Header(seq))?;
         let mut u = 1;
         for (id, v) in state.iter() {
@@ -259,11 +269,13 @@ impl<F: NorFlash> Store<F> {
         // erased, so that the damage it was ends with this save.
         let other = 1 - i;
         let o = self.scan(other, None)?;
+        self.spare_erased = o.erased;
         if !(o.erased || o.whole || self.legacy_at(other)?) {
             let at = self.base + other * self.sector_size;
             self.flash
                 .erase(at, at + self.sector_size)
                 .map_err(Error::Flash)?;
+            self.spare_erased = true;
         }
         self.damaged = false;
         Ok(())
