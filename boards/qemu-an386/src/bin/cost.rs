@@ -5,13 +5,14 @@
 #![no_std]
 #![no_main]
 
+#[path = "../measure.rs"]
+mod measure;
 #[path = "../uart.rs"]
 #[allow(dead_code)] // the cost run only writes
 mod uart;
 
 use core::fmt::Write;
 use cortex_m::peripheral::SYST;
-use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use elastica_core::invert::{
     FrictionInverter, Observation, Readings, fused_with_friction, length_p2,
@@ -20,18 +21,11 @@ use elastica_core::{Scale, axial_state, equilibrium};
 use elastica_firmware::pipeline::{Config, Pipeline};
 use elastica_firmware::sim_source::{now_ms, raw_sample};
 use elastica_sim::{Simulator, scenario};
+use measure::{exit, paint_stack, stack_used, start};
 
 /// Instructions per SysTick count: 1 GHz of virtual instructions over the
 /// 25 MHz SysTick clock.
 const INSN_PER_TICK: u64 = 40;
-
-struct Out(uart::Uart);
-impl Write for Out {
-    fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        self.0.write_all(s.as_bytes());
-        Ok(())
-    }
-}
 
 /// Instructions taken by `f` (a resolution of 40).
 fn cost<R>(f: impl FnOnce() -> R) -> (u64, R) {
@@ -49,34 +43,6 @@ static TABLES_A: static_cell::ConstStaticCell<FrictionInverter> =
     static_cell::ConstStaticCell::new(FrictionInverter::EMPTY);
 static TABLES_B: static_cell::ConstStaticCell<FrictionInverter> =
     static_cell::ConstStaticCell::new(FrictionInverter::EMPTY);
-
-/// Stack painting: a word pattern below the stack pointer, and how deep
-/// a run overwrote it.
-const MARK: u32 = 0xA5A5_A5A5;
-/// How far below the present stack pointer to paint (bytes).
-const PAINT: usize = 256 * 1024;
-
-/// Paints `[sp - PAINT, sp - 512)` with MARK (512 bytes spare for this
-/// function's own frame).
-#[inline(never)]
-fn paint_stack() -> usize {
-    let sp = cortex_m::register::msp::read() as usize;
-    for a in (sp - PAINT..sp - 512).step_by(4) {
-        // SAFETY: free stack below the live frames, inside QEMU's 4 MiB RAM.
-        unsafe { (a as *mut u32).write_volatile(MARK) };
-    }
-    sp
-}
-
-/// Bytes of stack below `sp` that a run overwrote.
-fn stack_used(sp: usize) -> usize {
-    let mut a = sp - PAINT;
-    // SAFETY: the same painted range.
-    while a < sp && unsafe { (a as *const u32).read_volatile() } == MARK {
-        a += 4;
-    }
-    sp - a
-}
 
 /// The application as a board runs it: made in a static, 200 samples,
 /// a configuration change (the per-scale tables rebuilt), 200 samples.
@@ -149,15 +115,7 @@ fn bisect_p2(s: &Scale, a: f64) -> f64 {
 
 #[entry]
 fn main() -> ! {
-    let Some(mut cp) = cortex_m::Peripherals::take() else {
-        exit(1)
-    };
-    cp.SYST.set_clock_source(SystClkSource::Core);
-    cp.SYST.set_reload(0x00FF_FFFF);
-    cp.SYST.clear_current();
-    cp.SYST.enable_counter();
-    // SAFETY: UART0 of the MPS2 memory map, driven only here.
-    let mut out = Out(unsafe { uart::Uart::new(0x4000_4000) });
+    let mut out = start();
     let _ = writeln!(
         out,
         "# instructions per call on the emulated Cortex-M4F (resolution 40)"
@@ -357,18 +315,6 @@ fn main() -> ! {
     let _ = writeln!(out, "guidance_mean {}", guide_total / guide_count.max(1));
     let _ = writeln!(out, "guidance_max {guide_worst}");
     exit(0)
-}
-
-fn exit(code: i32) -> ! {
-    let status = if code == 0 {
-        cortex_m_semihosting::debug::EXIT_SUCCESS
-    } else {
-        cortex_m_semihosting::debug::EXIT_FAILURE
-    };
-    cortex_m_semihosting::debug::exit(status);
-    loop {
-        cortex_m::asm::wfi();
-    }
 }
 
 #[panic_handler]

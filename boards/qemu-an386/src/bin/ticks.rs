@@ -19,19 +19,21 @@
 mod charged;
 #[path = "../feed.rs"]
 mod feed;
+#[path = "../measure.rs"]
+mod measure;
 #[path = "../uart.rs"]
 #[allow(dead_code)] // the count only writes
 mod uart;
 
 use core::fmt::Write;
 use cortex_m::peripheral::SYST;
-use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
 use elastica_firmware::ram_flash::RamFlash;
 use elastica_firmware::storage::Store;
 use elastica_firmware::tx_queue::TxQueue;
+use measure::{exit, paint_stack, stack_used, start};
 use static_cell::ConstStaticCell;
 
 /// Instructions per SysTick count: 1 GHz of virtual instructions over the
@@ -46,19 +48,6 @@ type Board = App<charged::Charged<&'static mut Flash>, &'static mut FrictionInve
 static FLASH: ConstStaticCell<Flash> = ConstStaticCell::new(RamFlash::new());
 static TABLES: ConstStaticCell<FrictionInverter> = ConstStaticCell::new(FrictionInverter::EMPTY);
 
-/// Stack painting: a word pattern below the stack pointer.
-const MARK: u32 = 0xA5A5_A5A5;
-/// How far below the stack pointer at entry to paint (bytes).
-const PAINT: usize = 256 * 1024;
-
-struct Out(uart::Uart);
-impl Write for Out {
-    fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        self.0.write_all(s.as_bytes());
-        Ok(())
-    }
-}
-
 /// The SysTick counter now.
 fn now() -> u32 {
     SYST::get_current()
@@ -67,27 +56,6 @@ fn now() -> u32 {
 /// Instructions between two SysTick readings (it counts down, 24 bits).
 fn since(t0: u32) -> u64 {
     ((t0.wrapping_sub(now())) & 0x00FF_FFFF) as u64 * INSN_PER_COUNT
-}
-
-/// Paints `[sp - PAINT, sp - 512)`; the stack pointer it started from.
-#[inline(never)]
-fn paint_stack() -> usize {
-    let sp = cortex_m::register::msp::read() as usize;
-    for a in (sp - PAINT..sp - 512).step_by(4) {
-        // SAFETY: free stack below the live frames, inside QEMU's 4 MiB RAM.
-        unsafe { (a as *mut u32).write_volatile(MARK) };
-    }
-    sp
-}
-
-/// Bytes of stack below `sp` that the run overwrote.
-fn stack_used(sp: usize) -> usize {
-    let mut a = sp - PAINT;
-    // SAFETY: the same painted range.
-    while a < sp && unsafe { (a as *const u32).read_volatile() } == MARK {
-        a += 4;
-    }
-    sp - a
 }
 
 /// The worst tick and what it was made of.
@@ -109,15 +77,7 @@ fn main() -> ! {
 
 #[inline(never)]
 fn run(sp: usize) -> ! {
-    let Some(mut cp) = cortex_m::Peripherals::take() else {
-        exit(1)
-    };
-    cp.SYST.set_clock_source(SystClkSource::Core);
-    cp.SYST.set_reload(0x00FF_FFFF);
-    cp.SYST.clear_current();
-    cp.SYST.enable_counter();
-    // SAFETY: UART0 of the MPS2 memory map, driven only here.
-    let mut out = Out(unsafe { uart::Uart::new(0x4000_4000) });
+    let mut out = start();
     let (mut feed, cfg) = match feed::Feed::open(b"feed.bin\0") {
         Ok(f) => f,
         Err(e) => {
@@ -207,18 +167,6 @@ fn run(sp: usize) -> ! {
         app.dropped(),
     );
     exit(0)
-}
-
-fn exit(code: i32) -> ! {
-    let status = if code == 0 {
-        cortex_m_semihosting::debug::EXIT_SUCCESS
-    } else {
-        cortex_m_semihosting::debug::EXIT_FAILURE
-    };
-    cortex_m_semihosting::debug::exit(status);
-    loop {
-        cortex_m::asm::wfi();
-    }
 }
 
 #[panic_handler]
