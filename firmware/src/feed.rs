@@ -48,6 +48,9 @@ pub enum FeedError {
     TooManyBytes(u16),
     /// A configuration item of an unknown key, or a value it refuses.
     Item(u8),
+    /// A field the flags say is absent holds something other than zeros
+    /// (each tick has one encoding).
+    Unused,
 }
 
 /// One tick: when, what the sensors gave, and how many host bytes follow.
@@ -137,6 +140,16 @@ pub fn decode_tick(b: &[u8; RECORD_LEN]) -> Result<Tick, FeedError> {
     if n_bytes as usize > MAX_BYTES {
         return Err(FeedError::TooManyBytes(n_bytes));
     }
+    // Absent fields are zeros: one encoding per tick.
+    let unused = |present: u8, valid: u8, at: usize| {
+        flags & present == 0 && (flags & valid != 0 || u16_at(at) != 0)
+    };
+    if unused(PSI0, PSI0_VALID, 5)
+        || unused(PSIE, PSIE_VALID, 7)
+        || (flags & INDEX == 0 && u32_at(17) != 0)
+    {
+        return Err(FeedError::Unused);
+    }
     let angle = |present: u8, valid: u8, code: u16| {
         (flags & present != 0).then_some(AngleSample {
             code,
@@ -180,7 +193,13 @@ mod tests {
         }
 
         #[test]
-        fn no_record_panics(b in proptest::array::uniform24(any::<u8>())) {
+        fn no_record_panics(mut b in proptest::array::uniform24(any::<u8>()), canonical in any::<bool>()) {
+            // Half the records with known flags and the last byte zero,
+            // so that most of them reach the decoding itself.
+            if canonical {
+                b[4] &= KNOWN;
+                b[23] = 0;
+            }
             if let Ok(t) = decode_tick(&b) {
                 prop_assert!(t.n_bytes as usize <= MAX_BYTES);
                 prop_assert_eq!(encode_tick(&t), b);
@@ -230,5 +249,11 @@ mod tests {
         let mut b = encode_tick(&t);
         b[22] = 1;
         assert_eq!(decode_tick(&b), Err(FeedError::TooManyBytes(259)));
+        // An absent angle's code, validity or index count that is not zero.
+        for (at, v) in [(5, 1), (4, PSI0_VALID), (8, 1), (4, PSIE_VALID), (18, 1)] {
+            let mut b = encode_tick(&t);
+            b[at] |= v;
+            assert_eq!(decode_tick(&b), Err(FeedError::Unused), "byte {at}");
+        }
     }
 }
