@@ -62,6 +62,10 @@ for sc in "${scenarios[@]}"; do
 done
 echo "budget: $budget instructions per tick. worst: the worst tick (its host bytes + its sample + one background step + the flash stall of that tick at the datasheet's typical times), made of the next four columns; over: ticks over the budget; work: the worst tick without the flash stall; stack: peak bytes"
 if [ "$bad" -ne 0 ]; then
-    echo "FAIL: a tick over the budget (or a run without a result)" >&2
-    [ "$fail" -eq 0 ] || exit 1
+    if [ "$fail" -eq 0 ]; then
+        echo "over the budget: a tick, or a run without a result (--report-only: not a failure)"
+    else
+        echo "FAIL: a tick over the budget (or a run without a result)" >&2
+        exit 1
+    fi
 fi
