@@ -48,8 +48,8 @@ pub enum FeedError {
     TooManyBytes(u16),
     /// A configuration item of an unknown key, or a value it refuses.
     Item(u8),
-    /// A field the flags say is absent holds something other than zeros
-    /// (each tick has one encoding).
+    /// A field the flags say is absent, or the record's padding byte,
+    /// holds something other than zeros (each tick has one encoding).
     Unused,
 }
 
@@ -96,9 +96,12 @@ pub fn apply_item(cfg: &mut Config, b: &[u8; ITEM_LEN]) -> Result<(), FeedError>
         .ok_or(FeedError::Item(b[0]))
 }
 
-/// The items of `cfg` a feed carries: every key of the configuration.
+/// The items of `cfg` a feed carries: every key of the schema
+/// (`elastica_proto::config_key::KEYS`).
 pub fn items(cfg: &Config) -> impl Iterator<Item = [u8; ITEM_LEN]> + '_ {
-    (0..=u8::MAX).filter_map(|k| cfg.get_key(k).map(|v| encode_item(k, v)))
+    elastica_proto::config_key::KEYS
+        .iter()
+        .filter_map(|k| cfg.get_key(k.id).map(|v| encode_item(k.id, v)))
 }
 
 /// A tick's record.
@@ -133,7 +136,7 @@ pub fn decode_tick(b: &[u8; RECORD_LEN]) -> Result<Tick, FeedError> {
     let u16_at = |i: usize| u16::from_le_bytes([b[i], b[i + 1]]);
     let u32_at = |i: usize| u32::from_le_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
     let flags = b[4];
-    if flags & !KNOWN != 0 || b[23] != 0 {
+    if flags & !KNOWN != 0 {
         return Err(FeedError::Flags(flags));
     }
     let n_bytes = u16_at(21);
@@ -147,6 +150,7 @@ pub fn decode_tick(b: &[u8; RECORD_LEN]) -> Result<Tick, FeedError> {
     if unused(PSI0, PSI0_VALID, 5)
         || unused(PSIE, PSIE_VALID, 7)
         || (flags & INDEX == 0 && u32_at(17) != 0)
+        || b[23] != 0
     {
         return Err(FeedError::Unused);
     }
@@ -249,8 +253,16 @@ mod tests {
         let mut b = encode_tick(&t);
         b[22] = 1;
         assert_eq!(decode_tick(&b), Err(FeedError::TooManyBytes(259)));
-        // An absent angle's code, validity or index count that is not zero.
-        for (at, v) in [(5, 1), (4, PSI0_VALID), (8, 1), (4, PSIE_VALID), (18, 1)] {
+        // An absent angle's code, validity or index count, or the last
+        // (padding) byte, that is not zero.
+        for (at, v) in [
+            (5, 1),
+            (4, PSI0_VALID),
+            (8, 1),
+            (4, PSIE_VALID),
+            (18, 1),
+            (23, 1),
+        ] {
             let mut b = encode_tick(&t);
             b[at] |= v;
             assert_eq!(decode_tick(&b), Err(FeedError::Unused), "byte {at}");

@@ -11,11 +11,14 @@
 #
 #   tools/qemu/ticks.sh                      # every scenario, reference rod
 #   tools/qemu/ticks.sh --rod noisy-encoders step-load overload
-#   TICK_BUDGET=50000 tools/qemu/ticks.sh --report-only   # never fails
+#   tools/qemu/ticks.sh --report-only        # prints, never fails
+#
+# The budget (50,000 instructions) is the counting binary's BUDGET
+# (boards/qemu-an386/src/bin/ticks.rs), which it prints with each run.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/../.." && pwd)"
 board="$here/boards/qemu-an386"
-budget="${TICK_BUDGET:-50000}"
+budget=""
 rod=reference
 fail=1
 scenarios=()
@@ -57,7 +60,8 @@ for sc in "${scenarios[@]}"; do
     printf '%-20s %7s %7s %9s %7s %8s %8s %8s %9s %7s %7s %7s %6s\n' "$sc" \
         "$(val ticks)" "$(val mean)" "$(val worst)" "$(val worst_at_ms)" \
         "$(val worst_bytes)" "$(val worst_sample)" "$(val worst_background)" \
-        "$(val worst_stall)" "$(val over_50k)" "$(val work_worst)" "$(val work_at_ms)" "$(val stack_bytes)"
+        "$(val worst_stall)" "$(val over_budget)" "$(val work_worst)" "$(val work_at_ms)" "$(val stack_bytes)"
+    budget="$(val budget)"
     [ "$(val worst)" -le "$budget" ] || bad=1
 done
 echo "budget: $budget instructions per tick. worst: the worst tick (its host bytes + its sample + one background step + the flash stall of that tick at the datasheet's typical times), made of the next four columns; over: ticks over the budget; work: the worst tick without the flash stall; stack: peak bytes"

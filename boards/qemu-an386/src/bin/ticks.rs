@@ -36,6 +36,10 @@ use elastica_firmware::tx_queue::TxQueue;
 use measure::{exit, paint_stack, stack_used, start};
 use static_cell::ConstStaticCell;
 
+/// The budget of one tick's work (instructions): about half of the 1 ms
+/// tick at the board's 96 MHz. `ticks.sh` judges by the value this
+/// prints.
+const BUDGET: u64 = 50_000;
 /// Instructions per SysTick count: 1 GHz of virtual instructions over the
 /// 25 MHz SysTick clock.
 const INSN_PER_COUNT: u64 = 40;
@@ -130,7 +134,7 @@ fn run(sp: usize) -> ! {
         let total = c_bytes + c_sample + c_bg + stall;
         n += 1;
         sum += total;
-        over += (total > 50_000) as u64;
+        over += (total > BUDGET) as u64;
         bg_worst = bg_worst.max(c_bg);
         if c_bytes + c_sample + c_bg > work_worst {
             work_worst = c_bytes + c_sample + c_bg;
@@ -155,7 +159,7 @@ fn run(sp: usize) -> ! {
     let (words, erases) = charged::counts();
     let _ = writeln!(
         out,
-        "ticks {n} mean {} worst {} worst_at_ms {} worst_bytes {} worst_sample {} worst_background {} worst_stall {} over_50k {over} work_worst {work_worst} work_at_ms {work_at} background_worst {bg_worst} flash_words {words} erases {erases} stall_most {stall_most} stack_bytes {} dropped {}",
+        "ticks {n} budget {BUDGET} mean {} worst {} worst_at_ms {} worst_bytes {} worst_sample {} worst_background {} worst_stall {} over_budget {over} work_worst {work_worst} work_at_ms {work_at} background_worst {bg_worst} flash_words {words} erases {erases} stall_most {stall_most} stack_bytes {} dropped {}",
         sum / n.max(1),
         worst.total,
         worst.t_ms,
