@@ -23,7 +23,7 @@
 use crate::elliptic::{rd, rf};
 
 /// Half-angle trigonometry of one arm, scaled by `sin a`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Arm {
     /// sin x / sin a, in [0, 1].
     pub rho: f64,

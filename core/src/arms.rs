@@ -21,15 +21,7 @@ pub(crate) struct Left {
 }
 
 pub(crate) fn left_arm(s: &Scale, psi0: f64, delta: f64) -> Left {
-    let half = 0.5 * psi0;
-    let (sx, cx) = libm::sincos(half);
-    let arm = Arm {
-        rho: sx / s.sa,
-        cx,
-        sa: s.sa,
-        ca: s.ca,
-        wd: libm::sin(0.5 * delta) / s.sa,
-    };
+    let (arm, sx) = left_arm_sx(s, psi0, delta);
     let cos_psi0 = if psi0 > core::f64::consts::FRAC_PI_4 {
         libm::sin(s.comp_alpha + delta)
     } else {
@@ -42,6 +34,24 @@ pub(crate) fn left_arm(s: &Scale, psi0: f64, delta: f64) -> Left {
         delta,
         cos_psi0,
     }
+}
+
+/// The arm of [`left_arm`] alone (two of its three sines).
+pub(crate) fn left_arm_only(s: &Scale, psi0: f64, delta: f64) -> Arm {
+    left_arm_sx(s, psi0, delta).0
+}
+
+/// The arm of [`left_arm`] and sin(psi0/2).
+fn left_arm_sx(s: &Scale, psi0: f64, delta: f64) -> (Arm, f64) {
+    let (sx, cx) = libm::sincos(0.5 * psi0);
+    let arm = Arm {
+        rho: sx / s.sa,
+        cx,
+        sa: s.sa,
+        ca: s.ca,
+        wd: libm::sin(0.5 * delta) / s.sa,
+    };
+    (arm, sx)
 }
 
 /// The left arm at a point of a bracket split at psi0 = alpha/2: below the

@@ -41,62 +41,138 @@ pub(crate) fn interpolate<const N: usize>(
 
 /// `cos(pi m / (2N))` for any `m`, from the first quadrant's `quarter[i] =
 /// cos(pi i / (2N))`, `i < N` (the others by symmetry; cos(pi/2) is 0).
-fn cos_quarter<const N: usize>(quarter: &[f64; N], m: usize) -> f64 {
-    let q = m % (4 * N);
+fn cos_quarter(quarter: &[f64], n: usize, m: usize) -> f64 {
+    let q = m % (4 * n);
     let c = |i: usize| quarter.get(i).copied().unwrap_or(0.0);
-    match q / N {
+    match q / n {
         0 => c(q),
-        1 => -c(2 * N - q),
-        2 => -c(q - 2 * N),
-        _ => c(4 * N - q),
+        1 => -c(2 * n - q),
+        2 => -c(q - 2 * n),
+        _ => c(4 * n - q),
     }
 }
 
-/// The monomial coefficients of the interpolant through `values` at the
-/// Chebyshev points ([`node`]), in `x = (t - mid) / half`.
-pub(crate) fn coefficients<const N: usize>(values: &[f64; N]) -> Coeffs<N> {
-    // Chebyshev coefficients a_k = (2/N) sum_j v_j cos(k theta_j), a_0
-    // halved. k theta_j = pi k (2j + 1) / (2N) takes only 4N distinct
-    // angles modulo 2 pi: each cosine is one of cos(pi m / (2N)), m < 4N,
-    // evaluated once (4N cosines instead of N^2, to the same rounding).
+/// `cos(pi i / (2N))` for `i < N`: the angles [`coefficients`] takes its
+/// cosines from.
+#[cfg(test)]
+pub(crate) fn quarter_cosines<const N: usize>() -> [f64; N] {
     let mut quarter = [0.0; N];
     for (i, q) in quarter.iter_mut().enumerate() {
         *q = libm::cos(core::f64::consts::PI * i as f64 / (2 * N) as f64);
     }
-    let mut cheb = [0.0; N];
-    for (k, a) in cheb.iter_mut().enumerate() {
-        for (j, v) in values.iter().enumerate() {
-            *a += v * cos_quarter(&quarter, k * (2 * j + 1));
+    quarter
+}
+
+/// The monomial coefficients of the interpolant through `values` at the
+/// Chebyshev points ([`node`]), in `x = (t - mid) / half`: the whole
+/// of a [`Convert`].
+#[cfg(test)]
+pub(crate) fn coefficients<const N: usize>(values: &[f64; N]) -> Coeffs<N> {
+    let quarter = quarter_cosines::<N>();
+    let mut job = Convert::<N>::new(N);
+    loop {
+        if let Some(()) = job.step(&quarter, values, N) {
+            let mut out = [0.0; N];
+            out.copy_from_slice(job.coefficients());
+            return out;
         }
     }
-    for a in cheb.iter_mut() {
-        *a *= 2.0 / N as f64;
-    }
-    cheb[0] *= 0.5;
-    // sum_k a_k T_k(x) in monomials, T_{k+1} = 2 x T_k - T_{k-1}.
-    let mut out = [0.0; N];
-    let mut prev = [0.0; N];
-    let mut cur = [0.0; N];
-    prev[0] = 1.0;
-    if N > 1 {
-        cur[1] = 1.0;
-    }
-    for (k, a) in cheb.iter().enumerate() {
-        let t = if k == 0 { &prev } else { &cur };
-        for (o, c) in out.iter_mut().zip(t.iter()) {
-            *o += a * c;
+}
+
+/// [`coefficients`] in bounded pieces, for an interpolant of `n <= M`
+/// points (a table built one piece per 1 kHz tick): each
+/// [`Convert::step`] does at most `rows` Chebyshev coefficients' sums or
+/// `rows` terms of the change to monomials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Convert<const M: usize> {
+    n: usize,
+    /// Rows done in the phase.
+    row: usize,
+    /// Summing the Chebyshev coefficients (else: the change to monomials).
+    summing: bool,
+    cheb: [f64; M],
+    prev: [f64; M],
+    cur: [f64; M],
+    out: [f64; M],
+}
+
+impl<const M: usize> Convert<M> {
+    /// A conversion of `n` values (at most `M`).
+    pub(crate) fn new(n: usize) -> Self {
+        let mut c = Convert {
+            n: n.min(M),
+            row: 0,
+            summing: true,
+            cheb: [0.0; M],
+            prev: [0.0; M],
+            cur: [0.0; M],
+            out: [0.0; M],
+        };
+        if let Some(p) = c.prev.first_mut() {
+            *p = 1.0;
         }
-        if k >= 1 {
-            let mut next = [0.0; N];
-            for i in 0..N {
-                let up = if i > 0 { 2.0 * cur[i - 1] } else { 0.0 };
-                next[i] = up - prev[i];
+        if let Some(p) = c.cur.get_mut(1).filter(|_| c.n > 1) {
+            *p = 1.0;
+        }
+        c
+    }
+
+    /// The monomial coefficients once [`Convert::step`] said done.
+    pub(crate) fn coefficients(&self) -> &[f64] {
+        self.out.get(..self.n).unwrap_or(&[])
+    }
+
+    /// Does up to `rows` rows; `Some` when the coefficients are done.
+    /// `quarter` is [`quarter_cosines`] for `n`, `values` the values at the
+    /// Chebyshev points.
+    pub(crate) fn step(&mut self, quarter: &[f64], values: &[f64], rows: usize) -> Option<()> {
+        let n = self.n;
+        let end = (self.row + rows).min(n);
+        if self.summing {
+            // Chebyshev coefficients a_k = (2/N) sum_j v_j cos(k theta_j),
+            // a_0 halved. k theta_j = pi k (2j + 1) / (2N) takes only 4N
+            // distinct angles modulo 2 pi: each cosine is one of
+            // cos(pi m / (2N)), m < 4N, evaluated once per table.
+            for k in self.row..end {
+                let mut a = 0.0;
+                for (j, v) in values.iter().take(n).enumerate() {
+                    a += v * cos_quarter(quarter, n, k * (2 * j + 1));
+                }
+                a *= 2.0 / n as f64;
+                if k == 0 {
+                    a *= 0.5;
+                }
+                if let Some(c) = self.cheb.get_mut(k) {
+                    *c = a;
+                }
             }
-            prev = cur;
-            cur = next;
+            self.row = end;
+            if end == n {
+                self.summing = false;
+                self.row = 0;
+            }
+            return None;
         }
+        // sum_k a_k T_k(x) in monomials, T_{k+1} = 2 x T_k - T_{k-1}.
+        for k in self.row..end {
+            let a = self.cheb.get(k).copied().unwrap_or(0.0);
+            let t = if k == 0 { &self.prev } else { &self.cur };
+            for (o, c) in self.out.iter_mut().zip(t.iter()).take(n) {
+                *o += a * c;
+            }
+            if k >= 1 {
+                let mut next = [0.0; M];
+                for (i, x) in next.iter_mut().enumerate().take(n) {
+                    let up = if i > 0 { 2.0 * self.cur[i - 1] } else { 0.0 };
+                    *x = up - self.prev[i];
+                }
+                self.prev = self.cur;
+                self.cur = next;
+            }
+        }
+        self.row = end;
+        (end == n).then_some(())
     }
-    out
 }
 
 /// The coefficients of the `order`-th derivative (per unit of x) in single

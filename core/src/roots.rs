@@ -117,62 +117,124 @@ pub(crate) fn newton_increasing<F: FnMut(f64) -> (f64, f64)>(
 /// evaluating at its end when the step is below `accept_rel |x|`: with
 /// quadratic convergence the error after such a step is of order
 /// `accept_rel^2`, so `accept_rel = 1e-9` keeps full precision. Meant for a
-/// start taken from an accurate table.
+/// start taken from an accurate table. The search run to its end.
 pub(crate) fn newton_accepting<F: FnMut(f64) -> (f64, f64)>(
     mut fdf: F,
-    mut lo: f64,
-    mut hi: f64,
+    lo: f64,
+    hi: f64,
     x0: f64,
     first: Option<(f64, f64)>,
     accept_rel: f64,
 ) -> Result<f64> {
-    let (mut x, mut fd) = if x0 >= lo && x0 <= hi && (x0 > lo || first.is_some()) {
-        (x0, first.unwrap_or_else(|| fdf(x0)))
-    } else {
-        let m = 0.5 * (lo + hi);
-        (m, fdf(m))
+    let mut n = Newton::new(lo, hi, x0, first.is_some(), accept_rel);
+    let mut fd = match first {
+        Some(v) if n.x() == x0 => v,
+        _ => fdf(n.x()),
     };
-    let mut dx_old = hi - lo;
-    let mut dx = dx_old;
-    for _ in 0..100 {
-        let (f, d) = fd;
-        if f.is_nan() {
-            return Err(Error::NoConvergence);
+    loop {
+        if let Some(r) = n.feed(fd) {
+            return r;
         }
+        fd = fdf(n.x());
+    }
+}
+
+/// The search of [`newton_accepting`] one evaluation at a time, for work
+/// that must fit a bounded time slice (the instrument's table build runs
+/// one evaluation per 1 kHz tick): [`Newton::x`] says where to evaluate,
+/// [`Newton::feed`] takes `(f, f')` there and says whether it is done.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Newton {
+    lo: f64,
+    hi: f64,
+    x: f64,
+    dx: f64,
+    dx_old: f64,
+    accept_rel: f64,
+    /// Evaluations left before giving up.
+    left: u8,
+    /// The slope last fed.
+    slope: f64,
+}
+
+impl Newton {
+    /// A search on `[lo, hi]` from `x0`, or from the midpoint when `x0` is
+    /// outside the bracket or on its lower end with no value there
+    /// (`known_at_x0`: the caller holds `f(x0)` already).
+    pub(crate) fn new(lo: f64, hi: f64, x0: f64, known_at_x0: bool, accept_rel: f64) -> Newton {
+        let x = if x0 >= lo && x0 <= hi && (x0 > lo || known_at_x0) {
+            x0
+        } else {
+            0.5 * (lo + hi)
+        };
+        Newton {
+            lo,
+            hi,
+            x,
+            dx: hi - lo,
+            dx_old: hi - lo,
+            accept_rel,
+            left: 100,
+            slope: f64::NAN,
+        }
+    }
+
+    /// Where to evaluate next.
+    pub(crate) fn x(&self) -> f64 {
+        self.x
+    }
+
+    /// The slope `f'` last fed (NaN before the first): at the end, the
+    /// slope at the root's last evaluation.
+    pub(crate) fn slope(&self) -> f64 {
+        self.slope
+    }
+
+    /// Takes `(f(x), f'(x))` at [`Newton::x`]: `Some` with the root (or
+    /// the failure) when done, `None` to evaluate at the new `x`.
+    pub(crate) fn feed(&mut self, (f, d): (f64, f64)) -> Option<Result<f64>> {
+        let x = self.x;
+        if f.is_nan() || self.left == 0 {
+            return Some(Err(Error::NoConvergence));
+        }
+        self.left -= 1;
+        self.slope = d;
         if f == 0.0 {
-            return Ok(x);
+            return Some(Ok(x));
         }
         if f < 0.0 {
-            lo = x;
+            self.lo = x;
         } else {
-            hi = x;
+            self.hi = x;
         }
+        let (lo, hi) = (self.lo, self.hi);
         let newton = x - f / d;
         // A Newton correction below two ulp: done (it may round back onto x,
         // which must not be mistaken for a step out of the bracket).
-        let tol = (2.0 * f64::EPSILON).max(accept_rel) * x.abs();
+        let tol = (2.0 * f64::EPSILON).max(self.accept_rel) * x.abs();
         if d.is_finite() && d > 0.0 && (f / d).abs() <= tol {
-            return Ok(crate::clamp(newton, lo, hi));
+            return Some(Ok(crate::clamp(newton, lo, hi)));
         }
         let ok = d.is_finite()
             && d > 0.0
             && newton > lo
             && newton < hi
-            && (2.0 * f).abs() <= (dx_old * d).abs();
-        dx_old = dx;
+            && (2.0 * f).abs() <= (self.dx_old * d).abs();
+        self.dx_old = self.dx;
         if ok {
-            dx = f / d;
-            x = newton;
+            self.dx = f / d;
+            self.x = newton;
         } else {
-            dx = 0.5 * (hi - lo);
-            x = lo + dx;
+            self.dx = 0.5 * (hi - lo);
+            self.x = lo + self.dx;
         }
-        if dx.abs() <= 2.0 * f64::EPSILON * x.abs() || hi - lo <= 2.0 * f64::EPSILON * x.abs() {
-            return Ok(x);
+        let x = self.x;
+        if self.dx.abs() <= 2.0 * f64::EPSILON * x.abs() || hi - lo <= 2.0 * f64::EPSILON * x.abs()
+        {
+            return Some(Ok(x));
         }
-        fd = fdf(x);
+        None
     }
-    Err(Error::NoConvergence)
 }
 
 /// The minimum of `f` on `[a, b]` by golden-section search, until the

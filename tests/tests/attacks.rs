@@ -362,7 +362,7 @@ fn a_damaged_record_is_reported_and_the_good_one_kept() {
     }
 }
 
-/// A configuration change rebuilds the weighing tables a step per sample
+/// A change of the scale rebuilds the weighing tables a step per sample
 /// (or per idle call): every request that arrives meanwhile is answered at
 /// once, there is no weight until the tables stand, and then there is.
 #[test]
@@ -380,26 +380,31 @@ fn no_request_waits_for_the_table_build() {
         app.on_sample(t, raw_sample(&s), &mut tx);
         app.last().unwrap()
     };
-    for _ in 0..1000 {
-        tick(&mut app);
+    // The start's build: about 1,200 steps, one per sample.
+    for _ in 0..3000 {
+        if tick(&mut app).p2_n.is_some() {
+            break;
+        }
     }
     assert!(
         app.last().unwrap().p2_n.is_some(),
         "weighing before the change"
     );
+    // A change of the scale (the rod's stiffness) rebuilds the tables.
+    let b = app.pipeline().config().b_nm2;
     assert!(matches!(
         only(ask(
             &mut app,
             1,
             Message::SetConfig {
-                key: key::SCALE_INTERVAL_N,
-                value: 0.02
+                key: key::B_NM2,
+                value: b * (1.0 + 1e-4)
             }
         )),
         Message::ConfigValue { .. }
     ));
     let (mut answered, mut without_weight) = (0, 0);
-    for i in 0..2000u16 {
+    for i in 0..3000u16 {
         let m = tick(&mut app);
         if m.p2_n.is_none() {
             without_weight += 1;
@@ -414,9 +419,9 @@ fn no_request_waits_for_the_table_build() {
             answered += 1;
         }
     }
-    assert_eq!(answered, 200);
+    assert_eq!(answered, 300);
     assert!(
-        without_weight > 0 && without_weight < 2000,
+        without_weight > 0 && without_weight < 3000,
         "{without_weight} readings without a weight"
     );
     assert!(app.last().unwrap().p2_n.is_some(), "weighing again");
@@ -425,8 +430,8 @@ fn no_request_waits_for_the_table_build() {
         &mut app,
         9,
         Message::SetConfig {
-            key: key::SCALE_INTERVAL_N,
-            value: 0.01,
+            key: key::B_NM2,
+            value: b,
         },
     ));
     let mut idle = 0;
@@ -434,7 +439,20 @@ fn no_request_waits_for_the_table_build() {
         idle += 1;
     }
     assert!(idle > 100, "{idle} steps");
-    assert!(tick(&mut app).p2_n.is_some() || tick(&mut app).p2_n.is_some());
+    // A weight within the next few samples (the next angle read).
+    assert!((0..10).any(|_| tick(&mut app).p2_n.is_some()));
+    // A change that keeps the scale (the display's interval) keeps the
+    // tables: no build, and the weight back at the next angle read.
+    only(ask(
+        &mut app,
+        10,
+        Message::SetConfig {
+            key: key::SCALE_INTERVAL_N,
+            value: 0.02,
+        },
+    ));
+    assert!(!app.pipeline().building());
+    assert!((0..10).any(|_| tick(&mut app).p2_n.is_some()));
 }
 
 /// A change of several keys is applied whole or not at all: ConfigCommit

@@ -102,6 +102,10 @@ impl Dev {
             let s = self.sim.next_sample().unwrap();
             self.truth_n = s.truth.p2_n;
             self.now = (s.t_s * 1000.0).round() as u32;
+            // A board's idle time between samples.
+            for _ in 0..elastica_firmware::app::BOARD_STEPS_PER_MS {
+                self.app.background();
+            }
             let mut tx = [0u8; 1024];
             let n = self.app.on_sample(self.now, raw_sample(&s), &mut tx);
             out.extend(split(&tx[..n], &mut self.dec, &mut self.frames));

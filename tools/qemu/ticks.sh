@@ -62,6 +62,7 @@ for sc in "${scenarios[@]}"; do
         "$(val worst_bytes)" "$(val worst_sample)" "$(val worst_background)" \
         "$(val worst_stall)" "$(val over_budget)" "$(val work_worst)" "$(val work_at_ms)" "$(val stack_bytes)"
     budget="$(val budget)"
+    [ -z "${TICKS_RAW:-}" ] || echo "  $line"
     [ "$(val worst)" -le "$budget" ] || bad=1
 done
 echo "budget: $budget instructions per tick. worst: the worst tick (its host bytes + its sample + one background step + the flash stall of that tick at the datasheet's typical times), made of the next four columns; over: ticks over the budget; work: the worst tick without the flash stall; stack: peak bytes"

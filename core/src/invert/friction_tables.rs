@@ -31,11 +31,12 @@
 
 use super::friction::{FrictionFit, Slopes, fused_with_friction, need};
 use super::fused::{Observation, Readings};
-use super::length::solve_left_arm;
+use super::length::{ACCEPT_REL, LeftSolve};
+use crate::arms::Side as Branch;
 use crate::arms::{Side, right_at};
 use crate::error::{Quantity, Result};
 use crate::params::Scale;
-use crate::poly::{Coeffs, coefficients, derivative_f32, node, value, value_d1, value_f32};
+use crate::poly::{Coeffs, Convert, derivative_f32, node, value, value_d1, value_f32};
 use core::f64::consts::{FRAC_2_PI, FRAC_PI_2, PI};
 
 /// Points per left segment (degree + 1).
@@ -112,22 +113,23 @@ impl Left {
         (segments, u_hi / segments as f64)
     }
 
-    /// The value at Chebyshev point `i` of segment `j` (of `width` in u).
-    fn node_value(s: &Scale, j: usize, width: f64, i: usize) -> Result<f64> {
+    /// The normalised length at Chebyshev point `i` of segment `j` (of
+    /// `width` in u), whose left arm is the node's value.
+    fn node_target(j: usize, width: f64, i: usize) -> f64 {
         let lo = width * j as f64;
-        Ok(solve_left_arm(s, node::<LEFT_N>(i, lo, lo + width))?.psi0)
+        node::<LEFT_N>(i, lo, lo + width)
     }
 
-    /// Stores segment `j` from its values at the Chebyshev points, in
-    /// place (no 9 KiB temporaries on the stack); the table is not usable
-    /// until [`Left::finish`].
-    fn store_segment(&mut self, j: usize, values: &[f64; LEFT_N]) {
+    /// Stores segment `j` from its coefficients, in place (no 9 KiB
+    /// temporaries on the stack); the table is not usable until
+    /// [`Left::finish`].
+    fn store_segment(&mut self, j: usize, coeffs: &[f64]) {
         if let (Some(c), Some(c2), Some(c3)) = (
             self.coeffs.get_mut(j),
             self.second.get_mut(j),
             self.third.get_mut(j),
         ) {
-            *c = coefficients(values);
+            c.iter_mut().zip(coeffs).for_each(|(c, v)| *c = *v);
             *c2 = derivative_f32(c, 2);
             *c3 = derivative_f32(c, 3);
         }
@@ -206,10 +208,10 @@ impl Right {
         right_at(s, Side::Far, t).arm.length() / libm::sqrt(d)
     }
 
-    /// Stores octave `k` from its values at the Chebyshev points.
-    fn store_octave(&mut self, k: usize, values: &[f64; RIGHT_N]) {
+    /// Stores octave `k` from its coefficients.
+    fn store_octave(&mut self, k: usize, coeffs: &[f64]) {
         if let (Some(c), Some(c1)) = (self.coeffs.get_mut(k), self.slope.get_mut(k)) {
-            *c = coefficients(values);
+            c.iter_mut().zip(coeffs).for_each(|(c, v)| *c = *v);
             *c1 = derivative_f32(c, 1);
         }
     }
@@ -273,8 +275,10 @@ pub struct FrictionInverter {
 }
 
 /// An incremental build: segment `next` of `left_segments` left segments
-/// then [`RIGHT_SEGMENTS`] right octaves, one Chebyshev point per step and
-/// a last step per segment for its coefficients.
+/// then [`RIGHT_SEGMENTS`] right octaves. Each step does one arm
+/// evaluation (a Newton step of a left node, a right node) or a few rows
+/// of a segment's coefficients, so that no step takes more than about
+/// 45,000 instructions on a Cortex-M4F (BENCHMARKS.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Build {
     next: usize,
@@ -286,7 +290,62 @@ struct Build {
     /// A left segment failed: the left table is left out.
     left_failed: bool,
     right_failed: bool,
+    /// The left arm at the split of its branches: its value, then its
+    /// slope.
+    at_mid: Option<(f64, Option<f64>)>,
+    /// The left node being solved.
+    solve: Option<LeftSolve>,
+    /// The last left node solved (its branch, unknown, slope and target):
+    /// the next one's start.
+    near: Option<((Branch, f64, f64), f64)>,
+    /// The segment's coefficients under way.
+    convert: Option<Convert<RIGHT_N>>,
 }
+
+/// `cos(pi i / (2 N))`, `i < N`, for the left and the right segments'
+/// coefficients ([`crate::poly::quarter_cosines`], written out so that no
+/// build step evaluates them; a test holds them to it bit for bit).
+const QUARTER_LEFT: [f64; LEFT_N] = [
+    1.0,
+    0.9951847266721969,
+    0.9807852804032304,
+    0.9569403357322088,
+    0.9238795325112867,
+    0.881921264348355,
+    0.8314696123025452,
+    0.773010453362737,
+    core::f64::consts::FRAC_1_SQRT_2,
+    0.6343932841636455,
+    0.5555702330196023,
+    0.4713967368259978,
+    0.38268343236508984,
+    0.29028467725446233,
+    0.19509032201612833,
+    0.09801714032956077,
+];
+const QUARTER_RIGHT: [f64; RIGHT_N] = [
+    1.0,
+    0.9961946980917455,
+    0.984807753012208,
+    0.9659258262890683,
+    0.9396926207859084,
+    0.9063077870366499,
+    0.8660254037844387,
+    0.8191520442889918,
+    0.766044443118978,
+    core::f64::consts::FRAC_1_SQRT_2,
+    0.6427876096865394,
+    0.5735764363510462,
+    0.5000000000000001,
+    0.42261826174069944,
+    0.3420201433256688,
+    0.25881904510252096,
+    0.17364817766693041,
+    0.08715574274765814,
+];
+
+/// Rows of a segment's coefficients per build step.
+const CONVERT_ROWS: usize = 4;
 
 impl FrictionInverter {
     /// Builds the tables for this scale. A table whose exact arm solutions
@@ -359,6 +418,10 @@ impl FrictionInverter {
             left_width,
             left_failed: false,
             right_failed: false,
+            at_mid: None,
+            solve: None,
+            near: None,
+            convert: None,
         });
     }
 
@@ -367,8 +430,8 @@ impl FrictionInverter {
         self.build.is_some()
     }
 
-    /// Does the next step of a build (one exact arm solution, or one
-    /// segment's coefficients); `true` while steps remain.
+    /// Does the next step of a build (one arm evaluation, or a few rows
+    /// of one segment's coefficients); `true` while steps remain.
     pub fn build_step(&mut self) -> bool {
         let Some(mut b) = self.build else {
             return false;
@@ -386,12 +449,18 @@ impl FrictionInverter {
         }
         if b.point < n {
             let v = if left {
-                Left::node_value(&s, b.next, b.left_width, b.point)
+                match self.left_node_step(&mut b) {
+                    Some(v) => v,
+                    None => {
+                        self.build = Some(b);
+                        return true;
+                    }
+                }
             } else {
-                Ok(Right::node_value(&s, b.next - b.left_segments, b.point))
+                Some(Right::node_value(&s, b.next - b.left_segments, b.point))
             };
             match (v, b.values.get_mut(b.point)) {
-                (Ok(v), Some(slot)) if v.is_finite() => *slot = v,
+                (Some(v), Some(slot)) if v.is_finite() => *slot = v,
                 _ if left => b.left_failed = true,
                 _ => b.right_failed = true,
             }
@@ -399,13 +468,22 @@ impl FrictionInverter {
             self.build = Some(b);
             return true;
         }
-        if left && !b.left_failed {
-            let mut v = [0.0; LEFT_N];
-            v.copy_from_slice(b.values.get(..LEFT_N).unwrap_or(&[0.0; LEFT_N]));
-            self.left.store_segment(b.next, &v);
-        } else if !left && !b.right_failed {
-            self.right.store_octave(b.next - b.left_segments, &b.values);
+        if !failed {
+            let quarter: &[f64] = if left { &QUARTER_LEFT } else { &QUARTER_RIGHT };
+            let conv = b.convert.get_or_insert(Convert::new(n));
+            let values = b.values.get(..n).unwrap_or(&[]);
+            if conv.step(quarter, values, CONVERT_ROWS).is_none() {
+                self.build = Some(b);
+                return true;
+            }
+            if left {
+                self.left.store_segment(b.next, conv.coefficients());
+            } else {
+                self.right
+                    .store_octave(b.next - b.left_segments, conv.coefficients());
+            }
         }
+        b.convert = None;
         b.next += 1;
         b.point = 0;
         if b.next < b.left_segments + RIGHT_SEGMENTS {
@@ -420,6 +498,48 @@ impl FrictionInverter {
         self.right_ok = !b.right_failed;
         self.build = None;
         false
+    }
+
+    /// One evaluation toward the left node `b.point` of segment `b.next`:
+    /// `Some` with its psi0 (rad; `None` inside when it has no solution)
+    /// once solved, `None` while its search goes on.
+    fn left_node_step(&self, b: &mut Build) -> Option<Option<f64>> {
+        let s = &self.scale;
+        let at_mid = match b.at_mid {
+            Some((v, Some(d))) => (v, d),
+            // The first steps: the split between the branches.
+            half => {
+                b.at_mid = Some(LeftSolve::at_split_half(s, half.map(|h| h.0)));
+                return None;
+            }
+        };
+        let near = b.near;
+        let target = Left::node_target(b.next, b.left_width, b.point);
+        let solve = b.solve.take().unwrap_or_else(|| {
+            // From the last node's solution, to first order: a step or two
+            // of Newton's, and the last taken without evaluating its end.
+            let guess = |side| {
+                let (from, t) = near.filter(|((n, ..), _)| *n == side)?;
+                Some((LeftSolve::predict(from, t, target), ACCEPT_REL))
+            };
+            LeftSolve::start(s, target, || at_mid, guess)
+        });
+        match solve.half_step(s) {
+            LeftSolve::Solved {
+                psi0,
+                side,
+                x,
+                dlambda_dx,
+            } => {
+                b.near = Some(((side, x, dlambda_dx), target));
+                Some(Some(psi0))
+            }
+            LeftSolve::Failed => Some(None),
+            more => {
+                b.solve = Some(more);
+                None
+            }
+        }
     }
 
     /// Whether both tables were built (else [`FrictionInverter::fit`] is
@@ -910,6 +1030,52 @@ impl FrictionInverter {
 mod tests {
     extern crate std;
     use super::*;
+    use crate::invert::length::solve_left_arm;
+    use crate::poly::{coefficients, quarter_cosines};
+
+    #[test]
+    fn the_written_out_cosines_are_libms() {
+        assert_eq!(QUARTER_LEFT, quarter_cosines::<LEFT_N>());
+        assert_eq!(QUARTER_RIGHT, quarter_cosines::<RIGHT_N>());
+    }
+
+    /// The build's warm-started node solves give the table whole solves
+    /// give (to a few ulp at its nodes); its coefficients in pieces are
+    /// one conversion's.
+    #[test]
+    fn the_stepped_build_is_the_whole_one() {
+        for alpha_deg in [0.5, 30.0, 60.0, 89.0] {
+            let s = Scale::new(f64::to_radians(alpha_deg), 5.0, 0.1, 0.5, 0.1).unwrap();
+            let inv = FrictionInverter::new(&s);
+            let (segments, width) = Left::plan(s.lbar_m() * inv.u_per_m);
+            assert_eq!(inv.left.segments, segments);
+            for j in 0..segments {
+                let mut v = [0.0; LEFT_N];
+                for (i, v) in v.iter_mut().enumerate() {
+                    *v = solve_left_arm(&s, Left::node_target(j, width, i))
+                        .unwrap()
+                        .psi0;
+                }
+                // The coefficients are ill-conditioned in the last bits:
+                // compare the table's values at its nodes.
+                for (i, v) in v.iter().enumerate() {
+                    let a = Left::node_target(j, width, i) / inv.u_per_m;
+                    let got = inv.left.at(a).unwrap().psi0;
+                    assert!(
+                        (got / v - 1.0).abs() < 2e-15,
+                        "{alpha_deg} {j} {i}: {got:e} {v:e}"
+                    );
+                }
+            }
+            for k in 0..RIGHT_SEGMENTS {
+                let mut v = [0.0; RIGHT_N];
+                for (i, v) in v.iter_mut().enumerate() {
+                    *v = Right::node_value(&s, k, i);
+                }
+                assert_eq!(inv.right.coeffs[k], coefficients(&v), "{alpha_deg} {k}");
+            }
+        }
+    }
 
     /// The balance from the tables against the forward model's a_eq, from
     /// starts on either side; the force and its slope against core's exact

@@ -11,11 +11,14 @@
 
 use super::table::InverseTable;
 use super::{Estimate, Gradient};
-use crate::arms::{Left, Right, Side, left_at, left_near_fast, right_at, right_fast};
+use crate::arm::Arm;
+use crate::arms::{
+    Left, Right, Side, left_arm_only, left_at, left_near_fast, right_at, right_fast,
+};
 use crate::error::{Error, Problem, Quantity, Result};
 use crate::forward::{derivatives, equilibrium_at};
 use crate::params::Scale;
-use crate::roots::{newton_accepting, newton_increasing};
+use crate::roots::{Newton, newton_accepting, newton_increasing};
 use core::f64::consts::FRAC_PI_2;
 
 /// Lower end of the logarithmic variables: ln(1e-300). An angle below
@@ -29,7 +32,7 @@ const FAR_SPAN: f64 = 36.0;
 /// Newton steps below this fraction of the unknown are taken without a
 /// further evaluation when the start came from a table (see
 /// [`newton_accepting`]).
-const ACCEPT_REL: f64 = 4e-9;
+pub(crate) const ACCEPT_REL: f64 = 4e-9;
 
 // The four monotone branches, as (y, dy/dx) of their unknown. Near sides:
 // y = the arm function itself; far sides: y = -(the arm function), so that
@@ -37,15 +40,46 @@ const ACCEPT_REL: f64 = 4e-9;
 
 /// Left arm, near side: `Lambda_L` against `w = sqrt(alpha - psi0)`.
 fn left_near(s: &Scale, w: f64) -> (f64, f64) {
-    let arm = left_near_fast(s, w);
-    (arm.length(), -2.0 * w * arm.dlength_dtip())
+    let b = LeftBranch::at(s, Side::Near, w);
+    (b.arm.length(), b.slope())
 }
 
 /// Left arm, far side: `-Lambda_L` against `z = ln(psi0)`.
 fn left_far(s: &Scale, z: f64) -> (f64, f64) {
-    let p = libm::exp(z);
-    let arm = left_at(s, Side::Far, p).arm;
-    (-arm.length(), -p * arm.dlength_dtip())
+    let b = LeftBranch::at(s, Side::Far, z);
+    (-b.arm.length(), b.slope())
+}
+
+/// The left arm at a branch's unknown (`w = sqrt(alpha - psi0)` near,
+/// `z = ln(psi0)` far) and `dpsi0/dx` there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LeftBranch {
+    arm: Arm,
+    dtip_dx: f64,
+}
+
+impl LeftBranch {
+    fn at(s: &Scale, side: Side, x: f64) -> Self {
+        match side {
+            Side::Near => LeftBranch {
+                arm: left_near_fast(s, x),
+                dtip_dx: -2.0 * x,
+            },
+            Side::Far => {
+                let p = libm::exp(x);
+                LeftBranch {
+                    arm: left_arm_only(s, p, s.alpha_rad() - p),
+                    dtip_dx: -p,
+                }
+            }
+        }
+    }
+
+    /// The slope in the branch's unknown of [`left_near`]'s or
+    /// [`left_far`]'s value (both increase).
+    fn slope(&self) -> f64 {
+        self.dtip_dx * self.arm.dlength_dtip()
+    }
 }
 
 /// Right arm, near side: `Lambda_R sqrt(sin q)` against `v = sqrt(q)`.
@@ -127,60 +161,238 @@ pub(crate) fn solve_left_arm(s: &Scale, target: f64) -> Result<Left> {
     solve_left(s, target, None)
 }
 
+/// [`solve_left_arm`] one arm evaluation at a time: the search, or its
+/// end. What a table built in bounded steps holds between its steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum LeftSolve {
+    /// Evaluate the branch at the search's `x` and feed it.
+    Search {
+        /// The branch: near (in `w`) or far (in `z = ln psi0`).
+        side: Side,
+        /// `Lambda_L` sought.
+        target: f64,
+        newton: Newton,
+        /// The branch's value at the search's `x` and the arm there, its
+        /// slope still to come ([`LeftSolve::half_step`]).
+        value: Option<(f64, LeftBranch)>,
+    },
+    /// Solved: the tip angle psi0 (rad), and the branch, its unknown and
+    /// `dLambda_L/dx` there (a start for a nearby target:
+    /// [`LeftSolve::predict`]).
+    Solved {
+        psi0: f64,
+        side: Side,
+        x: f64,
+        dlambda_dx: f64,
+    },
+    /// No solution.
+    Failed,
+}
+
+/// The left arm's length on one branch, shifted so that its root is the
+/// solution: `Lambda_L - target` near, `target - Lambda_L` far.
+fn left_branch_value(side: Side, target: f64, b: &LeftBranch) -> f64 {
+    match side {
+        Side::Near => b.arm.length() - target,
+        Side::Far => target - b.arm.length(),
+    }
+}
+
+impl LeftSolve {
+    /// The split point's value `left_near(w_mid)` (the start of a search on
+    /// the near branch, and the test of which branch holds a target).
+    pub(crate) fn at_split(s: &Scale) -> (f64, f64) {
+        left_near(s, splits(s).0)
+    }
+
+    /// [`LeftSolve::at_split`] in halves: its value with no slope, or
+    /// with the value in hand, both.
+    pub(crate) fn at_split_half(s: &Scale, value: Option<f64>) -> (f64, Option<f64>) {
+        let b = LeftBranch::at(s, Side::Near, splits(s).0);
+        match value {
+            None => (b.arm.length(), None),
+            Some(v) => (v, Some(b.slope())),
+        }
+    }
+
+    /// Starts solving `Lambda_L = target` for the left arm (alpha > 0),
+    /// with no evaluation of its own: `at_mid` gives
+    /// [`LeftSolve::at_split`] (asked only when needed), `guess` a start
+    /// on the branch that holds the target with the relative step taken
+    /// without evaluating its end (a table's guess, a solved
+    /// neighbour's; `None`: the default start).
+    pub(crate) fn start(
+        s: &Scale,
+        target: f64,
+        at_mid: impl FnOnce() -> (f64, f64),
+        guess: impl FnOnce(Side) -> Option<(f64, f64)>,
+    ) -> Self {
+        let alpha = s.alpha_rad();
+        if target == 0.0 {
+            return Self::ended(s, Side::Near, Ok(0.0), f64::NAN);
+        }
+        if target.is_nan() {
+            return LeftSolve::Failed;
+        }
+        if target < 1e-100 {
+            // So short an arm bends as a parabola to all digits (its
+            // relative correction is of order target^2), and Newton on w
+            // would meet w^2 underflowing.
+            let w = target * libm::sqrt(0.5 * libm::sin(alpha));
+            return Self::ended(s, Side::Near, Ok(w), f64::NAN);
+        }
+        let (w_mid, _) = splits(s);
+        let at_mid = at_mid();
+        let side = if at_mid.0 >= target {
+            Side::Near
+        } else {
+            Side::Far
+        };
+        let newton = match (side, guess(side)) {
+            (Side::Near, Some((w0, accept))) => Newton::new(0.0, w_mid, w0, false, accept),
+            (Side::Near, None) => {
+                // A short arm bends like a parabola, Lambda ~ w sqrt(2 /
+                // sin alpha): the default start, unless that lies beyond
+                // the split point.
+                let w0 = target * libm::sqrt(0.5 * libm::sin(alpha));
+                if w0 < w_mid {
+                    Newton::new(0.0, w_mid, w0, false, 0.0)
+                } else {
+                    let n = Newton::new(0.0, w_mid, w_mid, true, 0.0);
+                    return Self::feed(s, side, target, n, (at_mid.0 - target, at_mid.1));
+                }
+            }
+            // Lambda_L grows like -ln(psi0) as psi0 -> 0: nearly linear in z.
+            (Side::Far, g) => {
+                let z_hi = libm::log(0.5 * alpha);
+                let (z0, accept) = g.unwrap_or((z_hi - 1.0, 0.0));
+                Newton::new(LOG_FLOOR, z_hi, z0, false, accept)
+            }
+        };
+        LeftSolve::Search {
+            side,
+            target,
+            newton,
+            value: None,
+        }
+    }
+
+    /// One evaluation of the search, the branch's value and slope
+    /// (nothing once it has ended).
+    pub(crate) fn step(self, s: &Scale) -> Self {
+        let LeftSolve::Search {
+            side,
+            target,
+            newton,
+            value,
+        } = self
+        else {
+            return self;
+        };
+        let (v, b) = value.unwrap_or_else(|| {
+            let b = LeftBranch::at(s, side, newton.x());
+            (left_branch_value(side, target, &b), b)
+        });
+        Self::feed(s, side, target, newton, (v, b.slope()))
+    }
+
+    /// Half an evaluation: the branch's value (its R_F), or, with the
+    /// value in hand, its slope (its R_D) and the Newton step. For work cut
+    /// into the smallest pieces (a table built one piece per 1 kHz tick);
+    /// two half steps are one [`LeftSolve::step`].
+    pub(crate) fn half_step(self, s: &Scale) -> Self {
+        match self {
+            LeftSolve::Search {
+                side,
+                target,
+                newton,
+                value: None,
+            } => LeftSolve::Search {
+                side,
+                target,
+                newton,
+                value: Some({
+                    let b = LeftBranch::at(s, side, newton.x());
+                    (left_branch_value(side, target, &b), b)
+                }),
+            },
+            _ => self.step(s),
+        }
+    }
+
+    fn feed(s: &Scale, side: Side, target: f64, mut newton: Newton, fd: (f64, f64)) -> Self {
+        match newton.feed(fd) {
+            None => LeftSolve::Search {
+                side,
+                target,
+                newton,
+                value: None,
+            },
+            Some(r) => Self::ended(s, side, r, newton.slope()),
+        }
+    }
+
+    /// The start for the target `to` from a solution `(side, x,
+    /// dlambda_dx)` of `from`: first order in the change.
+    pub(crate) fn predict((_, x, dlambda_dx): (Side, f64, f64), from: f64, to: f64) -> f64 {
+        let step = (to - from) / dlambda_dx;
+        if step.is_finite() { x + step } else { x }
+    }
+
+    fn ended(s: &Scale, side: Side, r: Result<f64>, slope: f64) -> Self {
+        match r {
+            // The arm's psi0 (left_at's) without the rest of its trigonometry.
+            Ok(x) => LeftSolve::Solved {
+                psi0: match side {
+                    Side::Near => s.alpha_rad() - x * x,
+                    Side::Far => libm::exp(x),
+                },
+                side,
+                x,
+                // The branch's value is Lambda_L - target near, its
+                // negative far.
+                dlambda_dx: match side {
+                    Side::Near => slope,
+                    Side::Far => -slope,
+                },
+            },
+            Err(_) => LeftSolve::Failed,
+        }
+    }
+
+    /// The arm at a branch's unknown, with its trigonometry.
+    fn arm(s: &Scale, side: Side, x: f64) -> Left {
+        match side {
+            Side::Near => left_at(s, Side::Near, x),
+            Side::Far => left_at(s, Side::Far, libm::exp(x)),
+        }
+    }
+}
+
 /// Solves `Lambda_L = target` for the left arm (alpha > 0), in the
 /// variable that keeps psi0 and delta exact (see [`left_at`]), by
-/// safeguarded Newton with the analytic slope.
+/// safeguarded Newton with the analytic slope, started from the tables'
+/// guess when given.
 fn solve_left(s: &Scale, target: f64, t: Option<&Tables>) -> Result<Left> {
-    let alpha = s.alpha_rad();
-    if target == 0.0 {
-        return Ok(left_at(s, Side::Near, 0.0));
-    }
-    if target < 1e-100 {
-        // So short an arm bends as a parabola to all digits (its relative
-        // correction is of order target^2), and Newton on w would meet
-        // w^2 underflowing.
-        return Ok(left_at(
-            s,
-            Side::Near,
-            target * libm::sqrt(0.5 * libm::sin(alpha)),
-        ));
-    }
-    let (w_mid, _) = splits(s);
-    // The near table's last node is the split point itself.
-    let at_mid = t
-        .and_then(|t| t.left_near.as_ref())
-        .map_or_else(|| left_near(s, w_mid), |t| t.last());
-    if at_mid.0 >= target {
-        // A short arm bends like a parabola, Lambda ~ w sqrt(2 / sin alpha):
-        // the default start, unless that lies beyond the split point.
-        let w0 = target * libm::sqrt(0.5 * libm::sin(alpha));
-        let start = if w0 < w_mid {
-            (w0, None)
-        } else {
-            (w_mid, Some(at_mid))
+    let at_mid = || {
+        // The near table's last node is the split point itself.
+        t.and_then(|t| t.left_near.as_ref())
+            .map_or_else(|| LeftSolve::at_split(s), |t| t.last())
+    };
+    let guess = |side| {
+        let g = match side {
+            Side::Near => t.and_then(|t| t.left_near.as_ref())?.guess(target),
+            Side::Far => t.and_then(|t| t.left_far.as_ref())?.guess(-target),
         };
-        let w = on_branch(
-            |w| left_near(s, w),
-            target,
-            0.0,
-            w_mid,
-            t.and_then(|t| t.left_near.as_ref()),
-            start,
-        )?;
-        Ok(left_at(s, Side::Near, w))
-    } else {
-        // Lambda_L grows like -ln(psi0) as psi0 -> 0: nearly linear in z.
-        let z_hi = libm::log(0.5 * alpha);
-        let table = t.and_then(|t| t.left_far.as_ref());
-        let z = on_branch(
-            |z| left_far(s, z),
-            -target,
-            LOG_FLOOR,
-            z_hi,
-            table,
-            (z_hi - 1.0, None),
-        )?;
-        Ok(left_at(s, Side::Far, libm::exp(z)))
+        g.map(|x| (x, ACCEPT_REL))
+    };
+    let mut solve = LeftSolve::start(s, target, at_mid, guess);
+    loop {
+        match solve {
+            LeftSolve::Search { .. } => solve = solve.step(s),
+            LeftSolve::Solved { side, x, .. } => return Ok(LeftSolve::arm(s, side, x)),
+            LeftSolve::Failed => return Err(Error::NoConvergence),
+        }
     }
 }
 

@@ -30,6 +30,13 @@ pub use sics::{REPEAT_MS, STABLE_TIMEOUT_MS};
 /// The guidance back to balance is recomputed at most this often (ms).
 pub const GUIDANCE_MS: u32 = 100;
 
+/// Background steps ([`App::background`]) an F411 at 100 MHz fits between
+/// two 1 kHz samples: 100,000 instructions a millisecond, a sample about
+/// 15,000 and a step at most about 38,000 (BENCHMARKS.md). What the
+/// desktop's virtual device and the tests give an application between
+/// samples, as a board's idle loop does.
+pub const BOARD_STEPS_PER_MS: usize = 2;
+
 /// Firmware version reported by Identify and MT-SICS `I3`.
 pub const FIRMWARE: [u8; 3] = [0, 5, 0];
 

@@ -266,6 +266,15 @@ pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> 
             }
             continue;
         }
+        if matches!(pace, Pace::Until(_)) {
+            // Run as fast as it can, the device still has the idle time a
+            // board has between samples for the weighing tables.
+            for _ in 0..elastica_firmware::app::BOARD_STEPS_PER_MS {
+                if !app.background() {
+                    break;
+                }
+            }
+        }
         // One sensor tick.
         let s = sim.next_sample().map_err(|e| e.to_string())?;
         let raw = raw_sample(&s);

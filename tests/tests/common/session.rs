@@ -78,6 +78,10 @@ pub fn run(app: &mut App<SimFlash>, sim: &mut Simulator, host: &mut Host, ms: u3
             home_switch: false,
             quad_index: None,
         };
+        // A board's idle time between samples.
+        for _ in 0..elastica_firmware::app::BOARD_STEPS_PER_MS {
+            app.background();
+        }
         let mut tx = [0u8; 256];
         let n = app.on_sample((s.t_s * 1000.0).round() as u32, raw, &mut tx);
         frames.extend(host.frames(&tx[..n]));

@@ -105,6 +105,9 @@ fn run(sp: usize) -> ! {
     let (mut n, mut sum, mut over, mut bg_worst) = (0u64, 0u64, 0u64, 0u64);
     let mut worst = Worst::default();
     let (mut stall_most, mut work_worst, mut work_at) = (0u64, 0u64, 0u32);
+    // Per part: its worst, and the ticks over the budget it was the
+    // largest part of.
+    let (mut part_worst, mut over_by) = ([0u64; 4], [0u64; 4]);
     let end = loop {
         let tick = match feed.next(&mut bytes) {
             Ok(t) => t,
@@ -135,6 +138,17 @@ fn run(sp: usize) -> ! {
         n += 1;
         sum += total;
         over += (total > BUDGET) as u64;
+        let parts = [c_bytes, c_sample, c_bg, stall];
+        let mut largest = 0;
+        for (i, p) in parts.iter().enumerate() {
+            part_worst[i] = part_worst[i].max(*p);
+            if *p > parts[largest] {
+                largest = i;
+            }
+        }
+        if total > BUDGET {
+            over_by[largest] += 1;
+        }
         bg_worst = bg_worst.max(c_bg);
         if c_bytes + c_sample + c_bg > work_worst {
             work_worst = c_bytes + c_sample + c_bg;
@@ -159,7 +173,7 @@ fn run(sp: usize) -> ! {
     let (words, erases) = charged::counts();
     let _ = writeln!(
         out,
-        "ticks {n} budget {BUDGET} mean {} worst {} worst_at_ms {} worst_bytes {} worst_sample {} worst_background {} worst_stall {} over_budget {over} work_worst {work_worst} work_at_ms {work_at} background_worst {bg_worst} flash_words {words} erases {erases} stall_most {stall_most} stack_bytes {} dropped {}",
+        "ticks {n} budget {BUDGET} mean {} worst {} worst_at_ms {} worst_bytes {} worst_sample {} worst_background {} worst_stall {} over_budget {over} work_worst {work_worst} work_at_ms {work_at} background_worst {bg_worst} flash_words {words} erases {erases} stall_most {stall_most} stack_bytes {} dropped {} bytes_worst {} sample_worst {} stall_worst {} over_by_bytes {} over_by_sample {} over_by_background {} over_by_stall {}",
         sum / n.max(1),
         worst.total,
         worst.t_ms,
@@ -169,6 +183,13 @@ fn run(sp: usize) -> ! {
         worst.stall,
         stack_used(sp),
         app.dropped(),
+        part_worst[0],
+        part_worst[1],
+        part_worst[3],
+        over_by[0],
+        over_by[1],
+        over_by[2],
+        over_by[3],
     );
     exit(0)
 }

@@ -144,6 +144,10 @@ pub struct Pipeline<T = FrictionInverter> {
     /// Whether the build of this configuration's tables has been started
     /// (the first sample starts it; each sample then does one step).
     build_started: bool,
+    /// A build step was taken since the last sample (a board's
+    /// [`Pipeline::build_step`] between samples): the sample takes none,
+    /// so that a tick holds one step.
+    stepped: bool,
     /// The stored record lacks a calibration key: no weight
     /// ([`Pipeline::set_uncalibrated`]).
     uncalibrated: bool,
@@ -330,6 +334,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         Pipeline {
             fit: tables,
             build_started: false,
+            stepped: false,
             uncalibrated: false,
             initial: if cfg.initial_zero == 1 {
                 InitialZero::Pending
@@ -343,7 +348,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
 
     /// Takes a new configuration in place: the same as a new pipeline
     /// (filters, zero and tare start over) but with the per-scale tables
-    /// rebuilt where they are, so that no 16 KiB pipeline is a temporary on
+    /// kept when the scale is the same, else rebuilt where they are, so that no 16 KiB pipeline is a temporary on
     /// the instrument's stack. An invalid configuration changes nothing.
     pub fn reconfigure(&mut self, cfg: Config) -> Result<(), ConfigError> {
         let scale = cfg.validate()?;
@@ -358,8 +363,13 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             st.length = st.length.with_reference_of(&self.st.length);
         }
         self.st = st;
-        self.fit.borrow_mut().start_build(&scale);
-        self.build_started = true;
+        // The tables depend on the scale alone: a change that keeps it (a
+        // display unit, the gravity, a filter) keeps them, or the build of
+        // them under way.
+        if !(self.build_started && self.fit.borrow().scale() == &scale) {
+            self.fit.borrow_mut().start_build(&scale);
+            self.build_started = true;
+        }
         Ok(())
     }
 
@@ -368,11 +378,19 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         !self.build_started || self.fit.borrow().building()
     }
 
-    /// One step of a table build under way (an exact arm solution, at
-    /// most 350,000 instructions on a Cortex-M4F): what a board calls
-    /// while it has nothing else to do, so that the tables stand sooner
-    /// than one step per sample allows. Whether steps remain.
+    /// One step of a table build under way (one arm evaluation or a few
+    /// rows of coefficients, at most about 45,000 instructions on a
+    /// Cortex-M4F): what a board calls while it has nothing else to do, so
+    /// that the tables stand sooner than one step per sample allows. A
+    /// sample after such a step takes none of its own. Whether steps
+    /// remain.
     pub fn build_step(&mut self) -> bool {
+        self.stepped = true;
+        self.step_build()
+    }
+
+    /// One step of the build, started if need be.
+    fn step_build(&mut self) -> bool {
         if !self.build_started {
             self.fit.borrow_mut().start_build(&self.st.scale);
             self.build_started = true;
@@ -404,9 +422,14 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// reference, the weighing, the status, then the net weight, its
     /// sigma, stability and zero tracking.
     pub fn on_sample(&mut self, t_ms: u32, raw: RawSample) -> Measurement {
-        // One step of a table build per sample: the link is served between
-        // steps, and the sensors' tracks keep running meanwhile.
-        let building = self.build_step();
+        // One step of a table build per sample, unless the board took one
+        // since the last: the link is served between steps, and the
+        // sensors' tracks keep running meanwhile.
+        let building = if core::mem::take(&mut self.stepped) {
+            self.building()
+        } else {
+            self.step_build()
+        };
         let s = self.sense(t_ms, raw, building);
         let w = self.weighing(t_ms, &s, building);
         let st = &self.st;
