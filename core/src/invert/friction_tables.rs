@@ -29,6 +29,7 @@
 //! or a rod so flexible that `lbar sqrt(P1/B) > U_MAX`) the fit falls back
 //! to [`fused_with_friction`] itself, so the result is always core's.
 
+use super::balance::{BalanceSearch, NetAt};
 use super::friction::{FrictionFit, Slopes, fused_with_friction, need};
 use super::fused::{Observation, Readings};
 use super::length::{ACCEPT_REL, LeftSolve};
@@ -184,7 +185,7 @@ enum Reach {
 }
 
 /// The longest left arm a fit may take (m): just short of the whole rod.
-fn travel_top(lbar: f64) -> f64 {
+pub(super) fn travel_top(lbar: f64) -> f64 {
     lbar * (1.0 - 1e-12)
 }
 
@@ -707,8 +708,8 @@ impl FrictionInverter {
     }
 
     /// [`FrictionInverter::balance`] with the right tip at the start
-    /// length known (`psie_start_rad`, the reading): the search for each
-    /// arm then starts close to its answer.
+    /// length known (`psie_start_rad`, the reading): the search then
+    /// starts at its answer's arm. The whole of a [`BalanceSearch`].
     pub fn balance_from(
         &self,
         p2_n: f64,
@@ -716,98 +717,85 @@ impl FrictionInverter {
         spring: (f64, f64),
         psie_start_rad: Option<f64>,
     ) -> Option<(f64, f64)> {
-        let lbar = self.scale.lbar_m();
-        let top = travel_top(lbar);
-        let (k, rest) = spring;
-        // Each evaluation starts its right tip from the last one found.
-        let last_psie = core::cell::Cell::new(psie_start_rad);
-        // The net force and its slope; where the right table does not
-        // reach the side is still known: a right arm too short to bend past
-        // pi/2 pushes toward a longer left arm hard, one bent almost to pi
-        // pulls the other way.
-        let net = |a: f64| -> Option<(f64, f64)> {
-            match self.axial_force_from(p2_n, a, last_psie.get()) {
-                Some((f, s, psie)) => {
-                    last_psie.set(Some(psie));
-                    Some((f - k * (a - rest), s - k))
-                }
-                // With a spring the sign there depends on its force too.
-                None if k != 0.0 => None,
-                None => match self.right_arm_at(p2_n, a, None) {
-                    Err(Reach::Short) => Some((f64::INFINITY, f64::NAN)),
-                    Err(Reach::Long) => Some((f64::NEG_INFINITY, f64::NAN)),
-                    _ => None,
-                },
+        let mut search = BalanceSearch::new(self, p2_n, a_start_m, spring, psie_start_rad);
+        loop {
+            if let Some(r) = search.step(self) {
+                return r;
             }
-        };
-        let a0 = crate::clamp(a_start_m, 0.0, top);
-        if k != 0.0 {
-            return self.spring_balance(&net, a0);
         }
-        // Without a spring the force grows with the length (PHYSICS.md):
-        // Newton's method inside a bracket that closes on the root.
-        let (mut lo, mut hi) = (0.0, top);
-        let mut a = a0;
-        for _ in 0..100 {
-            let (f, sl) = net(a)?;
-            if f > 0.0 {
-                hi = a
-            } else {
-                lo = a
-            }
-            let mut next = a - f / sl;
-            if !(sl > 0.0 && next > lo && next < hi) {
-                next = 0.5 * (lo + hi);
-            }
-            if (next - a).abs() <= 1e-12 * lbar {
-                // No balance inside the travel: the force never changes
-                // sign (the bracket closed on an end).
-                if next <= 1e-9 * lbar || next >= lbar * (1.0 - 1e-9) {
-                    return None;
-                }
-                return net(next).map(|(_, sl)| (next, sl));
-            }
-            a = next;
-        }
-        None
     }
 
-    /// The balance with a spring: damped Newton from `a0` on the net force
-    /// (nearly linear where a spring stiffer than dF/da dominates), each
-    /// step at most a tenth of the rod and halved where the tables do not
-    /// reach.
-    fn spring_balance(
-        &self,
-        net: &dyn Fn(f64) -> Option<(f64, f64)>,
-        a0: f64,
-    ) -> Option<(f64, f64)> {
-        let lbar = self.scale.lbar_m();
-        let top = travel_top(lbar);
-        let mut a = a0;
-        let (mut f, mut sl) = net(a)?;
-        for _ in 0..60 {
-            if !(sl.is_finite() && sl != 0.0) {
-                return None;
-            }
-            let mut step = crate::clamp(-f / sl, -0.1 * lbar, 0.1 * lbar);
-            let mut taken = None;
-            for _ in 0..30 {
-                let next = crate::clamp(a + step, 0.0, top);
-                if let Some(v) = net(next) {
-                    taken = Some((next, v));
-                    break;
-                }
-                step *= 0.5;
-            }
-            let (next, (fn_, sn)) = taken?;
-            let done = (next - a).abs() <= 1e-12 * lbar;
-            (a, f, sl) = (next, fn_, sn);
-            if done || f == 0.0 {
-                let inside = a > 1e-9 * lbar && a < lbar * (1.0 - 1e-9);
-                return inside.then_some((a, sl));
-            }
+    /// The span of the right table in `t = pi - psie` (rad).
+    pub(super) fn right_span(&self) -> (f64, f64) {
+        // Just inside the last octave (t rounds down there), and psie no
+        // lower than pi/2 or alpha.
+        let lo = 1.01 * FRAC_PI_2 * pow2(-31);
+        (lo, PI - FRAC_PI_2.max(self.scale.alpha_rad()))
+    }
+
+    /// The right tip (rad) under `p2_n` (N) at sliding length `a_m` (m),
+    /// by a search on the right table; at the table's end where the arm is
+    /// shorter or longer than it reaches.
+    pub(super) fn right_tip(&self, p2_n: f64, a_m: f64) -> Option<f64> {
+        let (lo, hi) = self.right_span();
+        match self.right_arm_at(p2_n, a_m, None) {
+            Ok((psie, _)) => Some(psie),
+            Err(Reach::Short) => Some(PI - hi),
+            Err(Reach::Long) => Some(PI - lo),
+            Err(Reach::NoTable) => None,
         }
-        None
+    }
+
+    /// The net axial force under `p2_n` (N) less a spring's `k (a -
+    /// a_rest)` (`spring`), at the right tip `t = pi - psie` (rad): the
+    /// right table gives the arm's length, hence the sliding length, and
+    /// the left table the left arm there (no search).
+    pub(super) fn net_at(&self, p2_n: f64, t: f64, (k, rest): (f64, f64)) -> NetAt {
+        let s = &self.scale;
+        if !self.right_ok || p2_n.is_nan() || p2_n <= 0.0 {
+            return NetAt::Unknown;
+        }
+        let Some((h, dh)) = self.right.at(t) else {
+            return NetAt::Unknown;
+        };
+        // psie - alpha, exact where the arm is straight.
+        let d = (FRAC_PI_2 - t) + s.comp_alpha;
+        if d.is_nan() || d <= 0.0 {
+            return NetAt::Unknown;
+        }
+        let lbar = s.lbar_m();
+        let ell = libm::sqrt(d) * h * libm::sqrt(s.b_nm2() / p2_n);
+        let a = lbar - ell;
+        if a < 0.0 {
+            return NetAt::BeforeTravel;
+        }
+        if a >= travel_top(lbar) {
+            return NetAt::PastTravel;
+        }
+        let Some(left) = self.left_at(a) else {
+            return NetAt::Unknown;
+        };
+        // d ln(Lambda_R)/d psie; a grows with t as the right arm shortens.
+        let g = 0.5 / d - dh / h;
+        let da_dt = ell * g;
+        let p1 = s.p1_n();
+        let (sin0, cos0) = libm::sincos(left.psi0);
+        // sin psie = sin t, cos psie = -cos t.
+        let (sin_t, cos_t) = libm::sincos(t);
+        let net_n = p1 * cos0 - p2_n * cos_t - k * (a - rest);
+        let dn_da = -p1 * sin0 * left.d1 + p2_n * sin_t / da_dt - k;
+        let dn_dt = dn_da * da_dt;
+        if net_n.is_finite() && dn_da.is_finite() && dn_dt.is_finite() {
+            NetAt::Force {
+                net_n,
+                dn_dt,
+                dn_da,
+                a_m: a,
+                da_dt,
+            }
+        } else {
+            NetAt::Unknown
+        }
     }
 
     /// The fit from the tables alone: `Ok(None)` where they do not reach

@@ -28,6 +28,7 @@
 //! kappa is moderate and `64 eps (1 + kappa)` everywhere.
 
 mod angles;
+mod balance;
 mod friction;
 mod friction_tables;
 mod fused;
@@ -38,6 +39,7 @@ mod table;
 pub mod verdict;
 
 pub use angles::angles;
+pub use balance::BalanceSearch;
 pub use friction::{FrictionFit, Slopes, fused_with_friction};
 pub use friction_tables::FrictionInverter;
 pub use fused::{Fused, Observation, Readings, fused};

@@ -106,6 +106,9 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         if keep {
             self.pipeline.restore_zero_tare(z);
         }
+        // The guidance of the old configuration's weighing is void.
+        self.guide = None;
+        self.guiding = None;
         Ok(())
     }
 

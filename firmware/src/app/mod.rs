@@ -14,7 +14,9 @@ mod out;
 mod sics;
 
 use crate::legacy;
-use crate::pipeline::{Config, Measurement, Pipeline, RawSample, Status, ZeroTare};
+use crate::pipeline::{
+    Config, Guidance, GuidanceSearch, Measurement, Pipeline, RawSample, Status, ZeroTare,
+};
 use crate::record::{self, KeySet};
 use crate::storage::{MAX_ITEMS, Store};
 use core::borrow::BorrowMut;
@@ -160,8 +162,12 @@ pub struct App<F, T = FrictionInverter> {
     /// The last output was a text line (the next frame starts with a
     /// delimiter).
     after_text: bool,
-    /// The latest Guidance message and when it was computed (ms).
+    /// The latest Guidance message and the time of the weighing it was
+    /// computed from (ms).
     guide: Option<(u32, Message)>,
+    /// The guidance under way (its search advances in
+    /// [`App::background`]) and the time of its weighing (ms).
+    guiding: Option<(u32, GuidanceSearch)>,
     /// The calibration keys the stored record lacks: no weight while any
     /// is missing.
     missing: KeySet,
@@ -220,6 +226,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             sics: sics::Session::new(),
             after_text: false,
             guide: None,
+            guiding: None,
             missing: l.missing,
             magnets: [None, None],
             pending: None,
@@ -255,6 +262,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         }
         self.last = None;
         self.guide = None;
+        self.guiding = None;
         self.sics.clear();
     }
 
@@ -287,11 +295,28 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         self.dropped = self.dropped.wrapping_add(1);
     }
 
-    /// Background work while the board has nothing else to do: one step
-    /// of a weighing-table build under way (after start or a
-    /// configuration change). Whether more remains.
+    /// Background work while the board has nothing else to do, one step
+    /// of at most about 38,000 instructions on a Cortex-M4F: of a
+    /// weighing-table build under way (after start or a configuration
+    /// change), else of the guidance back to balance a stream asked for.
+    /// Whether more remains.
     pub fn background(&mut self) -> bool {
-        self.pipeline.building() && self.pipeline.build_step()
+        if self.pipeline.building() {
+            return self.pipeline.build_step();
+        }
+        let Some((t, mut g)) = self.guiding.take() else {
+            return false;
+        };
+        match self.pipeline.step_guidance(&mut g) {
+            Some(done) => {
+                self.guide = Some((t, self.guidance_frame(t, Some(done))));
+                false
+            }
+            None => {
+                self.guiding = Some((t, g));
+                true
+            }
+        }
     }
 
     /// The store, back (e.g. to simulate a reboot).
@@ -359,20 +384,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 self.stream_seq = seq.wrapping_add(1);
                 len += self.send_frame(tx, 0, &Frame { seq, msg });
                 if stream.guidance {
-                    // Recomputed at most every GUIDANCE_MS (the balance
-                    // costs several weighings); the reading in between gets
-                    // the latest.
-                    let fresh = self
-                        .guide
-                        .filter(|(t, _)| now_ms.wrapping_sub(*t) < GUIDANCE_MS);
-                    let g = match fresh {
-                        Some((_, g)) => g,
-                        None => {
-                            let g = self.guidance_frame(now_ms);
-                            self.guide = Some((now_ms, g));
-                            g
-                        }
-                    };
+                    let g = self.guidance_due(now_ms);
                     len += self.send_frame(tx, len, &Frame { seq, msg: g });
                 }
             }
@@ -380,18 +392,39 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         len + self.sics_tick(now_ms, tx, len)
     }
 
-    /// The Guidance message of the latest weighing (flags clear and zeros
-    /// where there is none: no NaN crosses the link).
-    fn guidance_frame(&self, now_ms: u32) -> Message {
+    /// The Guidance message a reading goes out with: the latest finished
+    /// one. Every GUIDANCE_MS a new one is started from the latest
+    /// weighing, its search run by [`App::background`] a table evaluation
+    /// at a time (a dozen steps); until the first is done the message has
+    /// the held force and no balance.
+    fn guidance_due(&mut self, now_ms: u32) -> Message {
+        let stale = self
+            .guide
+            .is_none_or(|(t, _)| now_ms.wrapping_sub(t) >= GUIDANCE_MS);
+        if stale && self.guiding.is_none() {
+            match self.pipeline.start_guidance() {
+                Some(g) => self.guiding = Some((now_ms, g)),
+                None => self.guide = Some((now_ms, self.guidance_frame(now_ms, None))),
+            }
+        }
+        match (self.guide, self.guiding) {
+            (Some((_, m)), _) => m,
+            (None, Some((t, g))) => self.guidance_frame(t, Some(g.held)),
+            (None, None) => self.guidance_frame(now_ms, None),
+        }
+    }
+
+    /// The Guidance message of a guidance (flags clear and zeros where
+    /// there is none: no NaN crosses the link), of the weighing at `t_ms`.
+    fn guidance_frame(&self, t_ms: u32, g: Option<Guidance>) -> Message {
         use elastica_proto::Guidance as G;
-        let g = self.pipeline.guidance();
         let (held, balance) = (
             g.filter(|g| g.held_n.is_finite() && g.held_sigma_n.is_finite()),
             g.and_then(|g| Some((g.to_balance_m?, g.stiffness_n_per_m?)))
                 .filter(|(d, k)| d.is_finite() && k.is_finite()),
         );
         Message::Guidance(G {
-            t_ms: now_ms,
+            t_ms,
             held_n: held.map_or(0.0, |g| g.held_n as f32),
             held_sigma_n: held.map_or(0.0, |g| g.held_sigma_n as f32),
             limit_n: self.pipeline.config().max_friction_n as f32,

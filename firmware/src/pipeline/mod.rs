@@ -78,8 +78,8 @@ pub mod zero;
 
 pub use config::{Config, ConfigError};
 pub use run::{
-    AngleSample, CommandError, Guidance, HOME_SWITCH_SAMPLES, INDEX_WINDOW_COUNTS, InitialZero,
-    Measurement, NEAR_BREAKAWAY_FRACTION, Pipeline, RawSample, scale_of,
+    AngleSample, CommandError, Guidance, GuidanceSearch, HOME_SWITCH_SAMPLES, INDEX_WINDOW_COUNTS,
+    InitialZero, Measurement, NEAR_BREAKAWAY_FRACTION, Pipeline, RawSample, scale_of,
 };
 pub use status::{Range, Status};
 pub use zero::ZeroTare;

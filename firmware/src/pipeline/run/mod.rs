@@ -9,6 +9,7 @@ mod reference;
 mod weigh;
 
 pub use reference::{HOME_SWITCH_SAMPLES, INDEX_WINDOW_COUNTS};
+pub use weigh::GuidanceSearch;
 
 use reference::{home_switch, index_mark};
 use weigh::weigh;

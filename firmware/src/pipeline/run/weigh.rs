@@ -5,30 +5,71 @@ use super::{Guidance, Pipeline, State};
 use crate::pipeline::config::Config;
 use core::borrow::BorrowMut;
 use elastica_core::Error;
-use elastica_core::invert::{FrictionFit, FrictionInverter, Observation, Readings};
+use elastica_core::invert::{BalanceSearch, FrictionFit, FrictionInverter, Observation, Readings};
+
+/// A guidance under way ([`Pipeline::start_guidance`]): the held force of
+/// the weighing it started from, and the search for that weight's balance
+/// on the weighing tables, advanced one table evaluation per
+/// [`Pipeline::step_guidance`] (what a board does in its idle time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuidanceSearch {
+    /// The guidance without the balance.
+    pub held: Guidance,
+    /// The fitted sliding length it started from (m).
+    a_fit_m: f64,
+    search: BalanceSearch,
+}
 
 impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// Guidance back to balance from the latest weighing (`None` without
     /// a weight in range): the held force and its limit, and the distance
-    /// to the balance of the weight read, found on the weighing tables
-    /// (about as costly as a weighing: ask for it at the stream's rate,
-    /// not every sample).
+    /// to the balance of the weight read, found on the weighing tables.
+    /// The whole of a [`GuidanceSearch`] (a dozen table evaluations: a
+    /// board runs it a step at a time, [`Pipeline::step_guidance`]).
     pub fn guidance(&self) -> Option<Guidance> {
+        let mut g = self.start_guidance()?;
+        loop {
+            if let Some(done) = self.step_guidance(&mut g) {
+                return Some(done);
+            }
+        }
+    }
+
+    /// Starts the guidance of the latest weighing (no table evaluation
+    /// yet); `None` without a weight in range.
+    pub fn start_guidance(&self) -> Option<GuidanceSearch> {
         let st = &self.st;
         st.last_gross?;
         let f = st.weighing.as_ref()?.fit.as_ref().ok()?;
         let spring = (st.cfg.spring_n_per_m, st.cfg.spring_rest_m);
         let psie = st.psie.reading(&st.d.psie).map(|o| o.value);
-        let balance = self
-            .fit
-            .borrow()
-            .balance_from(f.p2_n, f.a_eq_m, spring, psie);
+        Some(GuidanceSearch {
+            held: Guidance {
+                held_n: held_force(&st.cfg, f),
+                held_sigma_n: f.friction_sigma_n,
+                limit_n: st.cfg.max_friction_n,
+                to_balance_m: None,
+                stiffness_n_per_m: None,
+            },
+            a_fit_m: f.a_eq_m,
+            search: BalanceSearch::new(self.fit.borrow(), f.p2_n, f.a_eq_m, spring, psie),
+        })
+    }
+
+    /// One table evaluation of a guidance under way; the guidance once
+    /// its search has ended. (Under tables rebuilt meanwhile the search
+    /// ends without a balance.)
+    pub fn step_guidance(&self, g: &mut GuidanceSearch) -> Option<Guidance> {
+        let inv = self.fit.borrow();
+        let balance = if inv.building() {
+            None
+        } else {
+            g.search.step(inv)?
+        };
         Some(Guidance {
-            held_n: held_force(&st.cfg, f),
-            held_sigma_n: f.friction_sigma_n,
-            limit_n: st.cfg.max_friction_n,
-            to_balance_m: balance.map(|(a, _)| a - f.a_eq_m),
+            to_balance_m: balance.map(|(a, _)| a - g.a_fit_m),
             stiffness_n_per_m: balance.map(|(_, k)| k),
+            ..g.held
         })
     }
 }
