@@ -33,6 +33,8 @@ struct Mock {
     /// Raised by the next program or erase.
     fail_next: u32,
     erases: u32,
+    /// Bytes read.
+    read_bytes: usize,
 }
 
 impl Mock {
@@ -47,6 +49,7 @@ impl Mock {
             log: Vec::new(),
             fail_next: 0,
             erases: 0,
+            read_bytes: 0,
         }
     }
     fn operation(&mut self) {
@@ -130,6 +133,7 @@ impl FlashRegs for Mock {
         self.operation();
     }
     fn read(&mut self, offset: u32, out: &mut [u8]) {
+        self.read_bytes += out.len();
         out.copy_from_slice(&self.mem[offset as usize..offset as usize + out.len()]);
     }
 }
@@ -233,7 +237,18 @@ fn saves_append_without_an_erase() {
     use elastica_firmware::storage::Store;
     let mut s = Store::new(flash(Mock::new()), 0x4_0000, 128 * 1024).unwrap();
     s.reload().unwrap();
+    // The load reads both blank sectors through.
+    let loaded = s.release().release().read_bytes;
+    assert_eq!(loaded, 2 * 128 * 1024);
+    let mut s = Store::new(flash(Mock::new()), 0x4_0000, 128 * 1024).unwrap();
+    s.reload().unwrap();
     s.commit(&[(3, 0.1), (5, 0.01), (0xF0, 0.0)]).unwrap();
+    // The first save reads nothing more: not the blank sector beside
+    // again (1.8 M instructions on the F411).
+    let m = s.release().release();
+    assert_eq!(m.read_bytes, loaded);
+    let mut s = Store::new(flash(m), 0x4_0000, 128 * 1024).unwrap();
+    s.reload().unwrap();
     for i in 0..100 {
         s.commit(&[(0xF0, 6.0 + i as f64 * 1e-3), (0xF2, 1.0)])
             .unwrap();

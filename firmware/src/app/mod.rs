@@ -115,6 +115,17 @@ fn load<F: NorFlash>(store: &mut Store<F>, factory: Config) -> Loaded {
             Err(_) => unreachable_defaults(),
         },
     };
+    // A blank store is given the state at the start: its first save
+    // writes it whole (200 words, a 3.2 ms flash stall on the F411, which
+    // a start can take and a 1 kHz tick cannot); later saves append.
+    if found.is_none() && storage_ok && !damaged && !store.has_log() {
+        let mut items = heapless::Vec::<(u8, f64), MAX_ITEMS>::new();
+        let z = ZeroTare::default();
+        let all = record::items(&cfg, KeySet::ALL, &z).all(|i| items.push(i).is_ok());
+        if all && store.commit(&items).is_err() {
+            crate::log!("start: the blank store could not be written");
+        }
+    }
     Loaded {
         cfg,
         scale,

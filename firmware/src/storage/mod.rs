@@ -70,6 +70,10 @@ pub struct Store<F> {
     /// without erasing it first (on an STM32F411 a 128 KiB erase stalls
     /// the CPU for 1 to 2 s, so that a fresh store's first save does not).
     spare_erased: bool,
+    /// Without a log: the sector beside the spare read erased at the load
+    /// (a fresh store's first save then reads it no more: reading a blank
+    /// 128 KiB sector through is 1.8 M instructions on the F411).
+    beside_erased: bool,
     /// The next save writes a whole state into the spare sector (a bad
     /// unit, or a state adopted from elsewhere).
     compact: bool,
@@ -101,6 +105,7 @@ impl<F: NorFlash> Store<F> {
             active: None,
             spare: 0,
             spare_erased: false,
+            beside_erased: false,
             compact: true,
             damaged: false,
             loaded: false,
@@ -120,6 +125,7 @@ impl<F: NorFlash> Store<F> {
         self.items = Items::new();
         self.damaged = false;
         self.loaded = true;
+        self.beside_erased = false;
         if s.whole {
             let mut items = Items::new();
             let s = self.scan(i, Some(&mut items))?;
@@ -137,6 +143,7 @@ impl<F: NorFlash> Store<F> {
             self.active = None;
             self.spare = 0;
             self.spare_erased = a.erased;
+            self.beside_erased = b.erased;
             self.compact = true;
             self.damaged = !(a.erased || self.legacy_at(0)?) || !(b.erased || self.legacy_at(1)?);
         }
@@ -196,6 +203,7 @@ impl<F: NorFlash> Store<F> {
         self.items = items;
         self.spare = 1 - slot.min(1);
         self.spare_erased = false;
+        self.beside_erased = false;
         self.compact = true;
     }
 
@@ -248,6 +256,9 @@ impl<F: NorFlash> Store<F> {
     fn compact_into(&mut self, state: &Items) -> Result<(), Error<F::Error>> {
         let i = self.spare;
         let seq = self.active.map_or(1, |(_, s, _)| s.wrapping_add(1));
+        // Without a log, the sector beside may be known blank already.
+        let beside_erased =
+            self.active.is_none() && core::mem::take(&mut self.beside_erased) && i == 0;
         let at = self.base + i * self.sector_size;
         if !core::mem::take(&mut self.spare_erased) {
             self.flash
@@ -268,7 +279,17 @@ impl<F: NorFlash> Store<F> {
         // (neither erased, nor a log, nor a record of earlier firmware) is
         // erased, so that the damage it was ends with this save.
         let other = 1 - i;
-        let o = self.scan(other, None)?;
+        let o = if beside_erased {
+            Scan {
+                seq: None,
+                whole: false,
+                end: 0,
+                bad: false,
+                erased: true,
+            }
+        } else {
+            self.scan(other, None)?
+        };
         self.spare_erased = o.erased;
         if !(o.erased || o.whole || self.legacy_at(other)?) {
             let at = self.base + other * self.sector_size;

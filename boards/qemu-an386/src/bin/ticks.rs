@@ -21,6 +21,9 @@ mod charged;
 mod feed;
 #[path = "../measure.rs"]
 mod measure;
+#[cfg(feature = "profile")]
+#[path = "../profile.rs"]
+mod profile;
 #[path = "../uart.rs"]
 #[allow(dead_code)] // the count only writes
 mod uart;
@@ -52,6 +55,25 @@ type Board = App<charged::Charged<&'static mut Flash>, &'static mut FrictionInve
 static FLASH: ConstStaticCell<Flash> = ConstStaticCell::new(RamFlash::new());
 static TABLES: ConstStaticCell<FrictionInverter> = ConstStaticCell::new(FrictionInverter::EMPTY);
 
+/// What the profile (feature `profile`) samples: the ticks from
+/// `PROFILE_FROM_MS` to `PROFILE_TO_MS` (build-time variables), and of
+/// each the parts `PROFILE_PARTS` names (`bytes`, `sample`, `background`;
+/// all when unset).
+#[cfg(feature = "profile")]
+fn profiled(t_ms: u32, part: &str) -> bool {
+    let num = |v: Option<&str>, d: u32| v.and_then(|s| s.parse().ok()).unwrap_or(d);
+    let from = num(option_env!("PROFILE_FROM_MS"), 0);
+    let to = num(option_env!("PROFILE_TO_MS"), u32::MAX);
+    let parts = option_env!("PROFILE_PARTS").unwrap_or("bytes,sample,background");
+    (from..=to).contains(&t_ms) && parts.split(',').any(|p| p == part)
+}
+
+/// Turns the profile on for one part of a tick.
+fn profile_part(_t_ms: u32, _part: &str) {
+    #[cfg(feature = "profile")]
+    profile::set(profiled(_t_ms, _part));
+}
+
 /// The SysTick counter now.
 fn now() -> u32 {
     SYST::get_current()
@@ -82,6 +104,8 @@ fn main() -> ! {
 #[inline(never)]
 fn run(sp: usize) -> ! {
     let mut out = start();
+    #[cfg(feature = "profile")]
+    profile::start();
     let (mut feed, cfg) = match feed::Feed::open(b"feed.bin\0") {
         Ok(f) => f,
         Err(e) => {
@@ -114,6 +138,7 @@ fn run(sp: usize) -> ! {
             Err(e) => break e,
         };
         let flash0 = charged::counts();
+        profile_part(tick.t_ms, "bytes");
         let t0 = now();
         let k = tick.n_bytes as usize;
         let m = app.on_bytes(tick.t_ms, &bytes[..k], &mut tx);
@@ -121,15 +146,18 @@ fn run(sp: usize) -> ! {
             app.note_dropped();
         }
         let c_bytes = since(t0);
+        profile_part(tick.t_ms, "sample");
         let t1 = now();
         let m = app.on_sample(tick.t_ms, tick.raw, &mut tx);
         if !queue.push(&tx[..m]) {
             app.note_dropped();
         }
         let c_sample = since(t1);
+        profile_part(tick.t_ms, "background");
         let t2 = now();
         app.background();
         let c_bg = since(t2);
+        profile_part(tick.t_ms, "");
         let flash1 = charged::counts();
         let (stall, most) = charged::stall(flash1.0 - flash0.0, flash1.1 - flash0.1);
         // The line is drained outside the count (a board's UART does it).
@@ -169,6 +197,10 @@ fn run(sp: usize) -> ! {
     if end != feed::Stop::End {
         let _ = writeln!(out, "error: feed.bin: {end:?}");
         exit(1)
+    }
+    #[cfg(feature = "profile")]
+    for (pc, lr) in profile::samples() {
+        let _ = writeln!(out, "pc {pc:08x} {lr:08x}");
     }
     let (words, erases) = charged::counts();
     let _ = writeln!(
