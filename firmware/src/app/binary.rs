@@ -80,12 +80,12 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// WriteCalibration.
     #[inline(never)]
     fn configure(&mut self, c: &Config, keys: KeySet, of: u8) -> Result<(), Message> {
-        if c.validate().is_err() {
+        let Ok(scale) = c.validate() else {
             return Err(Message::Error {
                 of,
                 code: code::OUT_OF_RANGE,
             });
-        }
+        };
         let keep = self.pipeline.config().keeps_zero_tare(c);
         let z = if keep {
             self.pipeline.zero_tare()
@@ -98,10 +98,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 code: code::STORAGE,
             });
         }
-        self.pipeline.reconfigure(*c).map_err(|_| Message::Error {
-            of,
-            code: code::OUT_OF_RANGE,
-        })?;
+        self.pipeline.reconfigure_validated(*c, scale);
         self.pipeline.set_uncalibrated(!self.missing.is_empty());
         if keep {
             self.pipeline.restore_zero_tare(z);

@@ -182,6 +182,10 @@ pub struct App<F, T = FrictionInverter> {
     /// The calibration keys the stored record lacks: no weight while any
     /// is missing.
     missing: KeySet,
+    /// The store holds every key of the configuration in force that the
+    /// record has (a save since the start wrote them): a save then writes
+    /// only the keys its request changed.
+    store_in_sync: bool,
     /// The magnets of the two angle encoders as the board last read their
     /// diagnostics (`None`: not read, e.g. no such register).
     magnets: [Option<bool>; 2],
@@ -238,6 +242,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             after_text: false,
             guide: None,
             guiding: None,
+            store_in_sync: false,
             missing: l.missing,
             magnets: [None, None],
             pending: None,
@@ -274,6 +279,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         self.last = None;
         self.guide = None;
         self.guiding = None;
+        self.store_in_sync = false;
         self.sics.clear();
     }
 
@@ -549,7 +555,14 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// ever stored as a calibration). Whether it is stored; the keys of
     /// `keys` are no longer missing once it is.
     fn persist(&mut self, c: &Config, keys: KeySet, z: &ZeroTare) -> bool {
-        let write = KeySet::ALL.without(self.missing).with(keys);
+        // Every key the record has (not the missing ones) once after a
+        // start, so that the log holds the whole configuration in force;
+        // then only the keys a request changes.
+        let write = if self.store_in_sync {
+            keys
+        } else {
+            KeySet::ALL.without(self.missing).with(keys)
+        };
         let mut changes = heapless::Vec::<(u8, f64), MAX_ITEMS>::new();
         for item in record::items(c, write, z) {
             if changes.push(item).is_err() {
@@ -557,6 +570,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             }
         }
         let ok = self.store.commit(&changes).is_ok();
+        self.store_in_sync = ok;
         if ok {
             // A good save rewrote what was damaged.
             self.medium_damaged = false;

@@ -235,6 +235,42 @@ fn main() -> ! {
         "friction_fit_tables_jump {n} p2={:?}",
         f.ok().map(|f| (f.p2_n, f.iterations))
     );
+    // A configuration change, in parts.
+    let cfg = Config::default();
+    let (n, _) = cost(|| core::hint::black_box(&cfg).validate().is_ok());
+    let _ = writeln!(out, "config_validate {n}");
+    let mut changed = cfg;
+    changed.b_nm2 *= 1.0001;
+    let (n, _) = cost(|| core::hint::black_box(&cfg).keeps_zero_tare(&changed));
+    let _ = writeln!(out, "config_keeps_zero_tare {n}");
+    {
+        use elastica_firmware::ram_flash::RamFlash;
+        use elastica_firmware::record::{self, KeySet};
+        use elastica_firmware::storage::{MAX_ITEMS, Store};
+        let z = elastica_firmware::pipeline::ZeroTare::default();
+        let mut items = heapless::Vec::<(u8, f64), MAX_ITEMS>::new();
+        let (n, _) = cost(|| {
+            for i in record::items(&cfg, KeySet::ALL, &z) {
+                let _ = items.push(i);
+            }
+        });
+        let _ = writeln!(out, "config_items {n}");
+        if let Ok(mut store) = Store::new(RamFlash::<8192, 4096>::new(), 0, 4096) {
+            let _ = store.reload();
+            let (n, _) = cost(|| store.commit(&items).is_ok());
+            let _ = writeln!(out, "store_commit_whole {n}");
+            items.clear();
+            for i in record::items(&changed, KeySet::ALL, &z) {
+                let _ = items.push(i);
+            }
+            let (n, _) = cost(|| store.commit(&items).is_ok());
+            let _ = writeln!(out, "store_commit_one_change {n}");
+        }
+    }
+    if let Ok(mut p) = Pipeline::new(cfg) {
+        let (n, _) = cost(|| p.reconfigure(changed).is_ok());
+        let _ = writeln!(out, "pipeline_reconfigure {n}");
+    }
     let (n, _) = cost(|| libm::cos(core::hint::black_box(0.7f64)));
     let _ = writeln!(out, "libm_cos_f64 {n}");
     let (n, _) = cost(|| core::hint::black_box(0.7f64) / core::hint::black_box(0.3f64));

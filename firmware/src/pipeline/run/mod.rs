@@ -353,6 +353,14 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// the instrument's stack. An invalid configuration changes nothing.
     pub fn reconfigure(&mut self, cfg: Config) -> Result<(), ConfigError> {
         let scale = cfg.validate()?;
+        self.reconfigure_validated(cfg, scale);
+        Ok(())
+    }
+
+    /// [`Pipeline::reconfigure`] with a configuration already validated:
+    /// `scale` is its [`Config::validate`]'s (the application validates a
+    /// change before it stores it, and applies it after).
+    pub(crate) fn reconfigure_validated(&mut self, cfg: Config, scale: Scale) {
         let old = self.st.cfg;
         let mut st = State::new(cfg, scale);
         // A homing stays valid under a configuration that counts the same
@@ -371,7 +379,6 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             self.fit.borrow_mut().start_build(&scale);
             self.build_started = true;
         }
-        Ok(())
     }
 
     /// Whether the weighing tables are being built (no weight meanwhile).
