@@ -239,6 +239,11 @@ fn main() -> ! {
     let cfg = Config::default();
     let (n, _) = cost(|| core::hint::black_box(&cfg).validate().is_ok());
     let _ = writeln!(out, "config_validate {n}");
+    let (n, _) = cost(|| {
+        let c = core::hint::black_box(&cfg);
+        Scale::new(c.alpha_rad, c.p1_n, c.b_nm2, c.lbar_m, c.l_star_m).is_ok()
+    });
+    let _ = writeln!(out, "config_validate_scale_part {n}");
     let mut changed = cfg;
     changed.b_nm2 *= 1.0001;
     let (n, _) = cost(|| core::hint::black_box(&cfg).keeps_zero_tare(&changed));

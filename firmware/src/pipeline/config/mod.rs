@@ -179,18 +179,6 @@ pub enum Field<'a> {
 }
 
 impl Field<'_> {
-    /// The value as the key carries it.
-    fn get(&self) -> f64 {
-        match self {
-            Field::Real(v) => **v,
-            Field::Byte(v) => **v as f64,
-            Field::Sense(v) => **v as f64,
-            Field::Count(v) => **v as f64,
-            Field::Baud(v) => **v as f64,
-            Field::Unit(v) => v.code() as f64,
-        }
-    }
-
     /// Sets the value; `None` (nothing changed) when the field cannot hold
     /// it (a fraction for a count, a unit code that is none). Its domain is
     /// [`Config::validate`]'s to check.
@@ -275,68 +263,121 @@ impl Default for Config {
     }
 }
 
+/// The one map from the schema's keys to the typed fields: a new key is a
+/// row of the schema, a row here and its use. Makes [`Config::field`]
+/// (the field to set) and [`Config::get_key`] (the value, read in place).
+macro_rules! key_fields {
+    ($($key:path => $kind:ident($($f:tt)+)),* $(,)?) => {
+        impl Config {
+            /// The field of a configuration key; `None` for an unknown key.
+            pub fn field(&mut self, id: u8) -> Option<Field<'_>> {
+                Some(match id {
+                    $($key => Field::$kind(&mut self.$($f)+),)*
+                    _ => return None,
+                })
+            }
+
+            /// The value of a configuration key
+            /// (`elastica_proto::config_key`); `None` for an unknown key.
+            pub fn get_key(&self, id: u8) -> Option<f64> {
+                Some(match id {
+                    $($key => KeyValue::key_value(&self.$($f)+),)*
+                    _ => return None,
+                })
+            }
+        }
+    };
+}
+
+key_fields! {
+    key::ALPHA_RAD => Real(alpha_rad),
+    key::P1_N => Real(p1_n),
+    key::B_NM2 => Real(b_nm2),
+    key::LBAR_M => Real(lbar_m),
+    key::SCALE_INTERVAL_N => Real(scale_interval_n),
+    key::STABLE_BAND_E => Real(stable_band_e),
+    key::MAX_FRICTION_N => Real(max_friction_n),
+    key::B_REL_SIGMA => Real(b_rel_sigma),
+    key::CAPACITY_N => Real(capacity_n),
+    key::STABLE_WINDOW_S => Real(stable_window_s),
+    key::GRAVITY_MPS2 => Real(gravity_mps2),
+    key::DISPLAY_UNIT => Unit(display_unit),
+    key::BAUD => Baud(baud),
+    key::PSI0_BITS => Byte(psi0.bits),
+    key::PSIE_BITS => Byte(psie.bits),
+    key::QUAD_COUNTS_PER_M => Real(quad.counts_per_m),
+    key::QUAD_ZERO_COUNT => Count(quad.zero_count),
+    key::HOMING => Byte(homing),
+    key::SPRING_N_PER_M => Real(spring_n_per_m),
+    key::SPRING_REST_M => Real(spring_rest_m),
+    key::INDEX_A_M => Real(index_a_m),
+    key::L_STAR_M => Real(l_star_m),
+    key::PSI0_OFFSET_RAD => Real(psi0.offset_rad),
+    key::PSI0_DIRECTION => Sense(psi0.direction),
+    key::PSI0_NOISE_RAD => Real(psi0.noise_rad),
+    key::PSI0_OFFSET_SIGMA_RAD => Real(psi0.offset_sigma_rad),
+    key::PSIE_OFFSET_RAD => Real(psie.offset_rad),
+    key::PSIE_DIRECTION => Sense(psie.direction),
+    key::PSIE_NOISE_RAD => Real(psie.noise_rad),
+    key::PSIE_OFFSET_SIGMA_RAD => Real(psie.offset_sigma_rad),
+    key::QUAD_A_AT_ZERO_M => Real(quad.a_at_zero_m),
+    key::QUAD_DIRECTION => Sense(quad.direction),
+    key::QUAD_NOISE_M => Real(quad.noise_m),
+    key::FILTER_S => Real(filter_s),
+    key::MAX_CHI2 => Real(max_chi2),
+    key::END_MARGIN_M => Real(end_margin_m),
+    key::ZERO_TRACKING_BAND_E => Real(zero_tracking_band_e),
+    key::ZERO_TRACKING_GAIN => Real(zero_tracking_gain),
+    key::QUAD_INDEX => Byte(quad_index),
+    key::INITIAL_ZERO => Byte(initial_zero),
+    key::CALIBRATION_GRAVITY_MPS2 => Real(calibration_gravity_mps2),
+    key::B_PSI0_OFFSET_CORR => Real(cal_corr[0]),
+    key::B_PSIE_OFFSET_CORR => Real(cal_corr[1]),
+    key::OFFSETS_CORR => Real(cal_corr[2]),
+}
+
+/// A field's value as its key carries it.
+trait KeyValue {
+    fn key_value(&self) -> f64;
+}
+
+impl KeyValue for f64 {
+    fn key_value(&self) -> f64 {
+        *self
+    }
+}
+
+impl KeyValue for u8 {
+    fn key_value(&self) -> f64 {
+        *self as f64
+    }
+}
+
+impl KeyValue for i8 {
+    fn key_value(&self) -> f64 {
+        *self as f64
+    }
+}
+
+impl KeyValue for i32 {
+    fn key_value(&self) -> f64 {
+        *self as f64
+    }
+}
+
+impl KeyValue for u32 {
+    fn key_value(&self) -> f64 {
+        *self as f64
+    }
+}
+
+impl KeyValue for Unit {
+    fn key_value(&self) -> f64 {
+        self.code() as f64
+    }
+}
+
 impl Config {
-    /// The field of a configuration key; `None` for an unknown key. The
-    /// one map from the schema's keys to the typed fields: a new key is a
-    /// row of the schema, a field here and its use.
-    pub fn field(&mut self, id: u8) -> Option<Field<'_>> {
-        use Field::*;
-        Some(match id {
-            key::ALPHA_RAD => Real(&mut self.alpha_rad),
-            key::P1_N => Real(&mut self.p1_n),
-            key::B_NM2 => Real(&mut self.b_nm2),
-            key::LBAR_M => Real(&mut self.lbar_m),
-            key::SCALE_INTERVAL_N => Real(&mut self.scale_interval_n),
-            key::STABLE_BAND_E => Real(&mut self.stable_band_e),
-            key::MAX_FRICTION_N => Real(&mut self.max_friction_n),
-            key::B_REL_SIGMA => Real(&mut self.b_rel_sigma),
-            key::CAPACITY_N => Real(&mut self.capacity_n),
-            key::STABLE_WINDOW_S => Real(&mut self.stable_window_s),
-            key::GRAVITY_MPS2 => Real(&mut self.gravity_mps2),
-            key::DISPLAY_UNIT => Unit(&mut self.display_unit),
-            key::BAUD => Baud(&mut self.baud),
-            key::PSI0_BITS => Byte(&mut self.psi0.bits),
-            key::PSIE_BITS => Byte(&mut self.psie.bits),
-            key::QUAD_COUNTS_PER_M => Real(&mut self.quad.counts_per_m),
-            key::QUAD_ZERO_COUNT => Count(&mut self.quad.zero_count),
-            key::HOMING => Byte(&mut self.homing),
-            key::SPRING_N_PER_M => Real(&mut self.spring_n_per_m),
-            key::SPRING_REST_M => Real(&mut self.spring_rest_m),
-            key::INDEX_A_M => Real(&mut self.index_a_m),
-            key::L_STAR_M => Real(&mut self.l_star_m),
-            key::PSI0_OFFSET_RAD => Real(&mut self.psi0.offset_rad),
-            key::PSI0_DIRECTION => Sense(&mut self.psi0.direction),
-            key::PSI0_NOISE_RAD => Real(&mut self.psi0.noise_rad),
-            key::PSI0_OFFSET_SIGMA_RAD => Real(&mut self.psi0.offset_sigma_rad),
-            key::PSIE_OFFSET_RAD => Real(&mut self.psie.offset_rad),
-            key::PSIE_DIRECTION => Sense(&mut self.psie.direction),
-            key::PSIE_NOISE_RAD => Real(&mut self.psie.noise_rad),
-            key::PSIE_OFFSET_SIGMA_RAD => Real(&mut self.psie.offset_sigma_rad),
-            key::QUAD_A_AT_ZERO_M => Real(&mut self.quad.a_at_zero_m),
-            key::QUAD_DIRECTION => Sense(&mut self.quad.direction),
-            key::QUAD_NOISE_M => Real(&mut self.quad.noise_m),
-            key::FILTER_S => Real(&mut self.filter_s),
-            key::MAX_CHI2 => Real(&mut self.max_chi2),
-            key::END_MARGIN_M => Real(&mut self.end_margin_m),
-            key::ZERO_TRACKING_BAND_E => Real(&mut self.zero_tracking_band_e),
-            key::ZERO_TRACKING_GAIN => Real(&mut self.zero_tracking_gain),
-            key::QUAD_INDEX => Byte(&mut self.quad_index),
-            key::INITIAL_ZERO => Byte(&mut self.initial_zero),
-            key::CALIBRATION_GRAVITY_MPS2 => Real(&mut self.calibration_gravity_mps2),
-            key::B_PSI0_OFFSET_CORR => Real(&mut self.cal_corr[0]),
-            key::B_PSIE_OFFSET_CORR => Real(&mut self.cal_corr[1]),
-            key::OFFSETS_CORR => Real(&mut self.cal_corr[2]),
-            _ => return None,
-        })
-    }
-
-    /// The value of a configuration key (`elastica_proto::config_key`);
-    /// `None` for an unknown key.
-    pub fn get_key(&self, id: u8) -> Option<f64> {
-        let mut c = *self;
-        c.field(id).map(|f| f.get())
-    }
-
     /// Sets a configuration key; `None` (and nothing changed) for an
     /// unknown key or a value its field cannot hold (a unit code that is
     /// none, a fraction of a count). The domain of every value is
