@@ -96,14 +96,12 @@ pub struct Decoded {
 pub fn decode(items: &Items, fallback: &Config) -> Decoded {
     let mut c = Config::default();
     let mut missing = KeySet::NONE;
-    for k in KEYS {
-        let mut probe = c;
+    for k in KEYS.iter() {
+        // set_key changes nothing when the field cannot hold the value.
         let ok = items
             .get(k.id)
-            .is_some_and(|v| k.accepts(v) && probe.set_key(k.id, v).is_some());
-        if ok {
-            c = probe;
-        } else if k.calibration {
+            .is_some_and(|v| k.accepts(v) && c.set_key(k.id, v).is_some());
+        if !ok && k.calibration {
             missing = missing.with(KeySet::of(k.id));
             if let Some(v) = fallback.get_key(k.id) {
                 let _ = c.set_key(k.id, v);
@@ -155,9 +153,12 @@ pub fn decode(items: &Items, fallback: &Config) -> Decoded {
 }
 
 /// The items of `c` for the keys in `keys`, and of `z` (the zero's last).
-pub fn items(c: &Config, keys: KeySet, z: &ZeroTare) -> impl Iterator<Item = (u8, f64)> {
-    let c = *c;
-    KEYS.into_iter()
+pub fn items<'a>(
+    c: &'a Config,
+    keys: KeySet,
+    z: &ZeroTare,
+) -> impl Iterator<Item = (u8, f64)> + 'a {
+    KEYS.iter()
         .filter(move |k| keys.has(k.id))
         .filter_map(move |k| Some((k.id, c.get_key(k.id)?)))
         .chain(zero_items(z))

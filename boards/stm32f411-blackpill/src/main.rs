@@ -278,15 +278,18 @@ fn main() -> ! {
         fail(&mut led, &mut watchdog)
     };
     // The per-scale tables (16 KiB) live in a zero-initialised static
-    // (.bss), never on the stack; the application (1.5 KiB) in another.
+    // (.bss), never on the stack; the application (3.3 KiB) in another,
+    // placed before it starts (so that its start, which reads the store,
+    // does not run beside a temporary copy of it on the stack).
     let Some(tables) = TABLES.try_take() else {
         halt()
     };
     let Some(app) = cortex_m::singleton!(
-        : App<BoardFlash, &'static mut FrictionInverter> = App::with_factory(store, device_id(), tables, factory())
+        : App<BoardFlash, &'static mut FrictionInverter> = App::unstarted(store, device_id(), tables, factory())
     ) else {
         halt()
     };
+    app.start();
     // The line's speed is a configuration key (`baud`), taken at start.
     let baud = app.pipeline().config().baud;
     let Ok(serial) = dp.USART1.serial(
@@ -306,8 +309,12 @@ fn main() -> ! {
 
     defmt::info!("elastica scale on STM32F411: running at {=u32} baud", baud);
 
-    let mut out = [0u8; 1024];
-    let mut queue = TxQueue::<2048>::new();
+    // A reply or a sample's frames are at most a few hundred bytes (I0's
+    // 16 lines, a measurement with its guidance and an SIR reading); the
+    // queue holds what the line has not taken yet (at 115,200 baud it
+    // drains 11 bytes a millisecond).
+    let mut out = [0u8; 512];
+    let mut queue = TxQueue::<1024>::new();
     let (mut code0, mut code_e) = (0u16, 0u16);
     // The magnets, read every 100 ms (a missing or misplaced magnet sets
     // no error flag on the angle reads): an encoder's samples are invalid

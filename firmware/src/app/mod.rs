@@ -76,29 +76,7 @@ fn load<F: NorFlash>(store: &mut Store<F>, factory: Config) -> Loaded {
     if store.has_log() {
         found = Some(record::decode(store.items(), &factory));
     } else if storage_ok {
-        let mut buf = [0u8; legacy::slots::MAX_PAYLOAD];
-        for age in 0..2 {
-            match store.legacy_record(age, &mut buf) {
-                Ok(Some(r)) => match legacy::decode(r.format, &buf[..r.len]) {
-                    Some((config, zero)) => {
-                        let z = zero.unwrap_or_default();
-                        store.adopt(record::to_items(&config, &z), r.slot);
-                        found = Some(record::Decoded {
-                            config,
-                            zero,
-                            missing: KeySet::NONE,
-                        });
-                        break;
-                    }
-                    None => damaged = true,
-                },
-                Ok(None) => break,
-                Err(_) => {
-                    storage_ok = false;
-                    break;
-                }
-            }
-        }
+        found = load_legacy(store, &mut storage_ok, &mut damaged);
     }
     crate::log!("start: stored configuration {=bool}", found.is_some());
     let d = found.unwrap_or(record::Decoded {
@@ -119,12 +97,7 @@ fn load<F: NorFlash>(store: &mut Store<F>, factory: Config) -> Loaded {
     // writes it whole (200 words, a 3.2 ms flash stall on the F411, which
     // a start can take and a 1 kHz tick cannot); later saves append.
     if found.is_none() && storage_ok && !damaged && !store.has_log() {
-        let mut items = heapless::Vec::<(u8, f64), MAX_ITEMS>::new();
-        let z = ZeroTare::default();
-        let all = record::items(&cfg, KeySet::ALL, &z).all(|i| items.push(i).is_ok());
-        if all && store.commit(&items).is_err() {
-            crate::log!("start: the blank store could not be written");
-        }
+        format_blank(store, &cfg);
     }
     Loaded {
         cfg,
@@ -133,6 +106,51 @@ fn load<F: NorFlash>(store: &mut Store<F>, factory: Config) -> Loaded {
         missing: d.missing,
         storage_ok,
         damaged,
+    }
+}
+
+/// The newest record of earlier firmware that decodes, adopted as the
+/// store's state (its own function: its buffer is not on the stack of
+/// the rest of a start).
+#[inline(never)]
+fn load_legacy<F: NorFlash>(
+    store: &mut Store<F>,
+    storage_ok: &mut bool,
+    damaged: &mut bool,
+) -> Option<record::Decoded> {
+    let mut buf = [0u8; legacy::slots::MAX_PAYLOAD];
+    for age in 0..2 {
+        match store.legacy_record(age, &mut buf) {
+            Ok(Some(r)) => match legacy::decode(r.format, &buf[..r.len]) {
+                Some((config, zero)) => {
+                    let z = zero.unwrap_or_default();
+                    store.adopt(record::to_items(&config, &z), r.slot);
+                    return Some(record::Decoded {
+                        config,
+                        zero,
+                        missing: KeySet::NONE,
+                    });
+                }
+                None => *damaged = true,
+            },
+            Ok(None) => break,
+            Err(_) => {
+                *storage_ok = false;
+                break;
+            }
+        }
+    }
+    None
+}
+
+/// Writes the whole state of `cfg` into a blank store.
+#[inline(never)]
+fn format_blank<F: NorFlash>(store: &mut Store<F>, cfg: &Config) {
+    let mut items = heapless::Vec::<(u8, f64), MAX_ITEMS>::new();
+    let z = ZeroTare::default();
+    let all = record::items(cfg, KeySet::ALL, &z).all(|i| items.push(i).is_ok());
+    if all && store.commit(&items).is_err() {
+        crate::log!("start: the blank store could not be written");
     }
 }
 
@@ -217,12 +235,28 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// while the store holds no configuration (a virtual instrument comes
     /// calibrated to its simulated scale). A factory configuration that
     /// does not validate gives way to the defaults.
-    pub fn with_factory(mut store: Store<F>, device_id: u64, tables: T, factory: Config) -> Self {
-        let l = load(&mut store, factory);
+    pub fn with_factory(store: Store<F>, device_id: u64, tables: T, factory: Config) -> Self {
+        let mut app = App::unstarted(store, device_id, tables, factory);
+        app.start();
+        app
+    }
+
+    /// The application before its start: the factory configuration in
+    /// force, the store not read. A board places it where it keeps it (a
+    /// static) and then calls [`App::start`], so that the start's reading
+    /// of the store does not run beside a temporary App on its stack.
+    pub fn unstarted(store: Store<F>, device_id: u64, tables: T, factory: Config) -> Self {
+        let (cfg, scale) = match factory.validate() {
+            Ok(s) => (factory, s),
+            Err(_) => match Config::default().validate() {
+                Ok(s) => (Config::default(), s),
+                Err(_) => unreachable_defaults(),
+            },
+        };
         // The pipeline's tables (16 KiB) are built in place by the first
-        // sample, once the App stands where the caller keeps it.
-        let mut app = App {
-            pipeline: Pipeline::with_tables(l.cfg, l.scale, tables),
+        // samples, once the App stands where the caller keeps it.
+        App {
+            pipeline: Pipeline::with_tables(cfg, scale, tables),
             store,
             factory,
             decoder: Decoder::new(),
@@ -232,8 +266,8 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             next_stream_ms: 0,
             last: None,
             held_codes: (0, 0),
-            storage_ok: l.storage_ok,
-            store_damaged: l.damaged,
+            storage_ok: false,
+            store_damaged: false,
             medium_damaged: false,
             dropped: 0,
             restart_pending: false,
@@ -243,15 +277,17 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             guide: None,
             guiding: None,
             store_in_sync: false,
-            missing: l.missing,
+            missing: KeySet::NONE,
             magnets: [None, None],
             pending: None,
-        };
-        app.pipeline.set_uncalibrated(!l.missing.is_empty());
-        if let Some(z) = l.zero {
-            app.pipeline.restore_zero_tare(z);
         }
-        app
+    }
+
+    /// Starts, as at power-up: the stored configuration (or the factory
+    /// one), its zero and tare.
+    pub fn start(&mut self) {
+        self.restart(false);
+        self.pipeline.power_up();
     }
 
     /// As at power-up: the stored configuration read again, filters, zero
@@ -260,10 +296,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// positions in the byte stream are kept).
     fn restart(&mut self, keep_stream: bool) {
         let l = load(&mut self.store, self.factory);
-        if self.pipeline.reconfigure(l.cfg).is_err() {
-            // Unreachable: `load` returns a validated configuration.
-            return;
-        }
+        self.pipeline.reconfigure_validated(l.cfg, l.scale);
         self.missing = l.missing;
         self.pending = None;
         self.pipeline.set_uncalibrated(!l.missing.is_empty());
@@ -317,6 +350,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// weighing-table build under way (after start or a configuration
     /// change), else of the guidance back to balance a stream asked for.
     /// Whether more remains.
+    #[inline(never)]
     pub fn background(&mut self) -> bool {
         if self.pipeline.building() {
             return self.pipeline.build_step();
@@ -354,6 +388,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// One sensor tick; writes a measurement frame into `tx` when the
     /// stream is due, and what MT-SICS owes (a waiting `S`, `Z` or `T`
     /// that is done, the next `SIR` reading). Returns the bytes written.
+    #[inline(never)]
     pub fn on_sample(&mut self, now_ms: u32, raw: RawSample, tx: &mut [u8]) -> usize {
         let mut m = self.pipeline.on_sample(now_ms, raw);
         if self.pipeline.take_learned_index(now_ms).is_some() {
@@ -374,7 +409,15 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         }
         let mut len = 0;
         if let Some(stream) = self.stream {
-            if now_ms.wrapping_sub(self.next_stream_ms) as i32 >= 0 {
+            let due = now_ms.wrapping_sub(self.next_stream_ms) as i32 >= 0;
+            // The first reading of a guidance stream (and the first after
+            // a configuration change) waits for its guidance: a search of
+            // a dozen steps in the board's idle time, a few milliseconds.
+            let waiting = due && stream.guidance && self.guide.is_none() && {
+                self.guidance_due(now_ms);
+                self.guide.is_none()
+            };
+            if due && !waiting {
                 self.next_stream_ms = now_ms.wrapping_add(1000 / stream.rate_hz.max(1) as u32);
                 let meas = elastica_proto::Measurement {
                     t_ms: now_ms,
@@ -412,8 +455,8 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// The Guidance message a reading goes out with: the latest finished
     /// one. Every GUIDANCE_MS a new one is started from the latest
     /// weighing, its search run by [`App::background`] a table evaluation
-    /// at a time (a dozen steps); until the first is done the message has
-    /// the held force and no balance.
+    /// at a time (a dozen steps); a stream's first reading waits for the
+    /// first (else its message would have the held force and no balance).
     fn guidance_due(&mut self, now_ms: u32) -> Message {
         let stale = self
             .guide
@@ -482,6 +525,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// binary reply is at most [`elastica_proto::MAX_ENCODED`] bytes,
     /// MT-SICS `I0` 16 lines of at most 16), or feed one byte at a time as
     /// the boards do). Returns the bytes written.
+    #[inline(never)]
     pub fn on_bytes(&mut self, now_ms: u32, rx: &[u8], tx: &mut [u8]) -> usize {
         let mut len = 0;
         for &b in rx {

@@ -120,11 +120,12 @@ fn run(sp: usize) -> ! {
         exit(1)
     };
     // As the STM32 board makes it: in a static, its buffers on the stack.
-    let Some(app) = cortex_m::singleton!(: Board = App::with_factory(store, 1, tables, cfg)) else {
+    let Some(app) = cortex_m::singleton!(: Board = App::unstarted(store, 1, tables, cfg)) else {
         exit(1)
     };
-    let mut tx = [0u8; 1024];
-    let mut queue = TxQueue::<2048>::new();
+    app.start();
+    let mut tx = [0u8; 512];
+    let mut queue = TxQueue::<1024>::new();
     let mut bytes = [0u8; elastica_firmware::feed::MAX_BYTES];
     let (mut n, mut sum, mut over, mut bg_worst) = (0u64, 0u64, 0u64, 0u64);
     let mut worst = Worst::default();

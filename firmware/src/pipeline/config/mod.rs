@@ -254,7 +254,7 @@ impl Default for Config {
             calibration_gravity_mps2: 0.0,
             cal_corr: [0.0; 3],
         };
-        for k in KEYS {
+        for k in KEYS.iter() {
             // Every default is in its key's domain (the schema's test), so
             // its field holds it.
             let _ = c.set_key(k.id, k.default);

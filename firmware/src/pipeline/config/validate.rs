@@ -63,7 +63,7 @@ impl Config {
     /// within the travel, the scale interval against the capacity and the
     /// display). Nothing else decides whether a configuration may be used.
     pub fn validate(&self) -> Result<Scale, ConfigError> {
-        for k in KEYS {
+        for k in KEYS.iter() {
             if !self.get_key(k.id).is_some_and(|v| k.accepts(v)) {
                 return Err(ConfigError::Field(k.name));
             }

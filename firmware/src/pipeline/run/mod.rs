@@ -381,6 +381,18 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         }
     }
 
+    /// As at power-up for the configuration in force: the initial zero
+    /// armed again when it asks for one (an application's start reads its
+    /// configuration after making the pipeline).
+    pub(crate) fn power_up(&mut self) {
+        self.initial = if self.st.cfg.initial_zero == 1 {
+            InitialZero::Pending
+        } else {
+            InitialZero::Off
+        };
+        self.zero_to_store = false;
+    }
+
     /// Whether the weighing tables are being built (no weight meanwhile).
     pub fn building(&self) -> bool {
         !self.build_started || self.fit.borrow().building()
