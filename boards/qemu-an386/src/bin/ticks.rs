@@ -133,6 +133,7 @@ fn run(sp: usize) -> ! {
     // Per part: its worst, and the ticks over the budget it was the
     // largest part of.
     let (mut part_worst, mut over_by) = ([0u64; 4], [0u64; 4]);
+    let mut sample_at = 0u32;
     let end = loop {
         let tick = match feed.next(&mut bytes) {
             Ok(t) => t,
@@ -169,6 +170,9 @@ fn run(sp: usize) -> ! {
         over += (total > BUDGET) as u64;
         let parts = [c_bytes, c_sample, c_bg, stall];
         let mut largest = 0;
+        if c_sample > part_worst[1] {
+            sample_at = tick.t_ms;
+        }
         for (i, p) in parts.iter().enumerate() {
             part_worst[i] = part_worst[i].max(*p);
             if *p > parts[largest] {
@@ -206,7 +210,7 @@ fn run(sp: usize) -> ! {
     let (words, erases) = charged::counts();
     let _ = writeln!(
         out,
-        "ticks {n} budget {BUDGET} mean {} worst {} worst_at_ms {} worst_bytes {} worst_sample {} worst_background {} worst_stall {} over_budget {over} work_worst {work_worst} work_at_ms {work_at} background_worst {bg_worst} flash_words {words} erases {erases} stall_most {stall_most} stack_bytes {} dropped {} bytes_worst {} sample_worst {} stall_worst {} over_by_bytes {} over_by_sample {} over_by_background {} over_by_stall {}",
+        "ticks {n} budget {BUDGET} mean {} worst {} worst_at_ms {} worst_bytes {} worst_sample {} worst_background {} worst_stall {} over_budget {over} work_worst {work_worst} work_at_ms {work_at} background_worst {bg_worst} flash_words {words} erases {erases} stall_most {stall_most} stack_bytes {} dropped {} bytes_worst {} sample_worst {} sample_at_ms {sample_at} stall_worst {} over_by_bytes {} over_by_sample {} over_by_background {} over_by_stall {}",
         sum / n.max(1),
         worst.total,
         worst.t_ms,

@@ -249,6 +249,8 @@ struct State {
     last_t_ms: Option<u32>,
     /// The sliding length the last weighing used (m).
     last_a: Option<f64>,
+    /// The readings changed in a tick that left its weighing to the next.
+    weigh_next: bool,
     /// An index mark's length learned and not yet taken for storing.
     index_learned: bool,
     /// Samples in a row the end-stop switch has read closed.
@@ -296,6 +298,7 @@ impl State {
             last_stable: false,
             last_t_ms: None,
             last_a: None,
+            weigh_next: false,
             index_learned: false,
             switch_run: 0,
         }
@@ -505,10 +508,10 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         }
         let r0 = st.psi0.reading(&st.d.psi0);
         let re = st.psie.reading(&st.d.psie);
-        if dirty && !building && !st.length.referenced() {
-            self.try_reference_at_stop(t_ms, r0, re);
-        }
+        let tried = dirty && !building && !st.length.referenced();
+        let fitted = tried && self.try_reference_at_stop(t_ms, r0, re);
         let st = &mut self.st;
+        dirty |= core::mem::take(&mut st.weigh_next);
         let a = st.length.length().filter(|_| !st.length.fault());
         // Weigh again when the length has moved by a twentieth of a count
         // since the last weighing (the mean count at rest glides after a
@@ -519,6 +522,12 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             (None, None) => false,
             _ => true,
         };
+        if fitted {
+            // A tick that fitted for the reference leaves its weighing to
+            // the next (each is about a weighing's work on the M4F).
+            st.weigh_next = dirty;
+            dirty = false;
+        }
         if dirty {
             st.last_a = a;
         }

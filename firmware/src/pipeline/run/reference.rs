@@ -17,16 +17,17 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// toward the stop harder than the sleeve's friction can hold (the
     /// force grows with a, so no length below `a_p` can hold the rod
     /// either). The counterweight's end needs no reference: no weight is
-    /// read there.
+    /// read there. Whether it fitted (about a weighing's work: the sample
+    /// then leaves its own weighing to the next).
     pub(super) fn try_reference_at_stop(
         &mut self,
         t_ms: u32,
         r0: Option<Observation>,
         re: Option<Observation>,
-    ) {
+    ) -> bool {
         let st = &mut self.st;
         let (Some(l), Some(e)) = (r0, re) else {
-            return;
+            return false;
         };
         let w = st.d.window_ms;
         let settled = |since: u32| t_ms.wrapping_sub(since) >= w;
@@ -35,7 +36,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             && settled(st.psie.since_ms()))
             || st.length.fault()
         {
-            return;
+            return false;
         }
         let inv = self.fit.borrow();
         let c = &st.cfg;
@@ -43,7 +44,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         let mut a_p = q;
         while a_p < 0.25 * c.lbar_m {
             let Some(p) = inv.psi0_at(a_p) else {
-                return;
+                return false;
             };
             if l.value - p > 4.0 * l.sigma {
                 break;
@@ -51,7 +52,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             a_p *= 2.0;
         }
         if a_p >= 0.25 * c.lbar_m || c.alpha_rad - l.value > 4.0 * l.sigma {
-            return;
+            return false;
         }
         let r = Readings {
             psi0_rad: None,
@@ -64,12 +65,13 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         // The fit without the left tip: mode 3 at a_p, and the axial force
         // of both arms there.
         let Ok(f) = inv.fit(&r) else {
-            return;
+            return true;
         };
         if f.friction_n < -c.max_friction_n {
             st.length.reference_at(Stop::Weight, c.lbar_m, &c.quad);
             st.last_a_fit = None;
         }
+        true
     }
 
     /// Homes the sliding length (the `Home` request): the rod rests
