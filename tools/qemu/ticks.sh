@@ -12,6 +12,7 @@
 #   tools/qemu/ticks.sh                      # every scenario, reference rod
 #   tools/qemu/ticks.sh --rod noisy-encoders step-load overload
 #   tools/qemu/ticks.sh --report-only        # prints, never fails
+#   tools/qemu/ticks.sh --stack-out FILE     # also writes the stack peak (bytes)
 #
 # The budget (50,000 instructions) is the counting binary's BUDGET
 # (boards/qemu-an386/src/bin/ticks.rs), which it prints with each run.
@@ -21,12 +22,15 @@ board="$here/boards/qemu-an386"
 budget=""
 rod=reference
 fail=1
+stack_out=""
+stack_peak=0
 scenarios=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --rod) rod="$2"; shift 2 ;;
         --report-only) fail=0; shift ;;
-        -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+        --stack-out) stack_out="$2"; shift 2 ;;
+        -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
         *) scenarios+=("$1"); shift ;;
     esac
 done
@@ -62,9 +66,11 @@ for sc in "${scenarios[@]}"; do
         "$(val worst_bytes)" "$(val worst_sample)" "$(val worst_background)" \
         "$(val worst_stall)" "$(val over_budget)" "$(val work_worst)" "$(val work_at_ms)" "$(val stack_bytes)"
     budget="$(val budget)"
+    [ "$(val stack_bytes)" -le "$stack_peak" ] || stack_peak="$(val stack_bytes)"
     [ -z "${TICKS_RAW:-}" ] || echo "  $line"
     [ "$(val worst)" -le "$budget" ] || bad=1
 done
+[ -z "$stack_out" ] || echo "$stack_peak" > "$stack_out"
 echo "budget: $budget instructions per tick. worst: the worst tick (its host bytes + its sample + one background step + the flash stall of that tick at the datasheet's typical times), made of the next four columns; over: ticks over the budget; work: the worst tick without the flash stall; stack: peak bytes"
 if [ "$bad" -ne 0 ]; then
     if [ "$fail" -eq 0 ]; then
