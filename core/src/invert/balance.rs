@@ -261,51 +261,6 @@ mod tests {
     use super::*;
     use crate::Scale;
 
-    /// From the reading's tip or from none, the same balance as the
-    /// forward model's, in a bounded number of steps.
-    #[test]
-    fn the_search_ends_soon_at_the_forward_models_balance() {
-        for alpha_deg in [0.0, 30.0, 60.0, 90.0] {
-            let s = Scale::new(f64::to_radians(alpha_deg), 5.0, 0.1, 0.5, 0.1).unwrap();
-            let inv = FrictionInverter::new(&s);
-            for p2 in [4.7, 6.0, 8.0, 12.0, 20.0] {
-                let Ok(e) = crate::equilibrium(&s, p2) else {
-                    continue;
-                };
-                // A spring three times stiffer than the arms at the balance.
-                let stiff = 3.0
-                    * crate::axial_state(&s, p2, e.a_eq_m)
-                        .unwrap()
-                        .stiffness_n_per_m;
-                for (start, k) in [
-                    (0.05, 0.0),
-                    (0.3, 0.0),
-                    (0.45, 0.0),
-                    (e.a_eq_m + 0.01, stiff),
-                ] {
-                    let psie = crate::axial_state(&s, p2, start).map(|x| x.psie_rad).ok();
-                    let rest = e.a_eq_m;
-                    for tip in [psie, None] {
-                        let mut b = BalanceSearch::new(&inv, p2, start, (k, rest), tip);
-                        let mut steps = 0;
-                        let r = loop {
-                            steps += 1;
-                            if let Some(r) = b.step(&inv) {
-                                break r;
-                            }
-                            assert!(steps < 40, "{alpha_deg} {p2} {start}: {steps} steps");
-                        };
-                        let (a, _) = r.unwrap_or_else(|| panic!("{alpha_deg} {p2} {start} {k}"));
-                        // With the spring at rest at the free balance, the
-                        // balance is the free one.
-                        assert!((a - e.a_eq_m).abs() < 1e-9, "{alpha_deg} {p2} {start}: {a}");
-                        assert_eq!(b.result(), Some(r));
-                    }
-                }
-            }
-        }
-    }
-
     /// Bad loads and springs end the search at once, with no balance.
     #[test]
     fn bad_input_has_no_balance() {

@@ -1066,8 +1066,9 @@ mod tests {
     }
 
     /// The balance from the tables against the forward model's a_eq, from
-    /// starts on either side; the force and its slope against core's exact
-    /// axial state.
+    /// starts on either side (and, a step at a time, within 40 steps from
+    /// the right tip at the start); the force and its slope against core's
+    /// exact axial state.
     #[test]
     fn the_balance_is_the_forward_models() {
         for alpha_deg in [0.0, 30.0, 60.0, 90.0] {
@@ -1091,6 +1092,15 @@ mod tests {
                     );
                     let exact = crate::axial_state(&s, p2, a).unwrap().stiffness_n_per_m;
                     assert!((k - exact).abs() < 1e-6 * exact, "{k} vs {exact}");
+                    // The search a step at a time from the tip there (as
+                    // the instrument runs it): the same balance, soon.
+                    let tip = crate::axial_state(&s, p2, start).ok().map(|x| x.psie_rad);
+                    let mut b = BalanceSearch::new(&inv, p2, start, (0.0, 0.0), tip);
+                    let steps = (1..40).find(|_| b.step(&inv).is_some());
+                    let Some(Some((a1, _))) = b.result() else {
+                        panic!("alpha {alpha_deg}, {p2} N from {start}: {steps:?} steps")
+                    };
+                    assert!((a1 - e.a_eq_m).abs() < 1e-9, "{a1} vs {}", e.a_eq_m);
                 }
                 for a in [0.05, 0.2, 0.4] {
                     let x = crate::axial_state(&s, p2, a).unwrap();

@@ -347,29 +347,17 @@ impl KeyValue for f64 {
     }
 }
 
-impl KeyValue for u8 {
-    fn key_value(&self) -> f64 {
-        *self as f64
-    }
+/// The counts' values, as the key carries them.
+macro_rules! key_value_as_f64 {
+    ($($t:ty),*) => {$(
+        impl KeyValue for $t {
+            fn key_value(&self) -> f64 {
+                *self as f64
+            }
+        }
+    )*};
 }
-
-impl KeyValue for i8 {
-    fn key_value(&self) -> f64 {
-        *self as f64
-    }
-}
-
-impl KeyValue for i32 {
-    fn key_value(&self) -> f64 {
-        *self as f64
-    }
-}
-
-impl KeyValue for u32 {
-    fn key_value(&self) -> f64 {
-        *self as f64
-    }
-}
+key_value_as_f64!(u8, i8, i32, u32);
 
 impl KeyValue for Unit {
     fn key_value(&self) -> f64 {
