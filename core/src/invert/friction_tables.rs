@@ -22,12 +22,19 @@
 //!   the octaves `[2^-(k+1), 2^-k] pi/2` down to `2^-RIGHT_SEGMENTS pi/2`
 //!   (psie within 7e-10 rad of pi), degree `RIGHT_N - 1`. Dividing out the
 //!   square root makes the straight-arm end (psie -> alpha at 90 deg)
-//!   analytic; octaves resolve the logarithm of `Lambda_R ~ ln(8/t)`.
+//!   analytic; octaves resolve the logarithm of `Lambda_R ~ ln(8/t)`. One
+//!   more segment reaches below a right angle, psie from max(alpha, pi/4)
+//!   to pi/2 (`t` to `min(3 pi/4, pi - alpha)`): a stiff rod reads its
+//!   lightest loads there (1.55 rad at 6 N on the `stiff-coarse` set), and
+//!   a spring's balance may lie there. h is analytic across it (the
+//!   square root divided out at psie = alpha; the nearest singularities,
+//!   t = 0 and psie = 0, at least 1.5 half-widths away: 1e-13 at 18 points).
 //!
 //! Both tables are interpolated at Chebyshev points from core's exact arm
-//! solutions. Outside them (psie below pi/2 or within 7e-10 rad of pi,
-//! or a rod so flexible that `lbar sqrt(P1/B) > U_MAX`) the fit falls back
-//! to [`fused_with_friction`] itself, so the result is always core's.
+//! solutions. Outside them (psie below max(alpha, pi/4) or within 7e-10
+//! rad of pi, or a rod so flexible that `lbar sqrt(P1/B) > U_MAX`) the fit
+//! falls back to [`fused_with_friction`] itself, so the result is always
+//! core's.
 
 use super::balance::{BalanceSearch, NetAt};
 use super::friction::{FrictionFit, Slopes, fused_with_friction, need};
@@ -168,15 +175,19 @@ impl Left {
 /// `h(t) = Lambda_R / sqrt(psie - alpha)` on octaves of t = pi - psie.
 #[derive(Debug, Clone, PartialEq)]
 struct Right {
-    coeffs: [Coeffs<RIGHT_N>; RIGHT_SEGMENTS],
+    /// The octaves, then the segment below pi/2 ([`Right::t_max`]).
+    coeffs: [Coeffs<RIGHT_N>; RIGHT_SEGMENTS + 1],
     /// dh/dx (it only enters the standard deviations).
-    slope: [[f32; RIGHT_N - 1]; RIGHT_SEGMENTS],
+    slope: [[f32; RIGHT_N - 1]; RIGHT_SEGMENTS + 1],
+    /// The largest tabulated t (rad): pi/2, or with the segment below
+    /// pi/2, `min(3 pi/4, pi - alpha)`.
+    t_max: f64,
 }
 
 /// Why the right table gives no arm at a length.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Reach {
-    /// An arm too short to bend its tip past pi/2.
+    /// An arm too short to bend its tip past the table's lowest tip.
     Short,
     /// An arm bent to within 7e-10 rad of pi.
     Long,
@@ -197,14 +208,34 @@ fn pow2(k: i32) -> f64 {
 impl Right {
     /// All zero.
     const EMPTY: Right = Right {
-        coeffs: [[0.0; RIGHT_N]; RIGHT_SEGMENTS],
-        slope: [[0.0; RIGHT_N - 1]; RIGHT_SEGMENTS],
+        coeffs: [[0.0; RIGHT_N]; RIGHT_SEGMENTS + 1],
+        slope: [[0.0; RIGHT_N - 1]; RIGHT_SEGMENTS + 1],
+        t_max: 0.0,
     };
 
-    /// The value at Chebyshev point `i` of octave `k`.
+    /// The end of the segment below pi/2 for a sleeve at `alpha_rad`: the
+    /// right tip from max(alpha, pi/4) to pi/2 (a stiff rod's lightest
+    /// loads, a spring's balance), `None` when alpha is pi/2.
+    fn below_end(alpha_rad: f64) -> Option<f64> {
+        let t = (PI - alpha_rad).min(0.75 * PI);
+        (t > FRAC_PI_2 * (1.0 + 1e-9)).then_some(t)
+    }
+
+    /// The segment `k` spans in t (rad): an octave, or for `k =
+    /// RIGHT_SEGMENTS` the one below pi/2 (to `below`).
+    fn span(k: usize, below: f64) -> (f64, f64) {
+        if k < RIGHT_SEGMENTS {
+            let lo = FRAC_PI_2 * pow2(-(k as i32) - 1);
+            (lo, 2.0 * lo)
+        } else {
+            (FRAC_PI_2, below)
+        }
+    }
+
+    /// The value at Chebyshev point `i` of segment `k` ([`Right::span`]).
     fn node_value(s: &Scale, k: usize, i: usize) -> f64 {
-        let lo = FRAC_PI_2 * pow2(-(k as i32) - 1);
-        let t = node::<RIGHT_N>(i, lo, 2.0 * lo);
+        let (lo, hi) = Self::span(k, Self::below_end(s.alpha_rad()).unwrap_or(FRAC_PI_2));
+        let t = node::<RIGHT_N>(i, lo, hi);
         let d = (FRAC_PI_2 - t) + s.comp_alpha;
         right_at(s, Side::Far, t).arm.length() / libm::sqrt(d)
     }
@@ -217,9 +248,17 @@ impl Right {
         }
     }
 
-    /// `(h, dh/dt)` at `t` in `(0, pi/2]`, or `None` below the last octave.
+    /// `(h, dh/dt)` at `t` in `(0, t_max]`, or `None` outside.
     fn at(&self, t: f64) -> Option<(f64, f64)> {
         let y = t * FRAC_2_PI;
+        if y > 1.0 + 1e-15 && t <= self.t_max * (1.0 + 1e-15) {
+            // Below pi/2: x = (t - mid) / half on [pi/2, t_max].
+            let half = 0.5 * (self.t_max - FRAC_PI_2);
+            let x = (t - (FRAC_PI_2 + half)) / half;
+            let c = self.coeffs.get(RIGHT_SEGMENTS)?;
+            let dh = value_f32(&self.slope[RIGHT_SEGMENTS], x as f32) as f64;
+            return Some((value(c, x), dh / half));
+        }
         if !(y > 0.0 && y <= 1.0 + 1e-15) {
             return None;
         }
@@ -242,9 +281,9 @@ impl Right {
 /// operations:
 /// 27,000-38,000 instructions on a Cortex-M4F with its software double
 /// arithmetic against 3.55 million for the exact fit (BENCHMARKS.md).
-/// Build once per configuration (about 1,200 exact arm solutions: 0.3 ms
-/// on a desktop, 72 million instructions on the M4F) and keep: the tables
-/// take about 16 KiB (9.2 KiB left, 6.4 KiB right).
+/// Build once per configuration (about 1,200 steps of half an arm
+/// evaluation: 0.3 ms on a desktop, 35 million instructions on the M4F)
+/// and keep: the tables take about 16.6 KiB (9.2 KiB left, 6.8 KiB right).
 ///
 /// ```
 /// # fn main() -> Result<(), elastica_core::Error> {
@@ -487,7 +526,8 @@ impl FrictionInverter {
         b.convert = None;
         b.next += 1;
         b.point = 0;
-        if b.next < b.left_segments + RIGHT_SEGMENTS {
+        let below = Right::below_end(s.alpha_rad()).is_some() as usize;
+        if b.next < b.left_segments + RIGHT_SEGMENTS + below {
             self.build = Some(b);
             return true;
         }
@@ -497,6 +537,7 @@ impl FrictionInverter {
             self.left_arm = LeftArm::Table;
         }
         self.right_ok = !b.right_failed;
+        self.right.t_max = Right::below_end(s.alpha_rad()).unwrap_or(FRAC_PI_2);
         self.build = None;
         false
     }
@@ -595,7 +636,7 @@ impl FrictionInverter {
     /// The right arm under `p2_n` (N) at sliding length `a_m` (m): its tip
     /// angle psie (rad) and `g = Lambda_R'/Lambda_R` there (per rad), by
     /// safeguarded Newton on the right table (`ln Lambda_R` grows with
-    /// psie). `Err(Short)` for an arm too short to bend its tip past pi/2
+    /// psie). `Err(Short)` for an arm too short to bend its tip past the table's lowest tip
     /// (psie below the table), `Err(Long)` for one bent to within 7e-10
     /// rad of pi, `Err(NoTable)` without tables.
     fn right_arm_at(
@@ -616,10 +657,7 @@ impl FrictionInverter {
             Some((libm::log(libm::sqrt(d) * h), g))
         };
         // Just inside the last octave (t = pi - psie rounds down there).
-        let (mut lo, mut hi) = (
-            FRAC_PI_2.max(s.alpha_rad()),
-            PI - 1.01 * FRAC_PI_2 * pow2(-31),
-        );
+        let (mut lo, mut hi) = (PI - self.right.t_max, PI - 1.01 * FRAC_PI_2 * pow2(-31));
         let at = |x: f64| lambda(x).ok_or(Reach::NoTable);
         // From a nearby arm's tip (the previous step of a search): plain
         // Newton, a few steps, then the safeguarded search if it strays.
@@ -727,10 +765,10 @@ impl FrictionInverter {
 
     /// The span of the right table in `t = pi - psie` (rad).
     pub(super) fn right_span(&self) -> (f64, f64) {
-        // Just inside the last octave (t rounds down there), and psie no
-        // lower than pi/2 or alpha.
+        // Just inside the last octave (t rounds down there), and the
+        // table's lowest tip (no table: an empty span).
         let lo = 1.01 * FRAC_PI_2 * pow2(-31);
-        (lo, PI - FRAC_PI_2.max(self.scale.alpha_rad()))
+        (lo, self.right.t_max.max(lo))
     }
 
     /// The right tip (rad) under `p2_n` (N) at sliding length `a_m` (m),
@@ -923,7 +961,7 @@ impl FrictionInverter {
         let lbar = s.lbar_m();
         // Readings far off the rod's travel are left to the exact fit.
         let on_travel = (0.0..=lbar).contains(&am.value);
-        if !(psie >= FRAC_PI_2.max(s.alpha_rad()) && psie < PI && on_travel) {
+        if !(psie >= PI - self.right.t_max && psie < PI && on_travel) {
             return Ok(None);
         }
         let t = PI - psie;
@@ -1021,6 +1059,36 @@ mod tests {
     use crate::invert::length::solve_left_arm;
     use crate::poly::{coefficients, quarter_cosines};
 
+    /// The segment below pi/2 (a stiff rod's lightest loads) holds the
+    /// right arm to rounding, down to max(alpha, pi/4), for every sleeve.
+    #[test]
+    fn the_right_table_reaches_below_a_right_angle() {
+        for alpha_deg in [0.0, 10.0, 30.0, 44.0, 50.0, 80.0, 89.9, 90.0] {
+            let s = Scale::new(f64::to_radians(alpha_deg), 5.0, 0.1, 0.5, 0.1).unwrap();
+            let inv = FrictionInverter::new(&s);
+            let t_max = inv.right.t_max;
+            let want = (PI - s.alpha_rad()).min(0.75 * PI);
+            if alpha_deg < 90.0 {
+                assert_eq!(t_max, want, "{alpha_deg}");
+            } else {
+                assert_eq!(t_max, FRAC_PI_2);
+            }
+            let mut worst = 0.0f64;
+            for i in 0..=400 {
+                let t = FRAC_PI_2 + (t_max - FRAC_PI_2) * i as f64 / 400.0;
+                let d = (FRAC_PI_2 - t) + s.comp_alpha;
+                if d <= 0.0 {
+                    continue;
+                }
+                let exact = right_at(&s, Side::Far, t).arm.length() / libm::sqrt(d);
+                let (h, _) = inv.right.at(t).unwrap();
+                worst = worst.max((h / exact - 1.0).abs());
+            }
+            assert!(worst < 1e-13, "alpha {alpha_deg}: {worst:e}");
+            assert_eq!(inv.right.at(t_max * (1.0 + 1e-14)), None);
+        }
+    }
+
     #[test]
     fn the_written_out_cosines_are_libms() {
         assert_eq!(QUARTER_LEFT, quarter_cosines::<LEFT_N>());
@@ -1055,7 +1123,8 @@ mod tests {
                     );
                 }
             }
-            for k in 0..RIGHT_SEGMENTS {
+            let below = Right::below_end(s.alpha_rad()).is_some() as usize;
+            for k in 0..RIGHT_SEGMENTS + below {
                 let mut v = [0.0; RIGHT_N];
                 for (i, v) in v.iter_mut().enumerate() {
                     *v = Right::node_value(&s, k, i);
@@ -1106,8 +1175,8 @@ mod tests {
                     let x = crate::axial_state(&s, p2, a).unwrap();
                     let Some((f, k)) = inv.axial_force(p2, a) else {
                         // Only where the right arm is too short to bend
-                        // past pi/2 (the table's end).
-                        assert!(x.psie_rad < core::f64::consts::FRAC_PI_2 + 1e-9, "{a}");
+                        // past the table's lowest tip.
+                        assert!(x.psie_rad < PI - inv.right.t_max + 1e-9, "{a}");
                         continue;
                     };
                     assert!(
