@@ -72,6 +72,12 @@ enum Stage {
     Done(Option<(f64, f64)>),
 }
 
+/// Whether a balance at `a_m` lies inside the travel of a rod of `lbar_m`
+/// (not closed on an end: no balance there).
+fn inside(a_m: f64, lbar_m: f64) -> bool {
+    a_m > 1e-9 * lbar_m && a_m < lbar_m * (1.0 - 1e-9)
+}
+
 /// Newton steps of the spring search, at most.
 const SPRING_STEPS: u8 = 60;
 /// Halvings of one spring step, at most.
@@ -138,7 +144,6 @@ impl BalanceSearch {
     /// The answer when the search has ended, as [`BalanceSearch::result`].
     pub fn step(&mut self, inv: &FrictionInverter) -> Option<Option<(f64, f64)>> {
         let lbar = inv.scale().lbar_m();
-        let inside = |a: f64| a > 1e-9 * lbar && a < lbar * (1.0 - 1e-9);
         self.stage = match self.stage {
             Stage::Tip { a0_m } => match inv.right_tip(self.p2_n, a0_m) {
                 Some(psie) => self.start_at(inv, core::f64::consts::PI - psie),
@@ -158,7 +163,7 @@ impl BalanceSearch {
                 }
             }
             Stage::FreeEnd(t) => Stage::Done(match inv.net_at(self.p2_n, t, self.spring) {
-                NetAt::Force { a_m, dn_da, .. } if inside(a_m) => Some((a_m, dn_da)),
+                NetAt::Force { a_m, dn_da, .. } if inside(a_m, lbar) => Some((a_m, dn_da)),
                 _ => None,
             }),
             Stage::Spring {
@@ -233,8 +238,7 @@ impl BalanceSearch {
             };
         };
         if (q.a_m - p.a_m).abs() <= 1e-12 * lbar || q.net_n == 0.0 {
-            let inside = q.a_m > 1e-9 * lbar && q.a_m < lbar * (1.0 - 1e-9);
-            return Stage::Done(inside.then_some((q.a_m, q.dn_da)));
+            return Stage::Done(inside(q.a_m, lbar).then_some((q.a_m, q.dn_da)));
         }
         Stage::Spring {
             t: next,
