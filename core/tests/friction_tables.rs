@@ -5,7 +5,9 @@
 // Helpers outside #[test] functions fail a test by unwrapping too.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use elastica_core::invert::{FrictionInverter, Observation, Readings, fused_with_friction};
+use elastica_core::invert::{
+    Bounded, FrictionInverter, Observation, Readings, Start, fused_with_friction,
+};
 use elastica_core::range::p2_min;
 use elastica_core::{Error, Scale, axial_state, equilibrium};
 use proptest::prelude::*;
@@ -104,6 +106,24 @@ proptest! {
                 // the same minimum.
                 let near = fast.fit_near(&c.r, Some(x.a_eq_m + 0.3 * c.r.a_eq_m.map_or(0.0, |o| o.sigma))).unwrap();
                 prop_assert!(rel(near.p2_n, x.p2_n) < tol, "warm start P2 {} vs {}", near.p2_n, x.p2_n);
+                // Bounded to two to four table evaluations a call and
+                // resumed where it stopped (as the instrument's tick
+                // does), the same minimum.
+                let budget = 2 + (c.p2.to_bits() % 3) as u16;
+                let (mut start, mut calls) = (Start::Cold, 0);
+                let bounded = loop {
+                    calls += 1;
+                    match fast.fit_bounded(&c.r, start, budget).unwrap() {
+                        Some(Bounded::Fit(f)) => break Some(f),
+                        Some(Bounded::Unfinished(p)) if calls < 400 => start = Start::Resume(p),
+                        _ => break None,
+                    }
+                };
+                match (bounded, fast.from_tables(&c.r).unwrap()) {
+                    (Some(b), _) => prop_assert!(rel(b.p2_n, x.p2_n) < tol, "bounded ({budget}, {calls} calls) P2 {} vs {}", b.p2_n, x.p2_n),
+                    (None, Some(_)) => prop_assert!(false, "bounded to {budget} never finished"),
+                    (None, None) => {}
+                }
             }
             (Err(a), Err(b)) => prop_assert_eq!(a, b),
             (x, f) => prop_assert!(false, "exact {x:?} fast {f:?}"),

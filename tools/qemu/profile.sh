@@ -34,9 +34,13 @@ done
 [ -n "$sc" ] || { echo "usage: tools/qemu/profile.sh SCENARIO [--rod R] [--from MS] [--to MS] [--parts bytes,sample,background] [--top N]" >&2; exit 2; }
 command -v llvm-nm >/dev/null || { echo "error: llvm-nm not found (apt-get install llvm)" >&2; exit 1; }
 (cd "$here" && cargo build --release --quiet -p elastica-tests --bin feed)
+# Its own target directory, with frame pointers (the handler walks their
+# chain for the callers), so that the counting build stays as it is.
 (cd "$board" && PROFILE_FROM_MS="$from" PROFILE_TO_MS="$to" PROFILE_PARTS="$parts" \
+    CARGO_TARGET_DIR="$board/target/profile" \
+    RUSTFLAGS="-C link-arg=-Tlink.x -C force-frame-pointers=yes" \
     cargo build --release --quiet --bin ticks --features profile)
-elf="$board/target/thumbv7em-none-eabihf/release/ticks"
+elf="$board/target/profile/thumbv7em-none-eabihf/release/ticks"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 "$here/target/release/feed" "$sc" "$rod" --out "$work/feed.bin" 2>/dev/null
@@ -63,18 +67,27 @@ def find(x):
     return name[i] if i >= 0 else "?"
 leaf = re.compile(r"compiler_builtins|__aeabi|^__|^libm::|memcpy|memset|memmove")
 count = collections.Counter()
+inclusive = collections.Counter()
 n = 0
 for line in open(sys.argv[2]):
     if not line.startswith("pc "):
         continue
-    _, pc, lr = line.split()
+    _, pc, lr, *chain = line.split()
     f = find(int(pc, 16))
     if leaf.search(f):
         f = find((int(lr, 16) & ~1) - 2) + "  <- " + f
     count[f] += 1
     n += 1
-for f, c in count.most_common(int(sys.argv[3])):
+    # Inclusive: every function on the sample's chain, once.
+    names = {find(int(pc, 16)), find((int(lr, 16) & ~1) - 2)}
+    names |= {find((int(r, 16) & ~1) - 2) for r in chain}
+    for g in names:
+        inclusive[g] += 1
+top = int(sys.argv[3])
+print("self (a soft-float routine charged to its caller):")
+for f, c in count.most_common(top):
+    print(f"{c:6d} {100 * c / max(n, 1):5.1f}%  {f}")
+print("inclusive (the function or its callees, by the frame-pointer chain):")
+for f, c in inclusive.most_common(top):
     print(f"{c:6d} {100 * c / max(n, 1):5.1f}%  {f}")
 PY
-# The profiled build is not the counting one: rebuild that for ticks.sh.
-(cd "$board" && cargo build --release --quiet --bin ticks)

@@ -13,6 +13,9 @@
 #   tools/qemu/ticks.sh --rod noisy-encoders step-load overload
 #   tools/qemu/ticks.sh --report-only        # prints, never fails
 #   tools/qemu/ticks.sh --stack-out FILE     # also writes the stack peak (bytes)
+#   TICKS_RAW=1 tools/qemu/ticks.sh          # also each run's whole line
+#   TICKS_OVER=1 tools/qemu/ticks.sh homing  # also each tick over the budget:
+#                                            # t_ms bytes sample background stall
 #
 # The budget (50,000 instructions) is the counting binary's BUDGET
 # (boards/qemu-an386/src/bin/ticks.rs), which it prints with each run.
@@ -30,7 +33,7 @@ while [ $# -gt 0 ]; do
         --rod) rod="$2"; shift 2 ;;
         --report-only) fail=0; shift ;;
         --stack-out) stack_out="$2"; shift 2 ;;
-        -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
         *) scenarios+=("$1"); shift ;;
     esac
 done
@@ -55,7 +58,11 @@ for sc in "${scenarios[@]}"; do
     "$feed" "$sc" "$rod" --out "$work/feed.bin" 2>/dev/null
     line="$(cd "$work" && timeout 900 qemu-system-arm -machine mps2-an386 -icount shift=0 \
         -display none -monitor none -serial stdio -semihosting \
-        -kernel "$elf" | tr -d '\r' | grep -E '^(ticks|error)')" || true
+        -kernel "$elf" | tr -d '\r' | grep -E '^(ticks|error|over )')" || true
+    if [ -n "${TICKS_OVER:-}" ]; then
+        echo "$line" | grep '^over ' | sed "s/^/$sc /"
+        line="$(echo "$line" | grep -v '^over ')"
+    fi
     case "$line" in
         ticks*) ;;
         *) echo "$sc: ${line:-no result}" >&2; bad=1; continue ;;

@@ -42,7 +42,7 @@ use super::fused::{Observation, Readings};
 use super::length::{ACCEPT_REL, LeftSolve};
 use crate::arms::Side as Branch;
 use crate::arms::{Side, right_at};
-use crate::error::{Quantity, Result};
+use crate::error::{Error, Quantity, Result};
 use crate::params::Scale;
 use crate::poly::{Coeffs, Convert, derivative_f32, node, value, value_d1, value_f32};
 use core::f64::consts::{FRAC_2_PI, FRAC_PI_2, PI};
@@ -605,11 +605,31 @@ impl FrictionInverter {
     /// the same minimum, usually in one table evaluation instead of two.
     /// A start more than 10 sigma from the a_eq reading is ignored.
     pub fn fit_near(&self, r: &Readings, a_start_m: Option<f64>) -> Result<FrictionFit> {
-        match self.tables_from(r, a_start_m) {
-            Ok(Some(f)) => Ok(f),
+        let start = a_start_m.map_or(Start::Cold, Start::Near);
+        match self.tables_from(r, start, u16::MAX) {
+            Ok(Some(Bounded::Fit(f))) => Ok(f),
+            // Unbounded (at most 20 steps of 40 halvings), it finishes.
+            Ok(Some(Bounded::Unfinished(_))) => Err(Error::NoConvergence),
             Ok(None) => fused_with_friction(&self.scale, r),
             Err(e) => Err(e),
         }
+    }
+
+    /// The fit from the tables within `evaluations` of the left table (at
+    /// least two: the start's and one step's), for a caller whose time is bounded (the instrument's
+    /// 1 kHz tick; an evaluation is about 7,000 instructions on a
+    /// Cortex-M4F): the fit, or where the Newton iteration on the sliding
+    /// length stands after them ([`Bounded::Unfinished`]), to go on from
+    /// with [`Start::Resume`] on the next readings. `Ok(None)` where
+    /// [`FrictionInverter::from_tables`] gives it. The same minimum as
+    /// [`FrictionInverter::fit_near`] when it finishes.
+    pub fn fit_bounded(
+        &self,
+        r: &Readings,
+        start: Start,
+        evaluations: u16,
+    ) -> Result<Option<Bounded>> {
+        self.tables_from(r, start, evaluations.max(2))
     }
 
     /// psi0 (rad) and its first three derivatives in a (per m^k) at `a`.
@@ -841,29 +861,41 @@ impl FrictionInverter {
     /// table, a_eq off the travel, a fit at an end stop, a covariance that
     /// overflows), where [`FrictionInverter::fit`] calls the exact fit.
     pub fn from_tables(&self, r: &Readings) -> Result<Option<FrictionFit>> {
-        self.tables_from(r, None)
+        Ok(match self.tables_from(r, Start::Cold, u16::MAX)? {
+            Some(Bounded::Fit(f)) => Some(f),
+            _ => None,
+        })
     }
 
     /// The fitted sliding length (m), the left arm there and the Newton
     /// steps taken: Newton on the half chi-square of the a_eq reading (its
     /// weight `wa` = 1/sigma^2) and, when given with its weight, the psi0
-    /// reading, started at `a_start` (else at the a_eq reading). `None`
-    /// where the left table does not reach.
+    /// reading, from `start`, within `evaluations` of the left table
+    /// (`Slide::Unfinished` where they ran out). `None` where the left
+    /// table does not reach.
     fn sliding_length(
         &self,
         (am, wa): (Observation, f64),
         with_psi0: Option<(Observation, f64)>,
-        a_start: Option<f64>,
-    ) -> Option<(f64, LeftPoint, u8)> {
+        start: Start,
+        evaluations: u16,
+    ) -> Option<Slide> {
         let lbar = self.scale.lbar_m();
         let a_top = travel_top(lbar);
-        let start = match a_start {
-            Some(x) if (x - am.value).abs() <= 10.0 * am.sigma => x,
+        let from = match start {
+            Start::Near(x) if (x - am.value).abs() <= 10.0 * am.sigma => x,
+            Start::Resume(p) if p.a_eq_m.is_finite() => p.a_eq_m,
             _ => am.value,
         };
-        let mut a = crate::clamp(start, 0.0, a_top);
+        // A resumed line search goes on halving where it stopped.
+        let mut skip = match start {
+            Start::Resume(p) => p.halvings.min(40),
+            _ => 0,
+        };
+        let mut a = crate::clamp(from, 0.0, a_top);
         let mut iterations = 0u8;
         let mut left = self.left_at(a)?;
+        let mut left_evals = evaluations.saturating_sub(1);
         if let Some((l, w0)) = with_psi0 {
             let half_chi2 = |a: f64, p: f64| {
                 0.5 * (wa * (am.value - a) * (am.value - a) + w0 * (l.value - p) * (l.value - p))
@@ -907,8 +939,17 @@ impl FrictionInverter {
                         break;
                     }
                 }
+                let first = core::mem::take(&mut skip);
+                step *= pow2(-(first as i32));
                 let mut accepted = None;
-                for _ in 0..40 {
+                for h in first..40 {
+                    if left_evals == 0 {
+                        return Some(Slide::Unfinished(Partial {
+                            a_eq_m: a,
+                            halvings: h,
+                        }));
+                    }
+                    left_evals -= 1;
                     let next = crate::clamp(a + step, 0.0, a_top);
                     let p = self.left_at(next)?;
                     // Short Newton steps (a thousandth of the table's scale)
@@ -942,14 +983,20 @@ impl FrictionInverter {
             iterations = 1;
             let measured = crate::clamp(am.value, 0.0, a_top);
             if a != measured {
+                if left_evals == 0 {
+                    return Some(Slide::Unfinished(Partial {
+                        a_eq_m: a,
+                        halvings: 0,
+                    }));
+                }
                 a = measured;
                 left = self.left_at(a)?;
             }
         }
-        Some((a, left, iterations))
+        Some(Slide::Done(a, left, iterations))
     }
 
-    fn tables_from(&self, r: &Readings, a_start: Option<f64>) -> Result<Option<FrictionFit>> {
+    fn tables_from(&self, r: &Readings, start: Start, evaluations: u16) -> Result<Option<Bounded>> {
         let s = &self.scale;
         let e = need(r.psie_rad, Quantity::Psie)?;
         let am = need(r.a_eq_m, Quantity::AEq)?;
@@ -971,9 +1018,12 @@ impl FrictionInverter {
         let a_top = travel_top(lbar);
         let wa = 1.0 / (am.sigma * am.sigma);
         let with_psi0 = l.map(|l| (l, 1.0 / (l.sigma * l.sigma)));
-        let Some((a, left, iterations)) = self.sliding_length((am, wa), with_psi0, a_start) else {
-            return Ok(None);
-        };
+        let (a, left, iterations) =
+            match self.sliding_length((am, wa), with_psi0, start, evaluations) {
+                Some(Slide::Done(a, left, iterations)) => (a, left, iterations),
+                Some(Slide::Unfinished(p)) => return Ok(Some(Bounded::Unfinished(p))),
+                None => return Ok(None),
+            };
         // A fit of the length at an end of the travel (an end stop) is the
         // exact fit's; without psi0 the length is the reading's, as there.
         if with_psi0.is_some() && (a <= 1e-12 * lbar || a >= a_top) {
@@ -1048,8 +1098,55 @@ impl FrictionInverter {
             condition,
             iterations,
         };
-        Ok(fit.is_finite().then_some(fit))
+        Ok(fit.is_finite().then_some(Bounded::Fit(fit)))
     }
+}
+
+/// Where a fit's Newton iteration on the sliding length starts
+/// ([`FrictionInverter::fit_bounded`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// At the a_eq reading.
+    Cold,
+    /// At this length (m), typically the previous sample's fitted one;
+    /// at the reading when it is more than 10 sigma from it.
+    Near(f64),
+    /// Where an unfinished fit stopped ([`Bounded::Unfinished`]),
+    /// wherever the reading is.
+    Resume(Partial),
+}
+
+/// Where an unfinished fit's iteration stands: the sliding length it
+/// reached and how far its line search had shortened the step there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Partial {
+    a_eq_m: f64,
+    halvings: u8,
+}
+
+impl Partial {
+    /// The sliding length the iteration reached (m).
+    pub fn a_eq_m(&self) -> f64 {
+        self.a_eq_m
+    }
+}
+
+/// A bounded fit's outcome ([`FrictionInverter::fit_bounded`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bounded {
+    /// The fit, finished.
+    Fit(FrictionFit),
+    /// Its table evaluations ran out: no weight yet; the iteration goes
+    /// on from here with [`Start::Resume`].
+    Unfinished(Partial),
+}
+
+/// Where the fit of the sliding length ended.
+enum Slide {
+    /// The fitted length (m), the left arm there, the Newton steps taken.
+    Done(f64, LeftPoint, u8),
+    /// Its evaluations ran out there.
+    Unfinished(Partial),
 }
 
 #[cfg(test)]

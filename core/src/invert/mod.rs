@@ -41,7 +41,7 @@ pub mod verdict;
 pub use angles::angles;
 pub use balance::BalanceSearch;
 pub use friction::{FrictionFit, Slopes, fused_with_friction};
-pub use friction_tables::FrictionInverter;
+pub use friction_tables::{Bounded, FrictionInverter, Partial, Start};
 pub use fused::{Fused, Observation, Readings, fused};
 pub use length::{LengthInverter, length, length_p2};
 pub(crate) use length::{solve_left_arm, solve_right_q};

@@ -181,6 +181,13 @@ fn run(sp: usize) -> ! {
         }
         if total > BUDGET {
             over_by[largest] += 1;
+            if option_env!("TICKS_OVER").is_some() {
+                let _ = writeln!(
+                    out,
+                    "over {} {c_bytes} {c_sample} {c_bg} {stall}",
+                    tick.t_ms
+                );
+            }
         }
         bg_worst = bg_worst.max(c_bg);
         if c_bytes + c_sample + c_bg > work_worst {
@@ -204,8 +211,12 @@ fn run(sp: usize) -> ! {
         exit(1)
     }
     #[cfg(feature = "profile")]
-    for (pc, lr) in profile::samples() {
-        let _ = writeln!(out, "pc {pc:08x} {lr:08x}");
+    for (pc, lr, chain) in profile::samples() {
+        let _ = write!(out, "pc {pc:08x} {lr:08x}");
+        for r in chain.iter().take_while(|r| **r != 0) {
+            let _ = write!(out, " {r:08x}");
+        }
+        let _ = writeln!(out);
     }
     let (words, erases) = charged::counts();
     let _ = writeln!(

@@ -36,6 +36,8 @@ pub(super) struct Found<'a> {
     pub readable: bool,
     /// The weighing tables are being built.
     pub building: bool,
+    /// The weighing's fit goes on at the next sample (no weight yet).
+    pub unfinished: bool,
     /// The configuration lacks calibration keys.
     pub uncalibrated: bool,
 }
@@ -53,6 +55,7 @@ pub(super) struct Classified {
 }
 
 /// Classifies one tick under configuration `c`; `over_n` is Max + 9 e (N).
+#[inline(never)]
 pub(super) fn classify(f: &Found, c: &Config, over_n: f64) -> Classified {
     let mut status = Status::default();
     status.set_if(Status::FAULT_PSI0, f.psi0_fault);
@@ -106,7 +109,13 @@ pub(super) fn classify(f: &Found, c: &Config, over_n: f64) -> Classified {
     }
     let gross = gross.filter(|_| range == Range::In && !f.uncalibrated);
     status.set_if(Status::UNCALIBRATED, f.uncalibrated);
-    if gross.is_none() && range == Range::In && f.readable && !f.building && !f.uncalibrated {
+    if gross.is_none()
+        && range == Range::In
+        && f.readable
+        && !f.building
+        && !f.unfinished
+        && !f.uncalibrated
+    {
         // The readings fit no state of the scale.
         status.set(Status::INCONSISTENT);
     }
@@ -149,6 +158,7 @@ mod tests {
             fit,
             readable: true,
             building: false,
+            unfinished: false,
             uncalibrated: false,
         }
     }
@@ -212,5 +222,15 @@ mod tests {
             !k.status.has(Status::INCONSISTENT),
             "the tables being built"
         );
+        // A fit that goes on at the next sample: no weight, no verdict.
+        let k = classify(
+            &Found {
+                unfinished: true,
+                ..found(&none)
+            },
+            &c,
+            over,
+        );
+        assert_eq!((k.gross, k.status.0), (None, 0));
     }
 }

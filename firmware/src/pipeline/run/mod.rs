@@ -11,7 +11,7 @@ mod weigh;
 pub use reference::{HOME_SWITCH_SAMPLES, INDEX_WINDOW_COUNTS};
 pub use weigh::GuidanceSearch;
 
-use reference::{home_switch, index_mark};
+use reference::{Probe, home_switch, index_mark};
 use weigh::weigh;
 
 use super::angle::{AngleModel, AngleTrack};
@@ -22,7 +22,7 @@ use super::status::Status;
 use super::zero::{MAX_TRACKING_E_PER_S, ZeroTare};
 use core::borrow::BorrowMut;
 use core::f64::consts::{FRAC_PI_2, PI};
-use elastica_core::invert::{FrictionFit, FrictionInverter, Observation};
+use elastica_core::invert::{FrictionFit, FrictionInverter, Observation, Start};
 use elastica_core::{Error, Scale};
 use elastica_proto::status::NOT_STABLE;
 
@@ -209,6 +209,9 @@ struct Sensed {
 #[derive(Debug, Clone, Copy)]
 struct Weighing {
     fit: Result<FrictionFit, Error>,
+    /// The fit ran out of its table evaluations for the tick: no weight
+    /// yet, none wrong either (it goes on at the next sample).
+    unfinished: bool,
     uses_psi0: bool,
     /// Its sigma's parts, worked out once per weighing.
     sig: Option<Sigmas>,
@@ -235,8 +238,11 @@ struct State {
     psi0: AngleTrack,
     psie: AngleTrack,
     length: LengthTrack,
-    /// The last fitted sliding length (m): the next fit starts there.
-    last_a_fit: Option<f64>,
+    /// Where the next fit starts: near the last fitted sliding length,
+    /// or where an unfinished one stopped ([`weigh`]).
+    fit_start: Start,
+    /// The end stop's probe search, sample to sample.
+    probe: Probe,
     weighing: Option<Weighing>,
     /// Whether the left tip entered the last weighing, and since when.
     uses_psi0: bool,
@@ -288,7 +294,8 @@ impl State {
             } else {
                 LengthTrack::unreferenced()
             },
-            last_a_fit: None,
+            fit_start: Start::Cold,
+            probe: Probe::Search(0),
             weighing: None,
             uses_psi0: false,
             uses_psi0_ms: 0,
@@ -469,6 +476,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
                 fit: &w.fit,
                 readable: s.a.is_some() && s.re.is_some(),
                 building,
+                unfinished: w.unfinished,
                 uncalibrated: self.uncalibrated,
             },
             &st.cfg,
@@ -480,6 +488,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// The sensors' tracks at one tick, and the sliding length's reference
     /// (the index mark, the end-stop switch, the weight's end stop told by
     /// the readings).
+    #[inline(never)]
     fn sense(&mut self, t_ms: u32, raw: RawSample, building: bool) -> Sensed {
         let st = &mut self.st;
         st.length.update(
@@ -541,6 +550,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     }
 
     /// The weighing of the readings, kept while none changes.
+    #[inline(never)]
     fn weighing(&mut self, t_ms: u32, s: &Sensed, building: bool) -> Weighing {
         let st = &mut self.st;
         if building {
@@ -548,16 +558,21 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             // to the exact one, 3.5 M instructions).
             st.weighing = None;
         } else if s.dirty {
-            let fit = weigh(self.fit.borrow(), st, s.r0, s.re, s.a);
+            let (fit, unfinished) = match weigh(self.fit.borrow(), st, s.r0, s.re, s.a) {
+                Some(fit) => (fit, false),
+                None => (Err(Error::NoConvergence), true),
+            };
             let sig = fit.as_ref().ok().map(|f| sigmas(st, f));
             st.weighing = Some(Weighing {
                 fit,
+                unfinished,
                 uses_psi0: s.r0.is_some(),
                 sig,
             });
         }
         let w = st.weighing.unwrap_or(Weighing {
             fit: Err(Error::NoReadings),
+            unfinished: false,
             uses_psi0: false,
             sig: None,
         });
@@ -570,6 +585,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
 
     /// The measurement from the classified weighing: the net weight and
     /// its sigma, stability over the window, zero tracking while stable.
+    #[inline(never)]
     fn settle(&mut self, t_ms: u32, c: classify::Classified, w: &Weighing) -> Measurement {
         let st = &mut self.st;
         let (mut status, gross) = (c.status, c.gross);

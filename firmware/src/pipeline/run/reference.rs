@@ -4,9 +4,24 @@
 //! by the readings when the count was lost.
 
 use super::{CommandError, Pipeline, State};
+
+/// The search for the end stop's probe length ([`Pipeline::try_reference_at_stop`]):
+/// its exponent `k` (the probe is `2^k` counts), to try next or found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Probe {
+    /// Try `k` next.
+    Search(u8),
+    /// `k` holds and `k - 1` does not: fit there next.
+    Found(u8),
+}
+
+/// `2^k` (exact).
+fn pow2(k: u8) -> f64 {
+    f64::from(1u32 << k.min(31))
+}
 use crate::pipeline::length::Stop;
 use core::borrow::BorrowMut;
-use elastica_core::invert::{FrictionInverter, Observation, Readings};
+use elastica_core::invert::{FrictionInverter, Observation, Readings, Start};
 
 impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// With the length unreferenced and the rod at rest, whether it rests
@@ -17,7 +32,11 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
     /// toward the stop harder than the sleeve's friction can hold (the
     /// force grows with a, so no length below `a_p` can hold the rod
     /// either). The counterweight's end needs no reference: no weight is
-    /// read there. Whether it fitted (about a weighing's work: the sample
+    /// read there. The probe length is searched over `a_p = 2^k` counts,
+    /// two left-table evaluations a sample at most from the last sample's
+    /// `k`, and the fit at `a_p` waits for the next sample once found (the
+    /// whole used to take up to 13 evaluations, 85,000 instructions, in one
+    /// tick). Whether it evaluated (about a weighing's work: the sample
     /// then leaves its own weighing to the next).
     pub(super) fn try_reference_at_stop(
         &mut self,
@@ -40,20 +59,39 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         }
         let inv = self.fit.borrow();
         let c = &st.cfg;
-        let q = 1.0 / c.quad.counts_per_m;
-        let mut a_p = q;
-        while a_p < 0.25 * c.lbar_m {
-            let Some(p) = inv.psi0_at(a_p) else {
-                return false;
-            };
-            if l.value - p > 4.0 * l.sigma {
-                break;
-            }
-            a_p *= 2.0;
-        }
-        if a_p >= 0.25 * c.lbar_m || c.alpha_rad - l.value > 4.0 * l.sigma {
+        if c.alpha_rad - l.value > 4.0 * l.sigma {
+            st.probe = Probe::Search(0);
             return false;
         }
+        let q = 1.0 / c.quad.counts_per_m;
+        let top = 0.25 * c.lbar_m;
+        let k = match st.probe {
+            Probe::Found(k) => k,
+            Probe::Search(k) => {
+                // Whether the left tip reads beyond 4 sigma below its
+                // angle at 2^k counts (`None` past a quarter of the rod or
+                // the table).
+                let beyond = |k: u8| {
+                    let a = q * pow2(k);
+                    let p = inv.psi0_at(a).filter(|_| a < top)?;
+                    Some(l.value - p > 4.0 * l.sigma)
+                };
+                st.probe = match beyond(k) {
+                    None => Probe::Search(k.saturating_sub(1)),
+                    Some(false) => Probe::Search(k + 1),
+                    Some(true) if k == 0 => Probe::Found(0),
+                    Some(true) => match beyond(k - 1) {
+                        Some(false) | None => Probe::Found(k),
+                        Some(true) => Probe::Search(k - 1),
+                    },
+                };
+                return true;
+            }
+        };
+        // Found at the last sample: the fit there, the search then starts
+        // from it again.
+        st.probe = Probe::Search(k);
+        let a_p = q * pow2(k);
         let r = Readings {
             psi0_rad: None,
             psie_rad: Some(e),
@@ -69,7 +107,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         };
         if f.friction_n < -c.max_friction_n {
             st.length.reference_at(Stop::Weight, c.lbar_m, &c.quad);
-            st.last_a_fit = None;
+            st.fit_start = Start::Cold;
         }
         true
     }
@@ -106,7 +144,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         }
         st.length
             .reference_at(home_stop(st.cfg.homing), st.cfg.lbar_m, &st.cfg.quad);
-        st.last_a_fit = None;
+        st.fit_start = Start::Cold;
         st.restart_stability();
         Ok(())
     }
@@ -165,7 +203,7 @@ pub(super) fn index_mark(st: &mut State, count: i32) {
         };
         if take {
             st.length.reference_count(count, known, &st.cfg.quad);
-            st.last_a_fit = None;
+            st.fit_start = Start::Cold;
             st.restart_stability();
         }
     } else if let Some(a) = st.length.length_of(count) {

@@ -5,7 +5,17 @@ use super::{Guidance, Pipeline, State};
 use crate::pipeline::config::Config;
 use core::borrow::BorrowMut;
 use elastica_core::Error;
-use elastica_core::invert::{BalanceSearch, FrictionFit, FrictionInverter, Observation, Readings};
+use elastica_core::invert::{
+    BalanceSearch, Bounded, FrictionFit, FrictionInverter, Observation, Readings, Start,
+    fused_with_friction,
+};
+
+/// The left-table evaluations a weighing takes at most in one sample
+/// (about 7,000 instructions each on a Cortex-M4F): a sliding sample
+/// needs one or two; a fit from far off (the first after a reference, a
+/// jump at an end stop) needed up to 13 in one tick and now goes on over
+/// the next samples ([`FrictionInverter::fit_bounded`]).
+pub(super) const FIT_EVALUATIONS: u16 = 2;
 
 /// A guidance under way ([`Pipeline::start_guidance`]): the held force of
 /// the weighing it started from, and the search for that weight's balance
@@ -82,20 +92,22 @@ pub(super) fn held_force(c: &Config, f: &FrictionFit) -> f64 {
 
 /// The weight from the right tip and the sliding length (and the left tip
 /// when it works): core's friction-aware fit, started at the last fitted
-/// length. Without the right tip or a referenced length no weight is
-/// given: the modes that do without one of them rest on the axial
-/// balance, which the sleeve's friction breaks by up to its breakaway
-/// force (hundreds of sigma).
+/// length or where an unfinished one stopped. Without the right tip or a
+/// referenced length no weight is given: the modes that do without one of
+/// them rest on the axial balance, which the sleeve's friction breaks by
+/// up to its breakaway force (hundreds of sigma). `None` while the fit is
+/// unfinished after [`FIT_EVALUATIONS`] (it goes on at the next sample,
+/// which weighs whether or not a reading moved).
 pub(super) fn weigh(
     inv: &FrictionInverter,
     st: &mut State,
     r0: Option<Observation>,
     re: Option<Observation>,
     a: Option<f64>,
-) -> Result<FrictionFit, Error> {
+) -> Option<Result<FrictionFit, Error>> {
     let (Some(e), Some(a)) = (re, a) else {
-        st.last_a_fit = None;
-        return Err(Error::NoReadings);
+        st.fit_start = Start::Cold;
+        return Some(Err(Error::NoReadings));
     };
     // B's uncertainty is the left-arm model's: the bend alpha - psi0
     // scales with 1/B (exactly for a small bend, less for a large one), so
@@ -117,7 +129,20 @@ pub(super) fn weigh(
             sigma: st.d.sigma_a_m,
         }),
     };
-    let f = inv.fit_near(&readings, st.last_a_fit.take());
-    st.last_a_fit = f.as_ref().ok().map(|f| f.a_eq_m);
-    f
+    let start = core::mem::replace(&mut st.fit_start, Start::Cold);
+    let f = match inv.fit_bounded(&readings, start, FIT_EVALUATIONS) {
+        Ok(Some(Bounded::Fit(f))) => Ok(f),
+        Ok(Some(Bounded::Unfinished(p))) => {
+            st.fit_start = Start::Resume(p);
+            st.weigh_next = true;
+            return None;
+        }
+        // Beyond the tables: the exact fit.
+        Ok(None) => fused_with_friction(inv.scale(), &readings),
+        Err(e) => Err(e),
+    };
+    if let Ok(f) = &f {
+        st.fit_start = Start::Near(f.a_eq_m);
+    }
+    Some(f)
 }
