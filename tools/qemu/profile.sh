@@ -75,7 +75,11 @@ for line in open(sys.argv[2]):
     _, pc, lr, *chain = line.split()
     f = find(int(pc, 16))
     if leaf.search(f):
-        f = find((int(lr, 16) & ~1) - 2) + "  <- " + f
+        # Charged to the nearest caller that is not a leaf itself: the
+        # link register, else the frame chain's return addresses.
+        callers = [find((int(x, 16) & ~1) - 2) for x in [lr] + chain]
+        owner = next((c for c in callers if not leaf.search(c) and c not in ("?", "__etext", "__stext")), "?")
+        f = owner + "  <- " + re.sub(r"^compiler_builtins::float::\w+::", "", f)
     count[f] += 1
     n += 1
     # Inclusive: every function on the sample's chain, once.

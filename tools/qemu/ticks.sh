@@ -41,6 +41,10 @@ command -v qemu-system-arm >/dev/null || {
     echo "error: qemu-system-arm not found (apt-get install qemu-system-arm)" >&2
     exit 1
 }
+command -v arm-none-eabi-gcc >/dev/null || {
+    echo "error: arm-none-eabi-gcc not found (apt-get install gcc-arm-none-eabi): the image's f64 routines come from its libgcc (firmware/build.rs)" >&2
+    exit 1
+}
 (cd "$here" && cargo build --release --quiet -p elastica-tests --bin feed)
 (cd "$board" && cargo build --release --quiet --bin ticks)
 feed="$here/target/release/feed"

@@ -184,6 +184,9 @@ pub struct App<F, T = FrictionInverter> {
     /// A Reset was answered: the application restarts once the reply is
     /// out.
     restart_pending: bool,
+    /// What the tick so far holds: one of a request, a weighing or a
+    /// background step fits a tick's budget, not two ([`Tick`]).
+    tick: Tick,
     /// A Reset was answered and the board should restart the chip.
     reset: bool,
     /// The MT-SICS side of the line.
@@ -271,6 +274,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             medium_damaged: false,
             dropped: 0,
             restart_pending: false,
+            tick: Tick::default(),
             reset: false,
             sics: sics::Session::new(),
             after_text: false,
@@ -352,6 +356,11 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// Whether more remains.
     #[inline(never)]
     pub fn background(&mut self) -> bool {
+        if self.tick.full() {
+            // This tick weighed or answered a request: the step waits for
+            // the next (the weighing then waits for it, [`App::on_sample`]).
+            return self.pipeline.building() || self.guiding.is_some();
+        }
         if self.pipeline.building() {
             return self.pipeline.build_step();
         }
@@ -390,7 +399,21 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// that is done, the next `SIR` reading). Returns the bytes written.
     #[inline(never)]
     pub fn on_sample(&mut self, now_ms: u32, raw: RawSample, tx: &mut [u8]) -> usize {
+        // A tick holds one of a request, a weighing (about 40,000
+        // instructions on a Cortex-M4F) or a background step: the
+        // weighing waits a tick after a request, and after a weighing that
+        // left background work waiting, but never two ticks in a row.
+        let waiting = self.pipeline.building() || self.guiding.is_some();
+        let defer = !self.tick.deferred && (self.tick.request || (self.tick.worked && waiting));
+        if defer {
+            self.pipeline.defer_weighing();
+        }
         let mut m = self.pipeline.on_sample(now_ms, raw);
+        self.tick = Tick {
+            request: false,
+            worked: self.pipeline.worked() || self.tick.request,
+            deferred: defer,
+        };
         if self.pipeline.take_learned_index(now_ms).is_some() {
             self.store_learned_index();
         }
@@ -534,6 +557,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             match self.sics.take_line(b) {
                 // A command line: it was no binary frame.
                 Some(sics::LineEvent::Text(cmd)) => {
+                    self.tick.request = true;
                     self.decoder.discard();
                     len += self.sics_line(now_ms, Some(cmd), tx, len);
                     continue;
@@ -560,6 +584,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 None => None,
             };
             if let Some((seq, msg)) = reply {
+                self.tick.request = true;
                 len += self.send_frame(tx, len, &Frame { seq, msg });
                 if core::mem::take(&mut self.restart_pending) {
                     // Answered first, then restarted.
@@ -641,6 +666,24 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
 
 /// Unreachable in practice: `Config::default()` is a valid scale (tested
 /// in `default_configuration_is_valid`); halts rather than panics.
+/// What a board's tick (from one sample to the next) has done so far.
+#[derive(Debug, Clone, Copy, Default)]
+struct Tick {
+    /// A request was answered since the last sample.
+    request: bool,
+    /// The last sample did table work, or answered a request before it.
+    worked: bool,
+    /// The last sample left its weighing to this one.
+    deferred: bool,
+}
+
+impl Tick {
+    /// No room left for a background step before the next sample.
+    fn full(&self) -> bool {
+        self.request || self.worked
+    }
+}
+
 fn unreachable_defaults() -> ! {
     loop {
         core::hint::spin_loop();

@@ -43,6 +43,30 @@ impl Items {
         self.position(id).is_ok_and(|i| self.0[i].1 == v.to_bits())
     }
 
+    /// The items of `self` that `old` does not hold at the same value (bit
+    /// for bit), by id: one walk of both sorted lists.
+    pub fn changed_from<'a>(&'a self, old: &'a Items) -> impl Iterator<Item = (u8, f64)> + 'a {
+        let mut cursor = 0;
+        self.iter()
+            .filter(move |&(id, v)| !old.holds_from(&mut cursor, id, v))
+    }
+
+    /// The `j`-th item by id.
+    pub fn entry(&self, j: usize) -> Option<(u8, f64)> {
+        self.0.get(j).map(|&(id, b)| (id, f64::from_bits(b)))
+    }
+
+    /// [`Items::holds`] for ids asked in increasing order, the search
+    /// going on from `cursor` (start it at 0): a walk, not a search each.
+    pub fn holds_from(&self, cursor: &mut usize, id: u8, v: f64) -> bool {
+        while self.0.get(*cursor).is_some_and(|&(k, _)| k < id) {
+            *cursor += 1;
+        }
+        self.0
+            .get(*cursor)
+            .is_some_and(|&(k, b)| k == id && b == v.to_bits())
+    }
+
     /// Every item, by id.
     pub fn iter(&self) -> impl Iterator<Item = (u8, f64)> + '_ {
         self.0.iter().map(|&(id, b)| (id, f64::from_bits(b)))
@@ -82,5 +106,22 @@ mod tests {
         assert_eq!(s.len(), MAX_ITEMS);
         assert_eq!(s.set(1, 0.0), Err(Full));
         assert_eq!(s.set(7, 9.0), Ok(()), "an item it holds");
+    }
+
+    #[test]
+    fn changed_items_are_the_new_and_the_different_ones() {
+        let mut old = Items::new();
+        for (id, v) in [(2, 1.0), (5, 0.0), (9, 3.0)] {
+            old.set(id, v).unwrap();
+        }
+        let mut new = old.clone();
+        new.set(1, 7.0).unwrap();
+        new.set(5, -0.0).unwrap();
+        new.set(12, 4.0).unwrap();
+        let got: Vec<_, 8> = new.changed_from(&old).collect();
+        assert_eq!(got, [(1, 7.0), (5, -0.0), (12, 4.0)]);
+        assert!(got[1].1.is_sign_negative(), "bit for bit");
+        assert_eq!(old.changed_from(&old).count(), 0);
+        assert_eq!(old.changed_from(&Items::new()).count(), 3);
     }
 }

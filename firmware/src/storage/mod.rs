@@ -220,19 +220,16 @@ impl<F: NorFlash> Store<F> {
             next.set(id, v).map_err(|_| Error::Full)?;
         }
         // Each changed item once, at its final value, in id order.
-        let n = next
-            .iter()
-            .filter(|&(id, v)| !self.items.holds(id, v))
-            .count();
+        let n = next.changed_from(&self.items).count();
         let units = self.sector_size / UNIT as u32;
         match self.active {
             Some((i, seq, end)) if !self.compact && end as usize + n < units as usize => {
                 if n == 0 {
                     return Ok(());
                 }
-                let mut at = end;
-                for (id, v) in next.iter() {
-                    if !self.items.holds(id, v) {
+                let (mut at, mut cursor) = (end, 0);
+                for (id, v) in (0..next.len()).filter_map(|j| next.entry(j)) {
+                    if !self.items.holds_from(&mut cursor, id, v) {
                         self.write_unit(i, at, Unit::Value(id, v))?;
                         at += 1;
                     }

@@ -149,6 +149,12 @@ pub struct Pipeline<T = FrictionInverter> {
     /// [`Pipeline::build_step`] between samples): the sample takes none,
     /// so that a tick holds one step.
     stepped: bool,
+    /// The next sample leaves its table work to the one after
+    /// ([`Pipeline::defer_weighing`]).
+    defer: bool,
+    /// The last sample did table work: a weighing, the end stop's
+    /// reference search, or a build step ([`Pipeline::worked`]).
+    worked: bool,
     /// The stored record lacks a calibration key: no weight
     /// ([`Pipeline::set_uncalibrated`]).
     uncalibrated: bool,
@@ -203,6 +209,9 @@ struct Sensed {
     moving: bool,
     /// A reading changed: weigh again.
     dirty: bool,
+    /// Table work was done or is due: the end stop's reference search,
+    /// or the weighing (`dirty` while no table is being built).
+    worked: bool,
 }
 
 /// The last weighing, kept while no reading changes.
@@ -238,8 +247,9 @@ struct State {
     psi0: AngleTrack,
     psie: AngleTrack,
     length: LengthTrack,
-    /// Where the next fit starts: near the last fitted sliding length,
-    /// or where an unfinished one stopped ([`weigh`]).
+    /// Where the next fit starts: near the last fitted sliding length
+    /// (`Near` holds its offset from its length reading, m), or where an
+    /// unfinished one stopped ([`weigh`]).
     fit_start: Start,
     /// The end stop's probe search, sample to sample.
     probe: Probe,
@@ -346,6 +356,8 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             fit: tables,
             build_started: false,
             stepped: false,
+            defer: false,
+            worked: false,
             uncalibrated: false,
             initial: if cfg.initial_zero == 1 {
                 InitialZero::Pending
@@ -403,6 +415,24 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         self.zero_to_store = false;
     }
 
+    /// Leaves the next sample's table work (its weighing, the end stop's
+    /// reference search, a build step of its own) to the sample after,
+    /// which does it whether or not a reading moved; the last weighing
+    /// stands meanwhile. For a tick whose other work (a request, a
+    /// background step) would not leave room for a weighing's 40,000
+    /// instructions on a Cortex-M4F. A board should not defer two samples
+    /// in a row: the weight would lag.
+    pub fn defer_weighing(&mut self) {
+        self.defer = true;
+    }
+
+    /// Whether the last sample did table work (a weighing, the end stop's
+    /// reference search, a build step): the tick is then full, and a board
+    /// leaves its background step to the next.
+    pub fn worked(&self) -> bool {
+        self.worked
+    }
+
     /// Whether the weighing tables are being built (no weight meanwhile).
     pub fn building(&self) -> bool {
         !self.build_started || self.fit.borrow().building()
@@ -455,13 +485,16 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         // One step of a table build per sample, unless the board took one
         // since the last: the link is served between steps, and the
         // sensors' tracks keep running meanwhile.
-        let building = if core::mem::take(&mut self.stepped) {
+        let defer = core::mem::take(&mut self.defer);
+        let stepped = core::mem::take(&mut self.stepped);
+        let building = if stepped || defer {
             self.building()
         } else {
             self.step_build()
         };
-        let s = self.sense(t_ms, raw, building);
+        let s = self.sense(t_ms, raw, building, defer);
         let w = self.weighing(t_ms, &s, building);
+        self.worked = s.worked || (building && !stepped && !defer);
         let st = &self.st;
         let c = classify::classify(
             &classify::Found {
@@ -487,9 +520,10 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
 
     /// The sensors' tracks at one tick, and the sliding length's reference
     /// (the index mark, the end-stop switch, the weight's end stop told by
-    /// the readings).
+    /// the readings). A deferred sample (`defer`) leaves the search at the
+    /// end stop and the weighing to the next.
     #[inline(never)]
-    fn sense(&mut self, t_ms: u32, raw: RawSample, building: bool) -> Sensed {
+    fn sense(&mut self, t_ms: u32, raw: RawSample, building: bool, defer: bool) -> Sensed {
         let st = &mut self.st;
         st.length.update(
             raw.quad_count,
@@ -517,7 +551,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
         }
         let r0 = st.psi0.reading(&st.d.psi0);
         let re = st.psie.reading(&st.d.psie);
-        let tried = dirty && !building && !st.length.referenced();
+        let tried = dirty && !building && !defer && !st.length.referenced();
         let fitted = tried && self.try_reference_at_stop(t_ms, r0, re);
         let st = &mut self.st;
         dirty |= core::mem::take(&mut st.weigh_next);
@@ -531,10 +565,11 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             (None, None) => false,
             _ => true,
         };
-        if fitted {
-            // A tick that fitted for the reference leaves its weighing to
-            // the next (each is about a weighing's work on the M4F).
-            st.weigh_next = dirty;
+        if fitted || defer {
+            // A tick that fitted for the reference (or that its board's
+            // other work filled) leaves its weighing to the next (each is
+            // about a weighing's work on the M4F).
+            st.weigh_next |= dirty;
             dirty = false;
         }
         if dirty {
@@ -546,6 +581,7 @@ impl<T: BorrowMut<FrictionInverter>> Pipeline<T> {
             a,
             moving,
             dirty,
+            worked: fitted || (dirty && !building),
         }
     }
 

@@ -121,15 +121,22 @@ pub(super) fn weigh(
             sigma: libm::sqrt(o.sigma * o.sigma + m * m),
         }
     });
+    let a = elastica_core::clamp(a, 0.0, st.cfg.lbar_m);
     let readings = Readings {
         psi0_rad: r0,
         psie_rad: Some(e),
         a_eq_m: Some(Observation {
-            value: elastica_core::clamp(a, 0.0, st.cfg.lbar_m),
+            value: a,
             sigma: st.d.sigma_a_m,
         }),
     };
-    let start = core::mem::replace(&mut st.fit_start, Start::Cold);
+    // A fit near the last starts where the length reading moved it: the
+    // last fit's offset from its reading carried to this reading (a
+    // sliding rod's fit then takes one table evaluation, not two).
+    let start = match core::mem::replace(&mut st.fit_start, Start::Cold) {
+        Start::Near(offset) => Start::Near(a + offset),
+        other => other,
+    };
     let f = match inv.fit_bounded(&readings, start, FIT_EVALUATIONS) {
         Ok(Some(Bounded::Fit(f))) => Ok(f),
         Ok(Some(Bounded::Unfinished(p))) => {
@@ -142,7 +149,7 @@ pub(super) fn weigh(
         Err(e) => Err(e),
     };
     if let Ok(f) = &f {
-        st.fit_start = Start::Near(f.a_eq_m);
+        st.fit_start = Start::Near(f.a_eq_m - a);
     }
     Some(f)
 }
