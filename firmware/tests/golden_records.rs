@@ -257,6 +257,9 @@ fn the_first_save_migrates_a_record_into_the_log() {
     let mut rx = [0u8; 64];
     let n = elastica_proto::encode(&f, &mut rx).unwrap();
     a.on_bytes(0, &rx[..n], &mut tx);
+    // Validated now, stored and applied in the next two ticks.
+    a.poll(1, &mut tx);
+    a.poll(2, &mut tx);
     let flash = a.into_store().release();
     assert_eq!(
         flash.bytes()[..1024],

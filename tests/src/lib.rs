@@ -17,6 +17,7 @@
 
 pub mod board;
 pub mod calibrated;
+pub mod float_digest;
 pub mod rig;
 pub mod rods;
 pub mod score;

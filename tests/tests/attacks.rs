@@ -59,6 +59,18 @@ fn raw(app: &mut App<SimFlash>, bytes: &[u8]) -> Vec<Frame> {
                 .map(|r| r.unwrap()),
         );
     }
+    // The ticks after: a configuration change is stored and applied over
+    // two, the bytes held meanwhile taken in the next.
+    for t in 1..=6 {
+        let mut tx = [0u8; 512];
+        let n = app.poll(t, &mut tx);
+        out.extend(
+            tx[..n]
+                .iter()
+                .filter_map(|&b| dec.push(b))
+                .map(|r| r.unwrap()),
+        );
+    }
     out
 }
 
@@ -434,9 +446,17 @@ fn no_request_waits_for_the_table_build() {
             value: b,
         },
     ));
+    // The board's idle calls between samples take the build's steps (none
+    // in a tick that answered a request or weighed: one heavy job a tick).
     let mut idle = 0;
-    while app.background() {
-        idle += 1;
+    for _ in 0..3000 {
+        tick(&mut app);
+        while app.background() {
+            idle += 1;
+        }
+        if !app.pipeline().building() {
+            break;
+        }
     }
     assert!(idle > 100, "{idle} steps");
     // A weight within the next few samples (the next angle read).

@@ -130,6 +130,14 @@ impl Dev {
         let before = self.frames.len();
         let text = self.bytes(&buf[..n + 1]);
         assert!(text.is_empty(), "a frame gets no text: {text:?}");
+        // A configuration change is answered two ticks later (stored,
+        // then applied).
+        for _ in 0..3 {
+            if self.frames.len() > before {
+                break;
+            }
+            self.run(1);
+        }
         assert_eq!(self.frames.len(), before + 1, "one reply frame");
         let f = self.frames.last().unwrap();
         assert_eq!(f.seq, seq);

@@ -141,4 +141,14 @@ assert abs(t["psi0_offset_rad"] - 0.001) < 1e-9 and abs(t["psie_offset_rad"] + 0
 assert abs(t["scale_interval_n"] - 0.02) < 1e-12, t
 PY
 rm -f "$out.err" "$out.cal.toml" "$out.back.toml" "$out.trace.csv" "$out.mon" "$out.g"
-echo "qemu end-to-end: ok (identify, 1 kHz, 60 readings through the weighing scenario, MT-SICS I4 S T TAC Z SI, zero, tare, guidance, homing, config and calibration round trips)"
+
+# The image's f64 routines (libgcc's, firmware/build.rs) against the
+# host's IEEE-754 arithmetic, bit for bit: one digest of 20,000 operand
+# pairs, awkward ones first (the board's `floats` binary).
+(cd "$here/boards/qemu-an386" && cargo build -q --release --bin floats)
+board_digest="$(timeout 120 qemu-system-arm -machine mps2-an386 -icount shift=0 -display none \
+    -monitor none -serial stdio -semihosting \
+    -kernel "$here/boards/qemu-an386/target/thumbv7em-none-eabihf/release/floats" | tr -d '\r')"
+host_digest="$(cd "$here" && cargo run -q --release -p elastica-tests --bin float_digest)"
+[ "$board_digest" = "$host_digest" ] || fail "f64 arithmetic on the board ($board_digest) differs from the host's ($host_digest)"
+echo "qemu end-to-end: ok (identify, 1 kHz, 60 readings through the weighing scenario, MT-SICS I4 S T TAC Z SI, zero, tare, guidance, homing, config and calibration round trips, f64 routines bit for bit)"

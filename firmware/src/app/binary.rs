@@ -1,8 +1,9 @@
 //! The binary protocol's requests (PROTOCOL.md): each answered with one
 //! reply message.
 
+use super::change::Edit;
 use super::{App, FIRMWARE};
-use crate::pipeline::{Config, Status, ZeroTare};
+use crate::pipeline::Status;
 use crate::record::KeySet;
 use core::borrow::BorrowMut;
 use elastica_core::invert::FrictionInverter;
@@ -69,62 +70,10 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         }
     }
 
-    /// Applies a new configuration only once it is validated and stored,
-    /// as one batch of the log: a refused or unstored one changes
-    /// nothing. `keys` are the keys the request set (a calibration key
-    /// the record lacked is stored only when set). The zero and tare are
-    /// kept when only keys that do not clear them changed
-    /// ([`Config::keeps_zero_tare`]: the display unit, the local gravity,
-    /// the baud rate, ...), and cleared otherwise. Every request that
-    /// changes the configuration comes here: SetConfig, ConfigCommit,
-    /// WriteCalibration.
-    #[inline(never)]
-    fn configure(&mut self, c: &Config, keys: KeySet, of: u8) -> Result<(), Message> {
-        let Ok(scale) = c.validate() else {
-            return Err(Message::Error {
-                of,
-                code: code::OUT_OF_RANGE,
-            });
-        };
-        let keep = self.pipeline.config().keeps_zero_tare(c);
-        let z = if keep {
-            self.pipeline.zero_tare()
-        } else {
-            ZeroTare::default()
-        };
-        if !self.persist(c, keys, &z) {
-            return Err(Message::Error {
-                of,
-                code: code::STORAGE,
-            });
-        }
-        self.pipeline.reconfigure_validated(*c, scale);
-        self.pipeline.set_uncalibrated(!self.missing.is_empty());
-        if keep {
-            self.pipeline.restore_zero_tare(z);
-        }
-        // The guidance of the old configuration's weighing is void.
-        self.guide = None;
-        self.guiding = None;
-        Ok(())
-    }
-
-    /// SetConfig: one key changed, applied once stored. Its own function
-    /// (not inlined) so that its configuration copies do not sit in the
-    /// frame of every request.
-    #[inline(never)]
-    fn set_config(&mut self, key: u8, value: f64, of: u8) -> Message {
-        let mut c = *self.pipeline.config();
-        if c.set_key(key, value).is_none() {
-            return Message::Error {
-                of,
-                code: code::OUT_OF_RANGE,
-            };
-        }
-        match self.configure(&c, KeySet::of(key), of) {
-            Ok(()) => Message::ConfigValue { key, value },
-            Err(e) => e,
-        }
+    /// SetConfig: one key changed, validated now, applied once stored
+    /// (over the next two ticks: `change.rs`). `None` while under way.
+    fn set_config(&mut self, key: u8, value: f64, seq: u16, of: u8) -> Option<Message> {
+        self.begin_change(Edit::Set { key, value }, seq, of)
     }
 
     /// ConfigStage: one value into the open change, checked against its
@@ -143,57 +92,34 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         Message::ConfigValue { key: id, value }
     }
 
-    /// ConfigCommit: the open change applied whole, or nothing.
-    #[inline(never)]
-    fn config_commit(&mut self, count: u8, of: u8) -> Message {
-        let Some((c, keys)) = self.pending.take() else {
-            return Message::Error {
+    /// ConfigCommit: the open change applied whole, or nothing (over the
+    /// next two ticks, `change.rs`). `None` while under way.
+    fn config_commit(&mut self, count: u8, seq: u16, of: u8) -> Option<Message> {
+        let staged = self.pending.map(|(_, keys)| keys.0.count_ones());
+        if staged != Some(count as u32) {
+            self.pending = None;
+            return Some(Message::Error {
                 of,
                 code: code::BUSY,
-            };
-        };
-        if keys.0.count_ones() != count as u32 {
-            return Message::Error {
-                of,
-                code: code::BUSY,
-            };
+            });
         }
-        match self.configure(&c, keys, of) {
-            Ok(()) => Message::Ack { of },
-            Err(e) => e,
+        self.begin_change(Edit::Staged, seq, of)
+    }
+
+    /// The answer to the request `msg` of frame `seq`; `None` for a
+    /// configuration change, answered when it ends (`change.rs`).
+    pub(super) fn handle(&mut self, now_ms: u32, seq: u16, msg: Message) -> Option<Message> {
+        let of = msg.kind();
+        match msg {
+            Message::SetConfig { key, value } => self.set_config(key, value, seq, of),
+            Message::ConfigCommit { count } => self.config_commit(count, seq, of),
+            Message::WriteCalibration(k) => self.begin_change(Edit::Calibration(k), seq, of),
+            other => Some(self.answer(now_ms, other)),
         }
     }
 
-    /// WriteCalibration: the calibration's fields changed, applied once
-    /// stored.
-    #[inline(never)]
-    fn write_calibration(&mut self, k: &Calibration, of: u8) -> Message {
-        let mut c = *self.pipeline.config();
-        c.alpha_rad = k.alpha_rad;
-        c.p1_n = k.p1_n;
-        c.b_nm2 = k.b_nm2;
-        c.lbar_m = k.lbar_m;
-        c.psi0.offset_rad = k.psi0_offset_rad as f64;
-        c.psie.offset_rad = k.psie_offset_rad as f64;
-        c.quad.counts_per_m = k.quad_counts_per_m as f64;
-        let keys = [
-            key::ALPHA_RAD,
-            key::P1_N,
-            key::B_NM2,
-            key::LBAR_M,
-            key::PSI0_OFFSET_RAD,
-            key::PSIE_OFFSET_RAD,
-            key::QUAD_COUNTS_PER_M,
-        ]
-        .into_iter()
-        .fold(KeySet::NONE, |s, k| s.with(KeySet::of(k)));
-        match self.configure(&c, keys, of) {
-            Ok(()) => Message::Ack { of },
-            Err(e) => e,
-        }
-    }
-
-    pub(super) fn handle(&mut self, now_ms: u32, msg: Message) -> Message {
+    /// The answer to a request answered in its own tick.
+    fn answer(&mut self, now_ms: u32, msg: Message) -> Message {
         let of = msg.kind();
         crate::log!("request kind {=u8:x} at {=u32} ms", of, now_ms);
         let ack = Message::Ack { of };
@@ -208,13 +134,11 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 Some(value) => Message::ConfigValue { key, value },
                 None => err(code::OUT_OF_RANGE),
             },
-            Message::SetConfig { key, value } => self.set_config(key, value, of),
             Message::ConfigBegin => {
                 self.pending = Some((*self.pipeline.config(), KeySet::NONE));
                 ack
             }
             Message::ConfigStage { key, value } => self.config_stage(key, value, of),
-            Message::ConfigCommit { count } => self.config_commit(count, of),
             Message::Zero => {
                 let done = self.pipeline.zero();
                 self.zero_or_tare(done, of)
@@ -281,7 +205,6 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                     quad_counts_per_m: c.quad.counts_per_m as f32,
                 })
             }
-            Message::WriteCalibration(k) => self.write_calibration(&k, of),
             Message::SelfTest => {
                 // Bit 0: the flash reads; 1: the stored records are intact
                 // and the configuration in force validates; 2-4: no fault

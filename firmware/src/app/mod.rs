@@ -10,6 +10,7 @@
 //! power-up (a board restarts the chip besides, [`App::take_reset`]).
 
 mod binary;
+mod change;
 mod out;
 mod sics;
 
@@ -213,6 +214,10 @@ pub struct App<F, T = FrictionInverter> {
     /// A configuration being staged key by key (ConfigBegin, ConfigSet),
     /// with the keys set so far: applied whole by ConfigCommit.
     pending: Option<(Config, KeySet)>,
+    /// A configuration change under way over three ticks (`change.rs`).
+    change: Option<change::Change>,
+    /// Bytes that arrived while it was: taken once it ends.
+    held: change::Held,
 }
 
 impl<F: NorFlash> App<F> {
@@ -284,6 +289,8 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             missing: KeySet::NONE,
             magnets: [None, None],
             pending: None,
+            change: None,
+            held: change::Held::new(),
         }
     }
 
@@ -303,6 +310,8 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         self.pipeline.reconfigure_validated(l.cfg, l.scale);
         self.missing = l.missing;
         self.pending = None;
+        self.change = None;
+        self.held.clear();
         self.pipeline.set_uncalibrated(!l.missing.is_empty());
         if let Some(z) = l.zero {
             self.pipeline.restore_zero_tare(z);
@@ -350,16 +359,19 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     }
 
     /// Background work while the board has nothing else to do, one step
-    /// of at most about 38,000 instructions on a Cortex-M4F: of a
+    /// of at most about 25,000 instructions on a Cortex-M4F: of a
     /// weighing-table build under way (after start or a configuration
     /// change), else of the guidance back to balance a stream asked for.
-    /// Whether more remains.
+    /// None in a tick whose sample weighed or that answered a request
+    /// (its budget is spent: the next tick's idle time takes it). Whether
+    /// a step was taken and more remain (`false`: nothing more until the
+    /// next sample).
     #[inline(never)]
     pub fn background(&mut self) -> bool {
         if self.tick.full() {
             // This tick weighed or answered a request: the step waits for
             // the next (the weighing then waits for it, [`App::on_sample`]).
-            return self.pipeline.building() || self.guiding.is_some();
+            return false;
         }
         if self.pipeline.building() {
             return self.pipeline.build_step();
@@ -399,12 +411,17 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// that is done, the next `SIR` reading). Returns the bytes written.
     #[inline(never)]
     pub fn on_sample(&mut self, now_ms: u32, raw: RawSample, tx: &mut [u8]) -> usize {
+        let changing = self.change.is_some();
+        let mut len = self.tick_start(now_ms, true, tx);
         // A tick holds one of a request, a weighing (about 40,000
         // instructions on a Cortex-M4F) or a background step: the
         // weighing waits a tick after a request, and after a weighing that
-        // left background work waiting, but never two ticks in a row.
+        // left background work waiting, but never two ticks in a row
+        // (save for the steps of a configuration change, which restarts
+        // the weighing anyway).
         let waiting = self.pipeline.building() || self.guiding.is_some();
-        let defer = !self.tick.deferred && (self.tick.request || (self.tick.worked && waiting));
+        let defer =
+            changing || !self.tick.deferred && (self.tick.request || (self.tick.worked && waiting));
         if defer {
             self.pipeline.defer_weighing();
         }
@@ -430,7 +447,6 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         if let Some(s) = raw.psie {
             self.held_codes.1 = s.code;
         }
-        let mut len = 0;
         if let Some(stream) = self.stream {
             let due = now_ms.wrapping_sub(self.next_stream_ms) as i32 >= 0;
             // The first reading of a guidance stream (and the first after
@@ -465,7 +481,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 };
                 let seq = self.stream_seq;
                 self.stream_seq = seq.wrapping_add(1);
-                len += self.send_frame(tx, 0, &Frame { seq, msg });
+                len += self.send_frame(tx, len, &Frame { seq, msg });
                 if stream.guidance {
                     let g = self.guidance_due(now_ms);
                     len += self.send_frame(tx, len, &Frame { seq, msg: g });
@@ -473,6 +489,29 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             }
         }
         len + self.sics_tick(now_ms, tx, len)
+    }
+
+    /// The work that waits for the start of a tick: the next step of a
+    /// configuration change under way (stored, then applied and
+    /// answered), or else the bytes held while it was, taken now that it
+    /// ended. [`App::on_sample`] does it first; a caller without samples
+    /// (a test, a device whose clock stands still) calls it itself, once
+    /// per tick. The bytes written into `tx`.
+    pub fn poll(&mut self, now_ms: u32, tx: &mut [u8]) -> usize {
+        self.tick_start(now_ms, false, tx)
+    }
+
+    /// [`App::poll`], or the same at the start of a sample (`sample`:
+    /// then no step in the tick the change began).
+    fn tick_start(&mut self, now_ms: u32, sample: bool, tx: &mut [u8]) -> usize {
+        if self.change.is_some() {
+            self.advance_change(sample, tx, 0)
+        } else if self.held.is_empty() {
+            0
+        } else {
+            let held = core::mem::take(&mut self.held);
+            self.take_bytes(now_ms, &held, tx, 0)
+        }
     }
 
     /// The Guidance message a reading goes out with: the latest finished
@@ -550,49 +589,71 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// the boards do). Returns the bytes written.
     #[inline(never)]
     pub fn on_bytes(&mut self, now_ms: u32, rx: &[u8], tx: &mut [u8]) -> usize {
-        let mut len = 0;
-        for &b in rx {
-            // Every byte goes to both: a text line, once closed, is taken
-            // back from the frame decoder; a frame resets the splitter.
-            match self.sics.take_line(b) {
-                // A command line: it was no binary frame.
-                Some(sics::LineEvent::Text(cmd)) => {
-                    self.tick.request = true;
-                    self.decoder.discard();
-                    len += self.sics_line(now_ms, Some(cmd), tx, len);
-                    continue;
-                }
-                // Garbled, or a CR LF inside a binary frame: answered,
-                // and the frame decoder keeps the byte.
-                Some(sics::LineEvent::Garbled) => len += self.sics_line(now_ms, None, tx, len),
-                None => {}
+        self.take_bytes(now_ms, rx, tx, 0)
+    }
+
+    /// [`App::on_bytes`] writing from `at`: each byte taken in turn until
+    /// a configuration change begins, the rest held until it ends.
+    fn take_bytes(&mut self, now_ms: u32, rx: &[u8], tx: &mut [u8], at: usize) -> usize {
+        let mut len = at;
+        for (i, &b) in rx.iter().enumerate() {
+            if self.change.is_some() {
+                self.hold(&rx[i..]);
+                break;
             }
-            let reply = match self.decoder.push(b) {
-                Some(Ok(f)) => Some((f.seq, self.handle(now_ms, f.msg))),
-                // Intact but unreadable (another version, a malformed
-                // payload): answered in our version. Garbage is only
-                // counted.
-                Some(Err(e)) => e.answerable().map(|(of, seq)| {
-                    (
-                        seq,
-                        Message::Error {
-                            of,
-                            code: code::MALFORMED,
-                        },
-                    )
-                }),
-                None => None,
-            };
-            if let Some((seq, msg)) = reply {
+            len += self.take_byte(now_ms, b, tx, len);
+        }
+        len - at
+    }
+
+    /// One byte from the host; the reply it completes written into `tx`
+    /// at `len`, its length returned.
+    fn take_byte(&mut self, now_ms: u32, b: u8, tx: &mut [u8], len: usize) -> usize {
+        let at = len;
+        let mut len = len;
+        // Every byte goes to both: a text line, once closed, is taken
+        // back from the frame decoder; a frame resets the splitter.
+        match self.sics.take_line(b) {
+            // A command line: it was no binary frame.
+            Some(sics::LineEvent::Text(cmd)) => {
                 self.tick.request = true;
-                len += self.send_frame(tx, len, &Frame { seq, msg });
-                if core::mem::take(&mut self.restart_pending) {
-                    // Answered first, then restarted.
-                    self.restart(false);
-                }
+                self.decoder.discard();
+                len += self.sics_line(now_ms, Some(cmd), tx, len);
+                return len - at;
+            }
+            // Garbled, or a CR LF inside a binary frame: answered,
+            // and the frame decoder keeps the byte.
+            Some(sics::LineEvent::Garbled) => len += self.sics_line(now_ms, None, tx, len),
+            None => {}
+        }
+        let reply = match self.decoder.push(b) {
+            Some(Ok(f)) => {
+                self.tick.request = true;
+                self.handle(now_ms, f.seq, f.msg).map(|m| (f.seq, m))
+            }
+            // Intact but unreadable (another version, a malformed
+            // payload): answered in our version. Garbage is only
+            // counted.
+            Some(Err(e)) => e.answerable().map(|(of, seq)| {
+                (
+                    seq,
+                    Message::Error {
+                        of,
+                        code: code::MALFORMED,
+                    },
+                )
+            }),
+            None => None,
+        };
+        if let Some((seq, msg)) = reply {
+            self.tick.request = true;
+            len += self.send_frame(tx, len, &Frame { seq, msg });
+            if core::mem::take(&mut self.restart_pending) {
+                // Answered first, then restarted.
+                self.restart(false);
             }
         }
-        len
+        len - at
     }
 
     /// The decoder's counters (frames, rejected runs).

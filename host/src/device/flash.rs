@@ -230,9 +230,14 @@ mod tests {
 
     /// Feeds a request (or an MT-SICS line) one byte at a time.
     fn feed(app: &mut App<FileFlash>, bytes: &[u8]) {
+        let mut tx = [0u8; 1024];
         for &b in bytes {
-            let mut tx = [0u8; 1024];
             app.on_bytes(0, &[b], &mut tx);
+        }
+        // A configuration change is stored and applied in the next two
+        // ticks.
+        for t in 1..=2 {
+            app.poll(t, &mut tx);
         }
     }
 

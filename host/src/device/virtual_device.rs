@@ -257,6 +257,10 @@ pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> 
         }
         if let Some(wait) = ahead {
             if held {
+                // Standing still, it still finishes what a request began
+                // (a configuration change takes three ticks).
+                let n = app.poll(now_ms, &mut tx);
+                queue(&mut out, &mut app, &tx[..n]);
                 drain(&mut out, &mut master);
             }
             // Ahead of time: the weighing tables first (after start or a

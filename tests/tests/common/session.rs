@@ -22,7 +22,14 @@ impl Host {
         let n = encode(&Frame { seq: self.seq, msg }, &mut buf).unwrap();
         let mut tx = [0u8; 512];
         let m = app.on_bytes(now, &buf[..n], &mut tx);
-        self.frames(&tx[..m])
+        let mut out = self.frames(&tx[..m]);
+        // The ticks after: a configuration change is stored and applied
+        // over two (a board's samples do this; here no time passes).
+        for t in 1..=2 {
+            let m = app.poll(now + t, &mut tx);
+            out.extend(self.frames(&tx[..m]));
+        }
+        out
     }
     pub fn frames(&mut self, bytes: &[u8]) -> Vec<Frame> {
         bytes

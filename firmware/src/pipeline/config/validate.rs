@@ -55,6 +55,19 @@ impl Config {
             .flatten()
     }
 
+    /// The scale of the configuration's rod and sleeve, as core's `Scale`
+    /// checks it: the part of [`Config::validate`] that makes its result
+    /// (for a configuration it validated before).
+    pub fn scale(&self) -> Result<Scale, ConfigError> {
+        Ok(Scale::new(
+            self.alpha_rad,
+            self.p1_n,
+            self.b_nm2,
+            self.lbar_m,
+            self.l_star_m,
+        )?)
+    }
+
     /// Checks every value against its domain, once for every path: each
     /// configuration key against its range in
     /// `elastica_proto::config_key`, the scale through core's `Scale`
@@ -68,13 +81,7 @@ impl Config {
                 return Err(ConfigError::Field(k.name));
             }
         }
-        let scale = Scale::new(
-            self.alpha_rad,
-            self.p1_n,
-            self.b_nm2,
-            self.lbar_m,
-            self.l_star_m,
-        )?;
+        let scale = self.scale()?;
         let f = |ok: bool, name: &'static str| {
             if ok {
                 Ok(())
