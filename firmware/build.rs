@@ -39,6 +39,7 @@ const MULTILIB: [&str; 4] = [
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=ELASTICA_SOFT_FLOAT");
+    build_info();
     if env::var("TARGET").as_deref() != Ok("thumbv7em-none-eabihf") {
         return;
     }
@@ -54,6 +55,39 @@ fn main() {
             "cargo:warning=f64 arithmetic from compiler_builtins (slower than measured): {why}. \
              Install the GNU Arm toolchain (Debian: apt-get install gcc-arm-none-eabi)."
         );
+    }
+}
+
+/// Which build this is, for the Build request (`app::BUILD`): the git
+/// commit (12 hex digits, `unknown` outside a checkout), whether the
+/// tracked files had changes when this script last ran, and the profile.
+/// The script runs again when HEAD, its branch or the index moves.
+fn build_info() {
+    let git = |args: &[&str]| {
+        Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let commit = git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    let dirty =
+        git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
+    println!("cargo:rustc-env=ELASTICA_COMMIT={commit}");
+    println!("cargo:rustc-env=ELASTICA_DIRTY={}", u8::from(dirty));
+    let profile = env::var("PROFILE").unwrap_or_default();
+    println!(
+        "cargo:rustc-env=ELASTICA_RELEASE={}",
+        u8::from(profile == "release")
+    );
+    if let Some(dir) = git(&["rev-parse", "--absolute-git-dir"]) {
+        let dir = PathBuf::from(dir);
+        println!("cargo:rerun-if-changed={}", dir.join("HEAD").display());
+        println!("cargo:rerun-if-changed={}", dir.join("index").display());
+        if let Some(r) = git(&["symbolic-ref", "-q", "HEAD"]) {
+            println!("cargo:rerun-if-changed={}", dir.join(r).display());
+        }
     }
 }
 

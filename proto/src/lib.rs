@@ -26,4 +26,4 @@ pub use decoder::{Decoder, Stats};
 pub use frame::{
     BufferTooSmall, Frame, FrameError, MAX_ENCODED, MAX_FRAME, VERSION, decode, encode,
 };
-pub use message::{Calibration, Guidance, Measurement, Message, Raw, ZeroState, kind};
+pub use message::{BuildInfo, Calibration, Guidance, Measurement, Message, Raw, ZeroState, kind};

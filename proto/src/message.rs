@@ -94,6 +94,8 @@ pub enum Message {
     Reset,
     /// Request: the link's counters.
     LinkStats,
+    /// Which build the device runs: answered by BuildReply.
+    Build,
     /// Request: home the sliding length at the configured end stop, where
     /// the rod rests now (answered Ack once referenced, else Error 4).
     Home,
@@ -180,6 +182,8 @@ pub enum Message {
         /// Failed checks.
         failed: u8,
     },
+    /// Reply to Build.
+    BuildReply(BuildInfo),
     /// Reply to LinkStats: what the device's end of the link has counted
     /// since it started.
     LinkStatsReply {
@@ -288,6 +292,8 @@ pub mod kind {
     pub const SELF_TEST: u8 = 0x0B;
     pub const RESET: u8 = 0x0C;
     pub const LINK_STATS: u8 = 0x0D;
+    pub const BUILD: u8 = 0x17;
+    pub const BUILD_REPLY: u8 = 0x8A;
     pub const IDENTIFY_REPLY: u8 = 0x81;
     pub const CONFIG_VALUE: u8 = 0x82;
     pub const ACK: u8 = 0x83;
@@ -395,6 +401,48 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// Which build a device runs (BuildReply, 33 bytes): the source's commit,
+/// how it was built, and the board it was built for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BuildInfo {
+    /// The first 12 hex digits of the source's git commit, ASCII
+    /// (`unknown` and spaces when built outside a git checkout).
+    pub commit: [u8; 12],
+    /// [`BuildInfo::DIRTY`], [`BuildInfo::RELEASE`].
+    pub flags: u8,
+    /// The board's name, ASCII, NUL-padded (e.g. `stm32f411-blackpill`).
+    pub board: [u8; 20],
+}
+
+impl BuildInfo {
+    /// Built from a tree with changes not committed.
+    pub const DIRTY: u8 = 1;
+    /// Built with the release profile (optimised); else a debug build.
+    pub const RELEASE: u8 = 2;
+
+    /// The commit as text (its ASCII, trailing spaces dropped; `?` for a
+    /// byte that is not printable ASCII).
+    pub fn commit_text(&self) -> impl Iterator<Item = char> + '_ {
+        text(&self.commit, b' ')
+    }
+
+    /// The board's name as text (up to its first NUL).
+    pub fn board_text(&self) -> impl Iterator<Item = char> + '_ {
+        text(&self.board, 0)
+    }
+}
+
+/// ASCII bytes up to the first `end` byte, each printable or `?`.
+fn text(b: &[u8], end: u8) -> impl Iterator<Item = char> + '_ {
+    b.iter().take_while(move |&&c| c != end).map(|&c| {
+        if (0x20..0x7F).contains(&c) {
+            c as char
+        } else {
+            '?'
+        }
+    })
+}
+
 fn write_cal(w: &mut Writer, c: &Calibration) {
     w.f64(c.alpha_rad);
     w.f64(c.p1_n);
@@ -452,6 +500,7 @@ impl Message {
             (Message::ReadCalibration, Message::CalibrationReply(_)) => true,
             (Message::SelfTest, Message::SelfTestReply { .. }) => true,
             (Message::LinkStats, Message::LinkStatsReply { .. }) => true,
+            (Message::Build, Message::BuildReply(_)) => true,
             (Message::GetZero, Message::ZeroReply(_)) => true,
             (
                 Message::Zero
@@ -490,6 +539,7 @@ impl Message {
             Message::SelfTest => SELF_TEST,
             Message::Reset => RESET,
             Message::LinkStats => LINK_STATS,
+            Message::Build => BUILD,
             Message::Home => HOME,
             Message::ConfigBegin => CONFIG_BEGIN,
             Message::ConfigStage { .. } => CONFIG_STAGE,
@@ -508,6 +558,7 @@ impl Message {
             Message::CalibrationReply(_) => CALIBRATION_REPLY,
             Message::SelfTestReply { .. } => SELF_TEST_REPLY,
             Message::LinkStatsReply { .. } => LINK_STATS_REPLY,
+            Message::BuildReply(_) => BUILD_REPLY,
             Message::Measurement(_) => MEASUREMENT,
             Message::MeasurementRaw(..) => MEASUREMENT_RAW,
             Message::Guidance(_) => GUIDANCE,
@@ -571,6 +622,11 @@ impl Message {
                 w.u32(*rejected);
                 w.u32(*dropped);
             }
+            Message::BuildReply(b) => {
+                w.bytes(&b.commit);
+                w.u8(b.flags);
+                w.bytes(&b.board);
+            }
             Message::ZeroReply(z) => {
                 w.f64(z.zero_n);
                 w.f64(z.tare_n);
@@ -608,6 +664,7 @@ impl Message {
             | Message::SelfTest
             | Message::Reset
             | Message::LinkStats
+            | Message::Build
             | Message::Home
             | Message::ConfigBegin
             | Message::GetZero
@@ -652,6 +709,7 @@ impl Message {
             SELF_TEST => Message::SelfTest,
             RESET => Message::Reset,
             LINK_STATS => Message::LinkStats,
+            BUILD => Message::Build,
             HOME => Message::Home,
             CONFIG_BEGIN => Message::ConfigBegin,
             CONFIG_STAGE => Message::ConfigStage {
@@ -704,6 +762,11 @@ impl Message {
                 rejected: r.u32()?,
                 dropped: r.u32()?,
             },
+            BUILD_REPLY => Message::BuildReply(BuildInfo {
+                commit: r.take()?,
+                flags: r.u8()?,
+                board: r.take()?,
+            }),
             MEASUREMENT => Message::Measurement(read_meas(&mut r)?),
             MEASUREMENT_RAW => Message::MeasurementRaw(
                 read_meas(&mut r)?,

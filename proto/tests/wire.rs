@@ -93,6 +93,14 @@ fn message() -> impl Strategy<Value = Message> {
         Just(Message::SelfTest),
         Just(Message::Reset),
         Just(Message::LinkStats),
+        Just(Message::Build),
+        (any::<[u8; 12]>(), any::<u8>(), any::<[u8; 20]>()).prop_map(|(commit, flags, board)| {
+            Message::BuildReply(elastica_proto::BuildInfo {
+                commit,
+                flags,
+                board,
+            })
+        }),
         (any::<u32>(), any::<u32>(), any::<u32>()).prop_map(|(frames, rejected, dropped)| {
             Message::LinkStatsReply {
                 frames,
@@ -408,6 +416,15 @@ fn golden() -> Vec<(Message, Vec<u8>)> {
         (Message::SelfTest, vec![]),
         (Message::Reset, vec![]),
         (Message::LinkStats, vec![]),
+        (Message::Build, vec![]),
+        (
+            Message::BuildReply(elastica_proto::BuildInfo {
+                commit: *b"0123456789ab",
+                flags: 3,
+                board: *b"qemu-an386\0\0\0\0\0\0\0\0\0\0",
+            }),
+            le(&[b"0123456789ab", &[3], b"qemu-an386\0\0\0\0\0\0\0\0\0\0"]),
+        ),
         (
             Message::IdentifyReply {
                 firmware: [0, 2, 3],
@@ -523,7 +540,12 @@ fn protocol_md_describes_every_kind() {
             "u16" => 2,
             "u32" | "i32" | "f32" => 4,
             "u64" | "f64" => 8,
-            _ => 0,
+            // Bytes: "u8[12]".
+            t => t
+                .strip_prefix("u8[")
+                .and_then(|n| n.strip_suffix(']'))
+                .and_then(|n| n.parse().ok())
+                .unwrap_or(0),
         }
     };
     for (msg, payload) in golden() {

@@ -439,3 +439,47 @@ fn a_record_at_1200_baud_keeps_its_calibration() {
     );
     assert!(app.pipeline().zero_tare().tared);
 }
+
+/// Build says which build runs: this checkout's commit (12 hex digits, as
+/// git gives it), the profile, and the board's name.
+#[test]
+fn build_names_the_commit_the_profile_and_the_board() {
+    let mut app = App::new(store(SimFlash::new()), 7);
+    let mut host = Host {
+        seq: 0,
+        dec: Decoder::new(),
+    };
+    let Message::BuildReply(b) = host.reply(&mut app, 10, Message::Build) else {
+        panic!("no BuildReply");
+    };
+    assert_eq!(b.board_text().collect::<String>(), "unknown");
+    let commit: String = b.commit_text().collect();
+    let git = std::process::Command::new("git")
+        .args(["rev-parse", "--short=12", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    if let Some(head) = git {
+        // The build script ran at this checkout's HEAD, or one before it.
+        assert_eq!(commit.len(), 12, "{commit}");
+        assert!(commit.bytes().all(|c| c.is_ascii_hexdigit()), "{commit}");
+        let known = std::process::Command::new("git")
+            .args(["cat-file", "-e", &format!("{commit}^{{commit}}")])
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(
+            known,
+            "{commit} is no commit of this repository (HEAD {head})"
+        );
+    } else {
+        assert_eq!(commit, "unknown");
+    }
+    let release = b.flags & elastica_proto::BuildInfo::RELEASE != 0;
+    assert_eq!(release, !cfg!(debug_assertions), "{:02x}", b.flags);
+    app.set_board("stm32f411-blackpill");
+    let Message::BuildReply(b) = host.reply(&mut app, 20, Message::Build) else {
+        panic!("no BuildReply");
+    };
+    assert_eq!(b.board_text().collect::<String>(), "stm32f411-blackpill");
+}

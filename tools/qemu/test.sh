@@ -28,6 +28,10 @@ for _ in $(seq 20); do
 done
 grep -q '"device_id":"000000000e1a5386"' <<<"$id" || fail "identify: $id"
 grep -q '"protocol":2' <<<"$id" || fail "protocol: $id"
+# Which build runs: the board's name, a commit, the release profile.
+grep -q '"board":"qemu-an386"' <<<"$id" || fail "board: $id"
+grep -Eq '"build_commit":"([0-9a-f]{12}|unknown)' <<<"$id" || fail "build commit: $id"
+grep -q '"build_profile":"release"' <<<"$id" || fail "build profile: $id"
 
 # The board samples at 1 kHz, its samples handed over by the host in
 # lockstep: a stream asked at 1000 readings a second gets one for (almost)

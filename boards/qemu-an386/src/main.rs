@@ -69,6 +69,7 @@ fn main() -> ! {
         halt()
     };
     let mut app = App::with_factory(store, DEVICE_ID, tables, cfg);
+    app.set_board("qemu-an386");
     let mut tx = [0u8; 1024];
     let mut fed = [0u8; elastica_firmware::feed::MAX_BYTES];
     // The application's clock is the feed's time of the latest sample.

@@ -289,6 +289,7 @@ fn main() -> ! {
     ) else {
         halt()
     };
+    app.set_board("stm32f411-blackpill");
     app.start();
     // The line's speed is a configuration key (`baud`), taken at start.
     let baud = app.pipeline().config().baud;

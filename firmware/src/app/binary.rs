@@ -242,6 +242,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
                 // The rod not at rest yet, or the tables being built.
                 Err(_) => err(code::BUSY),
             },
+            Message::Build => Message::BuildReply(super::build_info(self.board)),
             Message::LinkStats => {
                 let s = self.decoder.stats();
                 Message::LinkStatsReply {

@@ -43,6 +43,32 @@ pub const BOARD_STEPS_PER_MS: usize = 2;
 /// Firmware version reported by Identify and MT-SICS `I3`.
 pub const FIRMWARE: [u8; 3] = [0, 5, 0];
 
+/// This build's commit, as `firmware/build.rs` found it (12 hex digits, or
+/// `unknown` built outside a git checkout).
+pub const BUILD_COMMIT: &str = env!("ELASTICA_COMMIT");
+
+/// The Build request's answer for a board named `board` (ASCII, cut to 20
+/// bytes): this build's commit, whether its tree had uncommitted changes,
+/// its profile.
+pub fn build_info(board: &str) -> elastica_proto::BuildInfo {
+    use elastica_proto::BuildInfo;
+    let mut commit = [b' '; 12];
+    for (c, b) in commit.iter_mut().zip(BUILD_COMMIT.bytes()) {
+        *c = b;
+    }
+    let mut name = [0u8; 20];
+    for (c, b) in name.iter_mut().zip(board.bytes()) {
+        *c = b;
+    }
+    let flag = |on: &str, bit: u8| if on == "1" { bit } else { 0 };
+    BuildInfo {
+        commit,
+        flags: flag(env!("ELASTICA_DIRTY"), BuildInfo::DIRTY)
+            | flag(env!("ELASTICA_RELEASE"), BuildInfo::RELEASE),
+        board: name,
+    }
+}
+
 /// The measurement stream a host asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Stream {
@@ -218,6 +244,9 @@ pub struct App<F, T = FrictionInverter> {
     change: Option<change::Change>,
     /// Bytes that arrived while it was: taken once it ends.
     held: change::Held,
+    /// The board's name, as the Build request answers it
+    /// ([`App::set_board`]).
+    board: &'static str,
 }
 
 impl<F: NorFlash> App<F> {
@@ -291,6 +320,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             pending: None,
             change: None,
             held: change::Held::new(),
+            board: "unknown",
         }
     }
 
@@ -350,6 +380,12 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// magnet is bad (`drivers::as5048a::MagnetWatch::vet`).
     pub fn report_magnets(&mut self, psi0: Option<bool>, psie: Option<bool>) {
         self.magnets = [psi0, psie];
+    }
+
+    /// Names the board, for the Build request's answer (e.g.
+    /// `stm32f411-blackpill`; `unknown` until set).
+    pub fn set_board(&mut self, name: &'static str) {
+        self.board = name;
     }
 
     /// A frame the board could not send (its transmit queue full): counted

@@ -7,7 +7,7 @@ use crate::link::{Link, TIMEOUT, reply_error};
 use crate::output::Report;
 use crate::status_words::status_text;
 use crate::units::device_shown;
-use elastica_proto::{Message, config_key, status};
+use elastica_proto::{BuildInfo, Message, config_key, status};
 use std::time::{Duration, Instant};
 
 /// The device's checks (SelfTest bits), in bit order.
@@ -91,6 +91,31 @@ pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
         )
         .int("protocol", protocol as i64)
         .text("device_id", &format!("{device_id:016x}"));
+    }
+    // Which build: firmware before the Build request answers Error 1.
+    match link.request(Message::Build, TIMEOUT)? {
+        Message::BuildReply(b) => {
+            let commit: String = b.commit_text().collect();
+            let dirty = if b.flags & BuildInfo::DIRTY != 0 {
+                " (uncommitted changes)"
+            } else {
+                ""
+            };
+            let profile = if b.flags & BuildInfo::RELEASE != 0 {
+                "release"
+            } else {
+                "debug"
+            };
+            r.text("build_commit", &format!("{commit}{dirty}"))
+                .text("build_profile", profile)
+                .text("board", &b.board_text().collect::<String>());
+        }
+        _ => {
+            r.text(
+                "build_commit",
+                "unknown (this firmware does not report its build)",
+            );
+        }
     }
     r.text("action", status::action(flags));
     r.text(

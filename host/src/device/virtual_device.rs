@@ -191,6 +191,7 @@ pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> 
         FrictionInverter::EMPTY,
         factory,
     );
+    app.set_board("virtual");
     if damage.is_some() {
         app.report_store_damage();
     }
