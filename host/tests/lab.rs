@@ -140,7 +140,7 @@ fn the_routine_test_runs_unattended_and_its_figures_match_the_truth() {
     let md = std::fs::read_to_string(j["report"].as_str().unwrap()).unwrap();
     for want in [
         "# Routine test of elastica arm scale 000000000e1a5001",
-        "firmware 0.5.0",
+        "firmware 0.6.0",
         "Date (UTC): 20",
         "## Repeatability",
         "minimum weight m_min = 2000 s",

@@ -170,10 +170,10 @@ fn every_command_answers_in_the_manuals_format() {
     assert_eq!(i0[15], "I0 A 1 \"TAC\"\r\n");
     assert_eq!(c.one("I1"), "I1 A \"0\" \"1.00\" \"1.00\" \"\" \"\"\r\n");
     assert_eq!(c.one("I2"), "I2 A \"elastica-arm-scale 1224 g\"\r\n");
-    assert_eq!(c.one("I3"), "I3 A \"0.5.0\"\r\n");
+    assert_eq!(c.one("I3"), "I3 A \"0.6.0\"\r\n");
     // The device id of the virtual instrument: 0x0E1A5000 | seed.
     assert_eq!(c.one("I4"), "I4 A \"000000000E1A5003\"\r\n");
-    assert_eq!(c.one("I5"), "I5 A \"EAS-0.5.0\"\r\n");
+    assert_eq!(c.one("I5"), "I5 A \"EAS-0.6.0\"\r\n");
     let s = weight(&c.one("S"), "S", 'S', "g");
     // The 6 N pan, or the 6.2 N the sequence places at 2 s.
     assert!(

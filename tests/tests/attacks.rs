@@ -726,3 +726,110 @@ fn a_bad_magnet_is_reported_and_gives_no_weight() {
         m => panic!("{m:?}"),
     }
 }
+
+/// The frame of `msg` with sequence number `seq`.
+fn frame_bytes(seq: u16, msg: Message) -> Vec<u8> {
+    let mut buf = [0u8; MAX_ENCODED];
+    let n = encode(&Frame { seq, msg }, &mut buf).unwrap();
+    buf[..n].to_vec()
+}
+
+/// A configuration change takes three ticks (validated, stored, applied
+/// and answered): a request sent right behind it waits, is taken after
+/// the answer and sees the change in force; replies keep the requests'
+/// order. A refused change answers at once and holds nothing back.
+#[test]
+fn a_request_behind_a_change_sees_it_applied() {
+    let mut app = App::new(store(SimFlash::new()), 1);
+    let mut burst = frame_bytes(
+        1,
+        Message::SetConfig {
+            key: key::STABLE_BAND_E,
+            value: 3.5,
+        },
+    );
+    burst.extend(frame_bytes(
+        2,
+        Message::GetConfig {
+            key: key::STABLE_BAND_E,
+        },
+    ));
+    let mut tx = [0u8; 512];
+    assert_eq!(app.on_bytes(0, &burst, &mut tx), 0, "nothing answered yet");
+    let mut dec = Decoder::new();
+    let mut got = Vec::new();
+    for t in 1..=3 {
+        let n = app.poll(t, &mut tx);
+        got.extend(
+            tx[..n]
+                .iter()
+                .filter_map(|&b| dec.push(b))
+                .map(|r| r.unwrap()),
+        );
+    }
+    let seen: Vec<(u16, Message)> = got.iter().map(|f| (f.seq, f.msg)).collect();
+    let value = Message::ConfigValue {
+        key: key::STABLE_BAND_E,
+        value: 3.5,
+    };
+    assert_eq!(seen, [(1, value), (2, value)]);
+    // Out of its domain: Error 3 in the same call, the next request too.
+    let mut burst = frame_bytes(
+        3,
+        Message::SetConfig {
+            key: key::STABLE_BAND_E,
+            value: -1.0,
+        },
+    );
+    burst.extend(frame_bytes(4, Message::Status));
+    let msgs: Vec<Message> = raw(&mut app, &burst).into_iter().map(|f| f.msg).collect();
+    assert_eq!(msgs.len(), 2, "{msgs:?}");
+    assert_eq!(
+        msgs[0],
+        Message::Error {
+            of: 0x03,
+            code: code::OUT_OF_RANGE
+        }
+    );
+    assert!(matches!(msgs[1], Message::StatusReply { .. }), "{msgs:?}");
+}
+
+/// Bytes beyond the 64 held while a change is under way are dropped and
+/// counted (a host that waits for its replies never sends them).
+#[test]
+fn bytes_beyond_what_a_change_holds_are_dropped_and_counted() {
+    let mut app = App::new(store(SimFlash::new()), 1);
+    let mut burst = frame_bytes(
+        1,
+        Message::SetConfig {
+            key: key::STABLE_BAND_E,
+            value: 3.5,
+        },
+    );
+    let status = frame_bytes(2, Message::Status);
+    let behind = 20;
+    for _ in 0..behind {
+        burst.extend(&status);
+    }
+    let mut tx = [0u8; 2048];
+    app.on_bytes(0, &burst, &mut tx);
+    let mut dec = Decoder::new();
+    let mut got = Vec::new();
+    for t in 1..=3 {
+        let n = app.poll(t, &mut tx);
+        got.extend(
+            tx[..n]
+                .iter()
+                .filter_map(|&b| dec.push(b))
+                .map(|r| r.unwrap()),
+        );
+    }
+    let answered = got
+        .iter()
+        .filter(|f| matches!(f.msg, Message::StatusReply { .. }))
+        .count();
+    assert_eq!(answered, 64 / status.len(), "the whole frames held");
+    assert!(answered < behind);
+    assert!(app.dropped() >= 1, "counted");
+    assert!(matches!(got[0].msg, Message::ConfigValue { .. }), "{got:?}");
+}

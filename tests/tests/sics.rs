@@ -185,9 +185,9 @@ fn identification_commands_answer_as_the_manual_writes_them() {
     assert_eq!(d.ask("I1"), "I1 A \"0\" \"1.00\" \"1.00\" \"\" \"\"\r\n");
     // Capacity 12 N at standard gravity: 1223.66 g, shown in 1 g.
     assert_eq!(d.ask("I2"), "I2 A \"elastica-arm-scale 1224 g\"\r\n");
-    assert_eq!(d.ask("I3"), "I3 A \"0.5.0\"\r\n");
+    assert_eq!(d.ask("I3"), "I3 A \"0.6.0\"\r\n");
     assert_eq!(d.ask("I4"), "I4 A \"0E1A500000000001\"\r\n");
-    assert_eq!(d.ask("I5"), "I5 A \"EAS-0.5.0\"\r\n");
+    assert_eq!(d.ask("I5"), "I5 A \"EAS-0.6.0\"\r\n");
     assert_eq!(d.ask("@"), "I4 A \"0E1A500000000001\"\r\n");
     // Errors: unknown, lower case, parameters where none belong; not
     // ASCII, too long; a parameter the command cannot take.

@@ -41,7 +41,7 @@ pub const GUIDANCE_MS: u32 = 100;
 pub const BOARD_STEPS_PER_MS: usize = 2;
 
 /// Firmware version reported by Identify and MT-SICS `I3`.
-pub const FIRMWARE: [u8; 3] = [0, 5, 0];
+pub const FIRMWARE: [u8; 3] = [0, 6, 0];
 
 /// This build's commit, as `firmware/build.rs` found it (12 hex digits, or
 /// `unknown` built outside a git checkout).

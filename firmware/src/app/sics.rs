@@ -212,7 +212,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     }
 }
 
-/// The firmware version as `I3` writes it (`0.5.0`).
+/// The firmware version as `I3` writes it (`0.6.0`).
 fn version() -> heapless::String<16> {
     let mut s = heapless::String::new();
     for (i, v) in super::FIRMWARE.iter().enumerate() {

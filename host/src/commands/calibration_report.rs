@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 /// Who was calibrated.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Instrument {
-    /// Firmware version (`0.5.0`).
+    /// Firmware version (e.g. `0.6.0`).
     pub firmware: String,
     /// Device serial number (16 hex digits).
     pub device_id: String,

@@ -60,7 +60,7 @@ pub trait Balance {
     fn gravity_mps2(&self) -> f64;
     /// The serial number `I4` gives.
     fn serial(&self) -> u64;
-    /// The software version `I3` gives (`0.5.0`).
+    /// The software version `I3` gives (e.g. `0.6.0`).
     fn version(&self) -> heapless::String<16>;
     /// The tare in force (N).
     fn tare_n(&self) -> f64;
