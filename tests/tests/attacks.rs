@@ -734,6 +734,23 @@ fn frame_bytes(seq: u16, msg: Message) -> Vec<u8> {
     buf[..n].to_vec()
 }
 
+/// The frames of the next three ticks with no sample (`App::poll`): a
+/// change's store, its answer, then the bytes it held.
+fn three_ticks(app: &mut App<SimFlash>) -> Vec<Frame> {
+    let mut dec = Decoder::new();
+    let mut tx = [0u8; 2048];
+    (1..=3)
+        .flat_map(|t| {
+            let n = app.poll(t, &mut tx);
+            tx[..n]
+                .iter()
+                .filter_map(|&b| dec.push(b))
+                .map(|r| r.unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
 /// A configuration change takes three ticks (validated, stored, applied
 /// and answered): a request sent right behind it waits, is taken after
 /// the answer and sees the change in force; replies keep the requests'
@@ -756,17 +773,7 @@ fn a_request_behind_a_change_sees_it_applied() {
     ));
     let mut tx = [0u8; 512];
     assert_eq!(app.on_bytes(0, &burst, &mut tx), 0, "nothing answered yet");
-    let mut dec = Decoder::new();
-    let mut got = Vec::new();
-    for t in 1..=3 {
-        let n = app.poll(t, &mut tx);
-        got.extend(
-            tx[..n]
-                .iter()
-                .filter_map(|&b| dec.push(b))
-                .map(|r| r.unwrap()),
-        );
-    }
+    let got = three_ticks(&mut app);
     let seen: Vec<(u16, Message)> = got.iter().map(|f| (f.seq, f.msg)).collect();
     let value = Message::ConfigValue {
         key: key::STABLE_BAND_E,
@@ -813,17 +820,7 @@ fn bytes_beyond_what_a_change_holds_are_dropped_and_counted() {
     }
     let mut tx = [0u8; 2048];
     app.on_bytes(0, &burst, &mut tx);
-    let mut dec = Decoder::new();
-    let mut got = Vec::new();
-    for t in 1..=3 {
-        let n = app.poll(t, &mut tx);
-        got.extend(
-            tx[..n]
-                .iter()
-                .filter_map(|&b| dec.push(b))
-                .map(|r| r.unwrap()),
-        );
-    }
+    let got = three_ticks(&mut app);
     let answered = got
         .iter()
         .filter(|f| matches!(f.msg, Message::StatusReply { .. }))
