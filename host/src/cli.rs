@@ -133,7 +133,7 @@ pub struct ScaleArgs {
     #[arg(
         long,
         value_name = "M",
-        default_value_t = 0.1,
+        default_value_t = DEFAULT_L_STAR_M,
         allow_negative_numbers = true
     )]
     pub l_star: f64,
@@ -560,12 +560,15 @@ pub struct ConfigFileArgs {
     pub file: std::path::PathBuf,
 }
 
+/// The sleeve length l* (m) when none is given: only drawn shapes use it.
+pub const DEFAULT_L_STAR_M: f64 = 0.1;
+
 /// `elastica plot ...`.
 #[derive(Debug, Subcommand)]
 pub enum PlotCommand {
     /// a_eq(P2) and S(P2) for several inclinations, with the steelyard (Figs. 40-41).
     #[command(
-        after_help = "Example:\n  elastica plot curves --alpha-deg 0,30,60,90 --p1 5 --b 0.1 --lbar 0.5 --out curves.svg\n  elastica plot curves --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --out curves.png"
+        after_help = "Example:\n  elastica plot curves --alpha-deg 0,30,60,90 --p1 5 --b 0.1 --lbar 0.5 --out curves.svg\n  elastica plot curves --alpha-deg 30 --p1 5 --b 0.1 --lbar 0.5 --out curves.png\n  elastica plot curves --p1 5 --b 0.1 --lbar 0.5 --out curves.csv   # the numbers behind the picture"
     )]
     Curves(PlotCurvesArgs),
     /// The design numbers over the range (as `elastica design`): stiffness, resting band, sensitivity.
@@ -598,8 +601,10 @@ pub struct PlotCurvesArgs {
     /// Largest weight on the axis (N); default 6 P1.
     #[arg(long, value_name = "N")]
     pub p2_max: Option<f64>,
-    /// Output file: .svg (vector) or .png (raster, 2 px per point).
-    #[arg(long, value_name = "FILE.svg|png")]
+    /// Output file: .svg (vector), .png (raster, 2 px per point) or .csv
+    /// (the curves' numbers: curve, alpha_deg, p2_n, a_eq_m,
+    /// sensitivity_m_per_n).
+    #[arg(long, value_name = "FILE.svg|png|csv")]
     pub out: std::path::PathBuf,
 }
 

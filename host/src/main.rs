@@ -1,22 +1,11 @@
 //! `elastica`: the host tool of the elastica arm scale.
 
-mod cli;
-mod commands;
-mod device;
-mod display;
-mod error;
-mod gateway;
-mod link;
-mod output;
-mod plot;
-mod reading;
-mod status_words;
-mod units;
+use elastica_host::{commands, error, gateway, output};
 
 use clap::Parser;
 use clap::error::ErrorKind;
-use cli::{Cli, Command};
 use commands::at_rest::Which;
+use elastica_host::cli::{Cli, Command};
 use error::{CliError, EXIT_INVALID};
 
 fn wants_json() -> bool {

@@ -81,6 +81,11 @@ impl Report {
         self
     }
 
+    /// The rows in order: key and value.
+    pub fn rows(&self) -> impl Iterator<Item = (&str, &Value)> {
+        self.rows.iter().map(|(k, v, _)| (k.as_str(), v))
+    }
+
     /// The report as one JSON object, keys in order.
     pub fn to_json(&self) -> String {
         let mut m = Map::new();

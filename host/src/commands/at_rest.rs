@@ -31,6 +31,17 @@ const ZERO_RANGE: f64 = 0.04;
 /// is refused at once (exit 3).
 pub fn run(which: Which, a: &PortArgs, unit: Option<UnitArg>) -> Result<Report, CliError> {
     let mut link = Link::for_args(a)?;
+    on_link(&mut link, which, &a.port, unit)
+}
+
+/// The request on an open link; `port` names the port in the commands the
+/// messages suggest.
+pub fn on_link(
+    link: &mut Link,
+    which: Which,
+    port: &str,
+    unit: Option<UnitArg>,
+) -> Result<Report, CliError> {
     let (msg, name) = match which {
         Which::Zero => (Message::Zero, "zero"),
         Which::Tare => (Message::Tare, "tare"),
@@ -45,7 +56,7 @@ pub fn run(which: Which, a: &PortArgs, unit: Option<UnitArg>) -> Result<Report, 
             }
             return Err(reply_error(name, reply));
         };
-        let flags = status_flags(&mut link);
+        let flags = status_flags(link);
         match code {
             error_code::BUSY => {
                 if let Some(e) = flags.and_then(|f| out_of_range(name, f)) {
@@ -55,22 +66,22 @@ pub fn run(which: Which, a: &PortArgs, unit: Option<UnitArg>) -> Result<Report, 
                     std::thread::sleep(Duration::from_millis(50));
                     continue;
                 }
-                return Err(not_at_rest(which, name, flags, &a.port));
+                return Err(not_at_rest(which, name, flags, port));
             }
             error_code::OUT_OF_RANGE if which == Which::Tare => {
                 return Err(CliError {
                     kind: "below_range",
                     message: format!(
                         "tare refused: the net weight is below zero (a tare cannot be negative): empty the pan and zero it (elastica zero --port {})",
-                        a.port
+                        port
                     ),
                     code: EXIT_RANGE,
                 });
             }
             error_code::OUT_OF_RANGE if which == Which::Zero => {
-                return Err(zero_range_refusal(&mut link, unit, &a.port));
+                return Err(zero_range_refusal(link, unit, port));
             }
-            error_code::NOT_AT_STOP => return Err(home_refusal(&mut link, &a.port)),
+            error_code::NOT_AT_STOP => return Err(home_refusal(link, port)),
             _ => return Err(reply_error(name, reply)),
         }
     }
@@ -84,8 +95,8 @@ pub fn run(which: Which, a: &PortArgs, unit: Option<UnitArg>) -> Result<Report, 
             );
         }
         Which::Zero | Which::Tare => {
-            let shown = device_shown(&mut link, unit)?;
-            if let Some(z) = zero_state(&mut link) {
+            let shown = device_shown(link, unit)?;
+            if let Some(z) = zero_state(link) {
                 if which == Which::Zero {
                     r.weight(&shown.key("zero"), &shown, Some(z.zero_n));
                 } else {

@@ -209,6 +209,11 @@ pub fn commit(link: &mut Link, values: &[(u8, f64)]) -> Result<(), CliError> {
 fn get(a: &ConfigGetArgs) -> Result<Report, CliError> {
     let k = key_of(&a.key)?;
     let mut link = open(&a.port)?;
+    get_on(&mut link, &k)
+}
+
+/// `config get` on an open link: the key's value.
+pub fn get_on(link: &mut Link, k: &config_key::ConfigKey) -> Result<Report, CliError> {
     match link.request(Message::GetConfig { key: k.id }, TIMEOUT)? {
         Message::ConfigValue { value, .. } => Ok(value_report(&k, value)),
         m => Err(reply_error("config get", m)),
@@ -231,31 +236,42 @@ fn set(a: &ConfigSetArgs) -> Result<Report, CliError> {
     let k = key_of(&a.key)?;
     let value = parse_value(&k, &a.value)?;
     let mut link = open(&a.port)?;
-    let now = read_config(&mut link)?;
+    let (r, notes) = set_on(&mut link, &k, value)?;
+    for n in notes {
+        eprintln!("{n}");
+    }
+    Ok(r)
+}
+
+/// `config set` on an open link: the value applied, and the warnings and
+/// notes a person should read (a gravity far from the calibration's, a
+/// cleared zero and tare, a baud rate taken at the next start), in order.
+pub fn set_on(
+    link: &mut Link,
+    k: &config_key::ConfigKey,
+    value: f64,
+) -> Result<(Report, Vec<String>), CliError> {
+    let now = read_config(link)?;
     let new = with_values(&now, &[(k.id, value)])?;
-    if let Some(w) = gravity_warning(&now, &new) {
-        eprintln!("{w}");
-    }
-    for w in config_warnings(&now, &new) {
-        eprintln!("{w}");
-    }
+    let mut notes: Vec<String> = gravity_warning(&now, &new).into_iter().collect();
+    notes.extend(config_warnings(&now, &new));
     // Whether a zero or tare is in force that this key would clear.
-    let had_zero_tare = k.clears_zero_tare && zero_or_tare_in_force(&mut link);
+    let had_zero_tare = k.clears_zero_tare && zero_or_tare_in_force(link);
     let applied = match link.request(Message::SetConfig { key: k.id, value }, TIMEOUT) {
         Ok(Message::ConfigValue { value, .. }) => value,
         Ok(m) => return Err(reply_error("config set", m)),
-        Err(e) if e.kind == "timeout" => read_back_after_timeout(&mut link, &k, value, e)?,
+        Err(e) if e.kind == "timeout" => read_back_after_timeout(link, k, value, e)?,
         Err(e) => return Err(e),
     };
     if k.id == config_key::BAUD {
-        eprintln!(
+        notes.push(format!(
             "note: the board takes the new baud rate at its next start (power-up or `elastica` Reset); open it then with --baud {applied}"
-        );
+        ));
     }
     if had_zero_tare {
-        eprintln!("{}", cleared_note(k.name));
+        notes.push(cleared_note(k.name));
     }
-    Ok(value_report(&k, applied))
+    Ok((value_report(k, applied), notes))
 }
 
 /// What to tell the user when a change cleared the zero and tare.
@@ -315,6 +331,19 @@ fn read_back_after_timeout(
     })
 }
 
+/// Every key's value on the device, in the keys' order.
+pub fn read_all(link: &mut Link) -> Result<Vec<(config_key::ConfigKey, f64)>, CliError> {
+    config_key::KEYS
+        .iter()
+        .map(
+            |k| match link.request(Message::GetConfig { key: k.id }, TIMEOUT)? {
+                Message::ConfigValue { value, .. } => Ok((*k, value)),
+                m => Err(reply_error("config get", m)),
+            },
+        )
+        .collect()
+}
+
 /// `config pull FILE`: every key into a TOML file.
 fn pull(a: &ConfigFileArgs) -> Result<Report, CliError> {
     let mut link = open(&a.port)?;
@@ -322,14 +351,9 @@ fn pull(a: &ConfigFileArgs) -> Result<Report, CliError> {
         "# elastica instrument configuration (elastica config pull); `elastica config push` sets it again, all at once.\n",
     );
     let mut table = toml::Table::new();
-    for k in config_key::KEYS {
-        match link.request(Message::GetConfig { key: k.id }, TIMEOUT)? {
-            Message::ConfigValue { value, .. } => {
-                header.push_str(&format!("# {}: {}\n", k.name, k.about));
-                table.insert(k.name.into(), shown_value(&k, value));
-            }
-            m => return Err(reply_error("config get", m)),
-        }
+    for (k, value) in read_all(&mut link)? {
+        header.push_str(&format!("# {}: {}\n", k.name, k.about));
+        table.insert(k.name.into(), shown_value(&k, value));
     }
     let body = toml::to_string(&table)
         .map_err(|e| CliError::invalid(format!("cannot write TOML: {e}")))?;

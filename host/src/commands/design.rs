@@ -86,6 +86,51 @@ pub fn points(a: &DesignArgs) -> Result<Vec<DesignPoint>, CliError> {
         .collect()
 }
 
+/// One design point as `design --json` writes its rows: keys with their
+/// units, `null` where there is no value (no stable spring-held balance).
+pub fn point_json(p: &DesignPoint) -> serde_json::Value {
+    serde_json::json!({
+        "p2_n": json_number(p.p2_n),
+        "a_eq_m": json_number(p.a_eq_m),
+        "stiffness_n_per_m": json_number(p.stiffness_n_per_m),
+        "dforce_dp2": json_number(p.dforce_dp2),
+        "band_from_m": json_number(p.band_from_m),
+        "band_to_m": json_number(p.band_to_m),
+        "resting_band_m": json_number(p.resting_band_m),
+        "spring_min_n_per_m": json_number(p.spring_min_n_per_m),
+        "sensitivity_m_per_n": json_number(p.sensitivity_m_per_n),
+        "spring_sensitivity_m_per_n": p.spring_sensitivity_m_per_n.map(json_number),
+    })
+}
+
+/// The design as `design --json` writes it: the spring's headline
+/// figures and every row.
+pub fn design_json(a: &DesignArgs) -> Result<serde_json::Value, CliError> {
+    let pts = points(a)?;
+    let s = super::scale(&a.scale, "design")?;
+    let worst = spring_over_range(&s, a.p2_max)?;
+    let rest_at = rest_weight(a, &pts);
+    let rest = spring_rest(&s, rest_at)?;
+    Ok(summary_json(a, &pts, &worst, (rest, rest_at)))
+}
+
+fn summary_json(
+    a: &DesignArgs,
+    pts: &[DesignPoint],
+    worst: &elastica_core::design::SpringOverRange,
+    (rest, rest_at): (f64, f64),
+) -> serde_json::Value {
+    serde_json::json!({
+        "friction_n": json_number(a.friction_n),
+        "spring_n_per_m": a.spring_n_per_m.map(json_number),
+        "spring_min_over_range_n_per_m": json_number(worst.spring_min_n_per_m),
+        "spring_min_at_p2_n": json_number(worst.at_p2_n),
+        "spring_rest_m": json_number(rest),
+        "spring_rest_at_p2_n": json_number(rest_at),
+        "points": pts.iter().map(point_json).collect::<Vec<_>>(),
+    })
+}
+
 /// `elastica design`.
 pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
     let pts = points(a)?;
@@ -100,33 +145,7 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
     let rest_at = rest_weight(a, &pts);
     let rest = spring_rest(&super::scale(&a.scale, "design")?, rest_at)?;
     if a.scale.json {
-        let rows: Vec<serde_json::Value> = pts
-            .iter()
-            .map(|p| {
-                serde_json::json!({
-                    "p2_n": json_number(p.p2_n),
-                    "a_eq_m": json_number(p.a_eq_m),
-                    "stiffness_n_per_m": json_number(p.stiffness_n_per_m),
-                    "dforce_dp2": json_number(p.dforce_dp2),
-                    "band_from_m": json_number(p.band_from_m),
-                    "band_to_m": json_number(p.band_to_m),
-                    "resting_band_m": json_number(p.resting_band_m),
-                    "spring_min_n_per_m": json_number(p.spring_min_n_per_m),
-                    "sensitivity_m_per_n": json_number(p.sensitivity_m_per_n),
-                    "spring_sensitivity_m_per_n": p.spring_sensitivity_m_per_n.map(json_number),
-                })
-            })
-            .collect();
-        let o = serde_json::json!({
-            "friction_n": json_number(a.friction_n),
-            "spring_n_per_m": a.spring_n_per_m.map(json_number),
-            "spring_min_over_range_n_per_m": json_number(worst.spring_min_n_per_m),
-            "spring_min_at_p2_n": json_number(worst.at_p2_n),
-            "spring_rest_m": json_number(rest),
-            "spring_rest_at_p2_n": json_number(rest_at),
-            "points": rows,
-        });
-        println!("{o}");
+        println!("{}", summary_json(a, &pts, &worst, (rest, rest_at)));
         return Ok(Report::default());
     }
     println!(

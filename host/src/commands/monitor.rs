@@ -17,6 +17,13 @@ use std::time::{Duration, SystemTime};
 /// without).
 pub fn start_stream(port: &crate::cli::PortArgs, rate: u16) -> Result<Link, CliError> {
     let mut link = Link::for_args(port)?;
+    start_on(&mut link, rate)?;
+    Ok(link)
+}
+
+/// Starts the stream at `rate` Hz on an open link, with guidance when the
+/// device offers it.
+pub fn start_on(link: &mut Link, rate: u16) -> Result<(), CliError> {
     for guidance in [true, false] {
         let start = Message::StreamStart {
             rate_hz: rate,
@@ -24,7 +31,7 @@ pub fn start_stream(port: &crate::cli::PortArgs, rate: u16) -> Result<Link, CliE
             guidance,
         };
         match link.request(start, TIMEOUT)? {
-            Message::Ack { .. } => return Ok(link),
+            Message::Ack { .. } => return Ok(()),
             Message::Error {
                 code: elastica_proto::error_code::MALFORMED,
                 ..
@@ -85,13 +92,12 @@ pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
     if std::io::stdout().is_terminal() && !a.port.json && a.count.is_none() && !a.lines {
         return crate::display::run(link, shown, a);
     }
-    let (p2_key, sigma_key) = (shown.key("p2"), shown.key("sigma"));
     let mut csv = match &a.csv {
         Some(p) => Some(CsvLog::open(p, &csv_header(&shown))?),
         None => None,
     };
     let (mut n, mut dropped, mut last_seq): (u64, u64, Option<u16>) = (0, 0, None);
-    let mut pending: Option<(u16, elastica_proto::Measurement)> = None;
+    let mut pairing = Pairing::default();
     // Ctrl-C ends the loop after the reading in hand, so the stream is
     // stopped, the summary printed and no CSV line cut.
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
@@ -112,54 +118,25 @@ pub fn monitor(a: &MonitorArgs) -> Result<Report, CliError> {
                 };
                 eprintln!("reconnected (the device's time starts again; the wall clock goes on)");
                 last_seq = None; // a restarted device counts afresh
-                pending = None;
+                pairing = Pairing::default();
                 continue;
             }
             Err(e) => return Err(e),
         };
-        // A reading is shown once its guidance has come (or the next
-        // reading, from a device that sends none).
-        let (seq, m, g) = match f.msg {
-            Message::Measurement(m) => {
-                let before = pending.replace((f.seq, m));
-                match before {
-                    Some((s0, m0)) => (s0, m0, None),
-                    None => continue,
-                }
-            }
-            Message::Guidance(g) => match pending.take() {
-                Some((s0, m0)) if s0 == f.seq => (s0, m0, Some(g)),
-                Some(other) => {
-                    pending = Some(other);
-                    continue;
-                }
-                None => continue,
-            },
-            _ => continue,
+        let Some(Row { seq, m, g }) = pairing.push(f) else {
+            continue;
         };
         if let Some(s) = last_seq {
             dropped += seq.wrapping_sub(s).wrapping_sub(1) as u64;
         }
         last_seq = Some(seq);
         n += 1;
-        show(
-            &Row { seq, m, g },
-            &shown,
-            &(p2_key.as_str(), sigma_key.as_str()),
-            a.port.json,
-            csv.as_mut(),
-        )?;
+        show(&Row { seq, m, g }, &shown, a.port.json, csv.as_mut())?;
     }
-    if let Some((seq, m)) = pending.take() {
+    if let Some(row) = pairing.flush() {
         if a.count.is_none_or(|c| n < c) {
             n += 1;
-            show(
-                &Row { seq, m, g: None },
-                &shown,
-                &(p2_key.as_str(), sigma_key.as_str()),
-                a.port.json,
-                csv.as_mut(),
-            )?;
+            show(&row, &shown, a.port.json, csv.as_mut())?;
         }
     }
     let _ = link.request(Message::StreamStop, TIMEOUT);
@@ -178,60 +155,101 @@ const ACT_ON: u16 = status::END_STOP
     | status::STORE_DAMAGED;
 
 /// One reading with its guidance.
-struct Row {
-    seq: u16,
-    m: elastica_proto::Measurement,
-    g: Option<elastica_proto::Guidance>,
+#[derive(Debug, Clone, Copy)]
+pub struct Row {
+    /// The reading's sequence number.
+    pub seq: u16,
+    /// The reading.
+    pub m: elastica_proto::Measurement,
+    /// Its guidance, when the device sent one.
+    pub g: Option<elastica_proto::Guidance>,
 }
 
-/// Prints a reading (text or JSON) and logs it.
-fn show(
-    r: &Row,
-    shown: &Shown,
-    (p2_key, sigma_key): &(&str, &str),
-    json: bool,
-    csv: Option<&mut CsvLog>,
-) -> Result<(), CliError> {
+/// Pairs each reading with its guidance: a reading is complete once its
+/// guidance has come (same sequence number), or when the next reading
+/// comes (from a device that sends none).
+#[derive(Debug, Default)]
+pub struct Pairing {
+    pending: Option<(u16, elastica_proto::Measurement)>,
+}
+
+impl Pairing {
+    /// Takes a frame of the stream; a completed reading, if this frame
+    /// completes one.
+    pub fn push(&mut self, f: elastica_proto::Frame) -> Option<Row> {
+        match f.msg {
+            Message::Measurement(m) => {
+                self.pending
+                    .replace((f.seq, m))
+                    .map(|(seq, m)| Row { seq, m, g: None })
+            }
+            Message::Guidance(g) => match self.pending.take() {
+                Some((seq, m)) if seq == f.seq => Some(Row { seq, m, g: Some(g) }),
+                other => {
+                    self.pending = other;
+                    None
+                }
+            },
+            _ => None,
+        }
+    }
+
+    /// The reading still waiting for its guidance, if any.
+    pub fn flush(&mut self) -> Option<Row> {
+        self.pending.take().map(|(seq, m)| Row { seq, m, g: None })
+    }
+}
+
+/// A reading as `monitor --json` writes it: one flat object, the weights
+/// in the unit of `shown` (keys `p2_g`, `sigma_g`, ...), `null` where
+/// there is no value; `now` is the wall clock's time of it.
+pub fn json_row(r: &Row, shown: &Shown, now: &str) -> serde_json::Map<String, serde_json::Value> {
     use elastica_proto::Guidance as G;
     let m = &r.m;
-    let now = wall_clock();
-    let t_s = m.t_ms as f64 / 1000.0;
-    let stable = m.status & status::STABLE != 0;
-    // No weight is shown as none, never as the 0 on the wire; a value that
-    // is not finite is none too.
     let w = weighed(m);
     let weight = w.map(|w| (shown.value(w.net_n), shown.value(w.sigma_n)));
     let repeat = w.map(|w| shown.value(w.repeat_sigma_n));
     let held = r.g.filter(|g| g.flags & G::HELD != 0);
     let balance = r.g.filter(|g| g.flags & G::BALANCE != 0);
+    let num = |v: Option<f64>| v.map_or(serde_json::Value::Null, json_number);
+    let mut o = serde_json::Map::new();
+    o.insert("time_utc".into(), now.into());
+    o.insert("t_s".into(), json_number(m.t_ms as f64 / 1000.0));
+    o.insert("seq".into(), r.seq.into());
+    o.insert(shown.key("p2"), num(weight.map(|w| w.0)));
+    o.insert(shown.key("sigma"), num(weight.map(|w| w.1)));
+    o.insert(shown.key("repeat_sigma"), num(repeat));
+    o.insert(shown.key("d"), json_number(shown.interval()));
+    o.insert("status".into(), status_words(m.status).into());
+    o.insert("flags".into(), m.status.into());
+    o.insert("stable".into(), (m.status & status::STABLE != 0).into());
+    o.insert("held_n".into(), num(held.map(|g| wide(g.held_n))));
+    o.insert(
+        "held_sigma_n".into(),
+        num(held.map(|g| wide(g.held_sigma_n))),
+    );
+    o.insert("limit_n".into(), num(r.g.map(|g| wide(g.limit_n))));
+    o.insert(
+        "to_balance_m".into(),
+        num(balance.map(|g| wide(g.to_balance_m))),
+    );
+    o.insert(
+        "balance_stiffness_n_per_m".into(),
+        num(balance.map(|g| wide(g.stiffness_n_per_m))),
+    );
+    o
+}
+
+/// Prints a reading (text or JSON) and logs it.
+fn show(r: &Row, shown: &Shown, json: bool, csv: Option<&mut CsvLog>) -> Result<(), CliError> {
+    let m = &r.m;
+    let now = wall_clock();
+    let t_s = m.t_ms as f64 / 1000.0;
+    // No weight is shown as none, never as the 0 on the wire; a value that
+    // is not finite is none too.
+    let w = weighed(m);
     if json {
-        let num = |v: Option<f64>| v.map_or(serde_json::Value::Null, json_number);
-        let mut o = serde_json::Map::new();
-        o.insert("time_utc".into(), now.clone().into());
-        o.insert("t_s".into(), json_number(t_s));
-        o.insert("seq".into(), r.seq.into());
-        o.insert((*p2_key).into(), num(weight.map(|w| w.0)));
-        o.insert((*sigma_key).into(), num(weight.map(|w| w.1)));
-        o.insert(shown.key("repeat_sigma"), num(repeat));
-        o.insert(shown.key("d"), json_number(shown.interval()));
-        o.insert("status".into(), status_words(m.status).into());
-        o.insert("flags".into(), m.status.into());
-        o.insert("stable".into(), stable.into());
-        o.insert("held_n".into(), num(held.map(|g| wide(g.held_n))));
-        o.insert(
-            "held_sigma_n".into(),
-            num(held.map(|g| wide(g.held_sigma_n))),
-        );
-        o.insert("limit_n".into(), num(r.g.map(|g| wide(g.limit_n))));
-        o.insert(
-            "to_balance_m".into(),
-            num(balance.map(|g| wide(g.to_balance_m))),
-        );
-        o.insert(
-            "balance_stiffness_n_per_m".into(),
-            num(balance.map(|g| wide(g.stiffness_n_per_m))),
-        );
-        println!("{}", serde_json::Value::Object(o));
+        println!("{}", serde_json::Value::Object(json_row(r, shown, &now)));
     } else {
         let words = status_text(m.status);
         let guide = r.g.as_ref().and_then(|g| guidance_text(g, m.status));

@@ -3,7 +3,8 @@
 use crate::cli::PlotCommand;
 use crate::error::CliError;
 use crate::output::Report;
-use crate::plot::{curves::curves, design::design, shape::shape};
+use crate::plot::curves::{curve_data, curves, curves_csv};
+use crate::plot::{design::design, shape::shape};
 
 /// Writes the plot as SVG or, for a `.png` name, as a PNG image.
 fn write(out: &std::path::Path, svg: &str) -> Result<Report, CliError> {
@@ -17,6 +18,11 @@ fn write(out: &std::path::Path, svg: &str) -> Result<Report, CliError> {
             )));
         }
     };
+    write_bytes(out, bytes)
+}
+
+/// Writes `bytes` to `out` and reports it.
+fn write_bytes(out: &std::path::Path, bytes: Vec<u8>) -> Result<Report, CliError> {
     std::fs::write(out, &bytes)
         .map_err(|e| CliError::invalid(format!("cannot write {}: {e}", out.display())))?;
     let mut r = Report::default();
@@ -37,6 +43,10 @@ pub fn run(c: &PlotCommand) -> Result<Report, CliError> {
             let p2_max = a.p2_max.unwrap_or(6.0 * a.p1);
             if !(p2_max.is_finite() && p2_max > 0.0) {
                 return Err(CliError::invalid("--p2-max must be positive"));
+            }
+            if a.out.extension().and_then(|e| e.to_str()) == Some("csv") {
+                let data = curve_data(&a.alpha_deg, a.p1, a.b, a.lbar, p2_max)?;
+                return write_bytes(&a.out, curves_csv(&data).into_bytes());
             }
             let svg = curves(&a.alpha_deg, a.p1, a.b, a.lbar, p2_max)?;
             write(&a.out, &svg)

@@ -65,6 +65,12 @@ pub fn one_reading(link: &mut Link, streaming: bool) -> Option<elastica_proto::M
 /// `elastica status`.
 pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
     let mut link = Link::for_args(&a.port)?;
+    on_link(&mut link, a.unit)
+}
+
+/// `elastica status` on an open link, weights in `unit` (else the
+/// device's display unit).
+pub fn on_link(link: &mut Link, unit: Option<crate::units::UnitArg>) -> Result<Report, CliError> {
     let mut r = Report::default();
     let reply = link.request(Message::Status, TIMEOUT)?;
     let Message::StatusReply {
@@ -144,8 +150,8 @@ pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
         }
     }
     // The weight now, in the unit asked for.
-    let shown = device_shown(&mut link, a.unit)?;
-    let reading = one_reading(&mut link, rate_hz > 0);
+    let shown = device_shown(link, unit)?;
+    let reading = one_reading(link, rate_hz > 0);
     let weight = reading.as_ref().and_then(crate::reading::weighed);
     r.weight(&shown.key("weight"), &shown, weight.map(|w| w.net_n))
         .sigma(&shown.key("sigma"), &shown, weight.map(|w| w.sigma_n))
@@ -167,7 +173,7 @@ pub fn run(a: &StatusArgs) -> Result<Report, CliError> {
         }
         _ => None,
     };
-    crate::commands::at_rest::zero_rows(&mut link, &shown, capacity, &mut r);
+    crate::commands::at_rest::zero_rows(link, &shown, capacity, &mut r);
     r.num("gravity_mps2", shown.g_mps2, "m/s^2");
     // The device's own checks and its link counters (a device too old for
     // a request answers it with an error: left out).

@@ -4,6 +4,26 @@ use elastica_core::shape::{Point, rod_shape};
 use elastica_core::{Scale, equilibrium};
 use std::fmt::Write;
 
+/// The deformed rod of the scale `a` under the weight `p2` (N) as
+/// `n` points (4 to 100,000), the left tip first and the sleeve's entry
+/// at the origin: the command line's checks and messages.
+pub fn points(
+    a: &crate::cli::ScaleArgs,
+    p2: f64,
+    n: usize,
+) -> Result<Vec<Point>, crate::error::CliError> {
+    let s = crate::commands::scale(a, "the shape")?;
+    let e = equilibrium(&s, p2).map_err(|e| crate::commands::with_limit(&s, p2, e))?;
+    if !(4..=100_000).contains(&n) {
+        return Err(crate::error::CliError::invalid(format!(
+            "the number of points ({n}) must be 4 to 100000"
+        )));
+    }
+    let mut pts = vec![Point::default(); n];
+    rod_shape(&s, &e, &mut pts)?;
+    Ok(pts)
+}
+
 /// The SVG document for a scale under a weight.
 pub fn shape(s: &Scale, p2: f64) -> Result<String, elastica_core::Error> {
     let e = equilibrium(s, p2)?;
