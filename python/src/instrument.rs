@@ -157,7 +157,7 @@ impl Instrument {
         self.with(py, |o| {
             let k = config::key_of(key)?;
             let r = config::get_on(&mut o.link, &k)?;
-            Ok(value_of(&r))
+            value_of(&r)
         })
     }
 
@@ -169,7 +169,7 @@ impl Instrument {
             let k = config::key_of(key)?;
             let v = config::parse_value(&k, value)?;
             let (r, notes) = config::set_on(&mut o.link, &k, v)?;
-            Ok((value_of(&r), notes))
+            Ok((value_of(&r)?, notes))
         })
     }
 
@@ -230,11 +230,15 @@ impl Instrument {
 }
 
 /// The `value` of a `config get`/`set` report.
-fn value_of(r: &elastica_host::output::Report) -> f64 {
+fn value_of(r: &elastica_host::output::Report) -> Result<f64, CliError> {
     r.rows()
         .find_map(|(k, v)| match (k, v) {
-            ("value", elastica_host::output::Value::Num(x)) => Some(*x),
+            ("value", elastica_host::output::Value::Num(x)) if x.is_finite() => Some(*x),
             _ => None,
         })
-        .unwrap_or(f64::NAN)
+        .ok_or_else(|| CliError {
+            kind: "device",
+            message: "the device answered no finite value".into(),
+            code: EXIT_DEVICE,
+        })
 }

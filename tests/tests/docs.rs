@@ -110,6 +110,7 @@ fn own_texts() -> Vec<(String, String)> {
         "firmware/src",
         "sim/src",
         "host/src",
+        "python/src",
     ]
     .iter()
     .map(|d| root.join(d))

@@ -215,7 +215,7 @@ fn get(a: &ConfigGetArgs) -> Result<Report, CliError> {
 /// `config get` on an open link: the key's value.
 pub fn get_on(link: &mut Link, k: &config_key::ConfigKey) -> Result<Report, CliError> {
     match link.request(Message::GetConfig { key: k.id }, TIMEOUT)? {
-        Message::ConfigValue { value, .. } => Ok(value_report(&k, value)),
+        Message::ConfigValue { value, .. } => Ok(value_report(k, value)),
         m => Err(reply_error("config get", m)),
     }
 }
