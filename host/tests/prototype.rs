@@ -190,3 +190,19 @@ fn a_pass_over_the_stored_index_mark_homes_the_instrument() {
     assert_eq!(v["homed"], "yes", "{j}");
     assert!(v["weight_g"].as_f64().unwrap() > 600.0, "{j}");
 }
+
+/// `elastica ports` asks a port that names itself as the scale who it is:
+/// the answer names the firmware, the device and the board (here the
+/// virtual one, over its pty).
+#[test]
+fn ports_asks_the_scale_who_it_is() {
+    let (mut child, port) = common::device(&["--scenario", "weight-sequence"]);
+    let who = elastica_host::commands::ports::identify(&port);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let who = who.expect("the virtual device answers Identify");
+    let [major, minor, patch] = elastica_firmware::app::FIRMWARE;
+    let firmware = format!("elastica arm scale, firmware {major}.{minor}.{patch}, device ");
+    assert!(who.starts_with(&firmware), "{who}");
+    assert!(who.ends_with(", board virtual"), "{who}");
+}

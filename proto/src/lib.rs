@@ -20,6 +20,7 @@ mod message;
 pub mod sics;
 pub mod status;
 pub mod unit;
+pub mod usb;
 
 pub use crc::{Crc32, crc32};
 pub use decoder::{Decoder, Stats};

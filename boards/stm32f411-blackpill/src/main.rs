@@ -16,6 +16,12 @@
 //!   key (115,200 by default; MT-SICS clients often want 9600), received by
 //!   interrupt into a 512-byte queue (nothing is lost while a table-build
 //!   step holds the main loop), the protocol of PROTOCOL.md.
+//! * Host link on USB: the USB-C connector (PA11 D-, PA12 D+, OTG FS) as a
+//!   CDC-ACM serial port (`/dev/ttyACM0`, `COM3`), the same protocols as
+//!   USART1 (which stays). The board answers on the link its last request
+//!   came on, and streams there: one host at a time. USB needs the crystal
+//!   (the PLL's 48 MHz within 0.25 %): on the HSI it stays off. VID/PID
+//!   1209:0001 is a placeholder (`elastica_proto::usb`).
 //! * End-stop switch at the weight's end (home stop): PB4 with its pull-up,
 //!   the switch closing it to ground when the rod is against the stop. The
 //!   factory configuration homes there (`homing` 1): TIM2 counts from 0
@@ -62,10 +68,10 @@ use embedded_hal_bus::spi::RefCellDevice;
 use embedded_hal_nb::serial::Read as _;
 use embedded_hal_nb::serial::Write as _;
 use flash::{BoardFlash, board_flash};
-use panic_probe as _;
-use static_cell::ConstStaticCell;
+use static_cell::{ConstStaticCell, StaticCell};
 use stm32f4xx_hal::gpio::PinState;
 use stm32f4xx_hal::hal_02::Qei as _;
+use stm32f4xx_hal::otg_fs::{USB, UsbBus, UsbBusType};
 use stm32f4xx_hal::qei::Qei;
 use stm32f4xx_hal::serial::config::Config as SerialConfig;
 use stm32f4xx_hal::serial::{Rx, RxListen as _};
@@ -73,11 +79,14 @@ use stm32f4xx_hal::signature::Uid;
 use stm32f4xx_hal::spi::{Mode, Phase, Polarity, Spi};
 use stm32f4xx_hal::watchdog::IndependentWatchdog;
 use stm32f4xx_hal::{interrupt, pac, prelude::*};
+use usb_device::bus::UsbBusAllocator;
+use usb_device::prelude::*;
+use usbd_serial::SerialPort;
 
 /// Bytes from the host, queued by the USART1 interrupt as they arrive (a
 /// table-build step holds the main loop for up to 3.5 ms, 40 bytes at
 /// 115,200 baud, and the USART holds one).
-static RX_BYTES: cortex_m::interrupt::Mutex<RefCell<heapless::Deque<u8, 512>>> =
+static RX_BYTES: cortex_m::interrupt::Mutex<RefCell<heapless::Deque<u8, 256>>> =
     cortex_m::interrupt::Mutex::new(RefCell::new(heapless::Deque::new()));
 /// The receiver, owned by the interrupt.
 static RX: cortex_m::interrupt::Mutex<RefCell<Option<Rx<pac::USART1>>>> =
@@ -99,6 +108,24 @@ fn USART1() {
 /// The next byte the interrupt queued.
 fn next_byte() -> Option<u8> {
     cortex_m::interrupt::free(|cs| RX_BYTES.borrow(cs).borrow_mut().pop_front())
+}
+
+/// The USB core's receive buffers (words): its two OUT endpoints, control
+/// and CDC data, 64 bytes each, with room to spare.
+static USB_MEMORY: ConstStaticCell<[u32; 40]> = ConstStaticCell::new([0; 40]);
+/// The USB bus, which the device and the serial port borrow for good.
+static USB_BUS: StaticCell<UsbBusAllocator<UsbBusType>> = StaticCell::new();
+/// The USB serial number: the device id in hex.
+static USB_SERIAL: ConstStaticCell<[u8; 16]> = ConstStaticCell::new([b'0'; 16]);
+
+/// The USB serial port with 64-byte buffers (a full-speed bulk packet).
+type UsbSerial = SerialPort<'static, UsbBusType, [u8; 64], [u8; 64]>;
+
+/// Which line the host spoke on last: the replies and the stream go there.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Line {
+    Usart,
+    Usb,
 }
 
 /// Sensor sampling period (ms): 1 kHz.
@@ -310,6 +337,23 @@ fn main() -> ! {
 
     defmt::info!("elastica scale on STM32F411: running at {=u32} baud", baud);
 
+    // USB: a CDC-ACM port, when the crystal runs (the HSI's 1 % is outside
+    // USB's 0.25 %).
+    let mut usb = if hse {
+        usb_serial(
+            USB::new(
+                (dp.OTG_FS_GLOBAL, dp.OTG_FS_DEVICE, dp.OTG_FS_PWRCLK),
+                (gpioa.pa11, gpioa.pa12),
+                &clocks,
+            ),
+            device_id(),
+        )
+    } else {
+        defmt::warn!("no crystal: USB stays off (USART1 only)");
+        None
+    };
+    let mut line = Line::Usart;
+
     // A reply or a sample's frames are at most a few hundred bytes (I0's
     // 16 lines, a measurement with its guidance and an SIR reading); the
     // queue holds what the line has not taken yet (at 115,200 baud it
@@ -332,17 +376,40 @@ fn main() -> ! {
         }
         // Host bytes as the interrupt queued them.
         while let Some(b) = next_byte() {
+            line = Line::Usart;
             let n = app.on_bytes(last_sample, &[b], &mut out);
             if !queue.push(&out[..n]) {
                 app.note_dropped();
             }
         }
-        queue.drain(|b| tx.write(b).is_ok());
+        // USB: the device answers the bus (enumeration, control requests)
+        // and hands over the bytes the host sent.
+        if let Some((dev, serial)) = usb.as_mut()
+            && dev.poll(&mut [serial])
+        {
+            let mut buf = [0u8; 64];
+            while let Ok(k) = serial.read(&mut buf) {
+                if k == 0 {
+                    break;
+                }
+                line = Line::Usb;
+                for &b in &buf[..k] {
+                    let n = app.on_bytes(last_sample, &[b], &mut out);
+                    if !queue.push(&out[..n]) {
+                        app.note_dropped();
+                    }
+                }
+            }
+        }
+        drain(&mut queue, line, &mut tx, usb.as_mut());
         if app.take_reset() {
             // Let the Ack go out, then restart the chip.
             while !queue.is_empty() {
                 watchdog.feed();
-                queue.drain(|b| tx.write(b).is_ok());
+                if let Some((dev, serial)) = usb.as_mut() {
+                    dev.poll(&mut [serial]);
+                }
+                drain(&mut queue, line, &mut tx, usb.as_mut());
             }
             while tx.flush().is_err() {}
             cortex_m::peripheral::SCB::sys_reset();
@@ -389,6 +456,55 @@ fn main() -> ! {
     }
 }
 
+/// The USB device and its CDC-ACM port on the bus `usb`, the serial
+/// number `id` in hex (`None`, with the reason logged, if the descriptors
+/// do not build).
+fn usb_serial(usb: USB, id: u64) -> Option<(UsbDevice<'static, UsbBusType>, UsbSerial)> {
+    let memory = USB_MEMORY.try_take()?;
+    let bus = USB_BUS.try_init(UsbBus::new(usb, memory))?;
+    let digits = USB_SERIAL.try_take()?;
+    for (i, d) in digits.iter_mut().enumerate() {
+        *d = b"0123456789abcdef"[((id >> (60 - 4 * i)) & 0xf) as usize];
+    }
+    let number = core::str::from_utf8(digits).ok()?;
+    let serial = SerialPort::new_with_store(bus, [0u8; 64], [0u8; 64]);
+    let strings = StringDescriptors::default()
+        .manufacturer(elastica_proto::usb::MANUFACTURER)
+        .product(elastica_proto::usb::PRODUCT)
+        .serial_number(number);
+    let Ok(builder) = UsbDeviceBuilder::new(
+        bus,
+        UsbVidPid(elastica_proto::usb::VID, elastica_proto::usb::PID),
+    )
+    .strings(&[strings]) else {
+        defmt::error!("the USB descriptors do not build: USB stays off");
+        return None;
+    };
+    let dev = builder.device_class(usbd_serial::USB_CLASS_CDC).build();
+    Some((dev, serial))
+}
+
+/// Sends what the queue holds on the line the host spoke on last. A USB
+/// port no host has open takes nothing and keeps nothing: its bytes are
+/// dropped rather than held until the queue fills.
+fn drain<const N: usize>(
+    queue: &mut TxQueue<N>,
+    line: Line,
+    tx: &mut stm32f4xx_hal::serial::Tx<pac::USART1>,
+    usb: Option<&mut (UsbDevice<'static, UsbBusType>, UsbSerial)>,
+) {
+    match (line, usb) {
+        (Line::Usb, Some((dev, serial))) => {
+            if dev.state() == UsbDeviceState::Configured && serial.dtr() {
+                queue.drain(|b| serial.write(&[b]).is_ok_and(|n| n == 1));
+            } else {
+                queue.drain(|_| true);
+            }
+        }
+        _ => queue.drain(|b| tx.write(b).is_ok()),
+    }
+}
+
 /// The configuration until one is stored: the defaults, homing at the
 /// weight's end stop (the incremental encoder counts from 0 at power-up).
 fn factory() -> Config {
@@ -430,6 +546,21 @@ fn fail(
         watchdog.feed();
         cortex_m::asm::delay(9_600_000);
     }
+}
+
+/// A panic (none is expected: the crates' lints deny them; an index out
+/// of bounds is what remains): its place in the log, then a hard fault,
+/// where a debugger stops and otherwise the watchdog restarts the board.
+/// The message is not formatted: that would link core::fmt's 3 KiB of
+/// formatting for text no one reads without a probe, where the file and
+/// line tell as much.
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo) -> ! {
+    match info.location() {
+        Some(l) => defmt::error!("panic at {=str}:{=u32}", l.file(), l.line()),
+        None => defmt::error!("panic"),
+    }
+    cortex_m::asm::udf()
 }
 
 /// Stops: the watchdog then restarts the board.
