@@ -128,8 +128,8 @@ def invert_length(alpha_deg: ArrayLike, p1: ArrayLike, b: ArrayLike, lbar: Array
     """Mode 2: P2 (N) from the sliding length a_eq (m) alone. See
     :func:`invert`.
 
-    >>> round(invert_length(30, 5, 0.1, 0.5, 0.27824)["p2_n"], 3)
-    7.999
+    >>> round(invert_length(30, 5, 0.1, 0.5, 0.27824)["p2_n"], 5)
+    7.99997
     """
     return invert("length", alpha_deg, p1, b=b, lbar=lbar, a_eq=a_eq,
                   sigma_a_eq=sigma_a_eq, errors=errors)
@@ -232,6 +232,19 @@ def design_point(alpha_deg: ArrayLike, p1: ArrayLike, b: ArrayLike, lbar: ArrayL
                                      spring_n_per_m=spring_n_per_m), errors)
 
 
+def _num(name: str, v: Any) -> float:
+    """A scalar argument as a float, or the package's InvalidInput."""
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        from .errors import InvalidInput
+        raise InvalidInput(f"{name} must be a number: {v!r}", "invalid_input", 2) from None
+
+
+def _opt(name: str, v: Any) -> Optional[float]:
+    return None if v is None else _num(name, v)
+
+
 def design(alpha_deg: float, p1: float, b: float, lbar: float, *,
            friction_n: float = 2.0, spring_n_per_m: Optional[float] = None,
            p2_max: Optional[float] = None, points: int = 25,
@@ -240,9 +253,11 @@ def design(alpha_deg: float, p1: float, b: float, lbar: float, *,
     over the whole range (``spring_min_over_range_n_per_m`` and where,
     ``spring_rest_m``) and ``points`` rows (2 to 400) of
     :func:`design_point` up to ``p2_max`` (N; default 4 Pmin)."""
-    text = _elastica.design(float(alpha_deg), float(p1), float(b), float(lbar),
-                            float(friction_n), spring_n_per_m, p2_max, int(points),
-                            rest_at_n, None)
+    text = _elastica.design(_num("alpha_deg", alpha_deg), _num("p1", p1), _num("b", b),
+                            _num("lbar", lbar), _num("friction_n", friction_n),
+                            _opt("spring_n_per_m", spring_n_per_m),
+                            _opt("p2_max", p2_max), int(points),
+                            _opt("rest_at_n", rest_at_n), None)
     return json.loads(text)
 
 
@@ -251,8 +266,9 @@ def shape(alpha_deg: float, p1: float, b: float, lbar: float, p2: float, *,
     """The deformed rod under ``p2`` (N) as two arrays ``(x_m, y_m)`` of
     ``points`` points (4 to 100000): the left tip first, the sleeve's
     entry at the origin, y up (as ``elastica plot shape`` draws it)."""
-    x, y = _elastica.shape(float(alpha_deg), float(p1), float(b), float(lbar),
-                           float(p2), l_star, int(points))
+    x, y = _elastica.shape(_num("alpha_deg", alpha_deg), _num("p1", p1), _num("b", b),
+                           _num("lbar", lbar), _num("p2", p2), _opt("l_star", l_star),
+                           int(points))
     return np.asarray(x), np.asarray(y)
 
 

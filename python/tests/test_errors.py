@@ -77,3 +77,12 @@ def test_inputs_that_are_not_numbers_or_options():
         es.shape(30, 5, 0.1, 0.5, 8, points=2)
     with pytest.raises(es.InvalidInput, match="points"):
         es.design(30, 5, 0.1, 0.5, points=1)
+    with pytest.raises(es.InvalidInput, match="p2 must be a number"):
+        es.shape(30, 5, 0.1, 0.5, "heavy")
+
+
+def test_the_docstrings_examples_hold():
+    import doctest
+
+    failed, tried = doctest.testmod(es.physics)
+    assert tried >= 2 and failed == 0

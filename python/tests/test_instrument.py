@@ -66,6 +66,26 @@ def test_a_stream_left_early_is_stopped(device):
         assert scale.status()["uptime_s"] > 0
 
 
+def test_through_a_gateway_by_url_and_by_port(cli, device):
+    g = subprocess.Popen([cli, "serve", "--port", device, "--http", "127.0.0.1:0",
+                          "--sics", "127.0.0.1:0"],
+                         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        http = g.stdout.readline().strip()
+        assert http.startswith("http: "), http
+        url = http[len("http: "):]
+        with es.Instrument(via=url) as scale:
+            assert scale.status()["board"] == "virtual"
+            assert "stable" in scale.reading()
+        # The port a gateway holds is reached through it, as by elastica.
+        with es.Instrument(device) as scale:
+            assert scale.get("scale_interval_n") > 0
+            assert len(list(scale.stream(rate_hz=20, count=3))) == 3
+    finally:
+        g.terminate()
+        g.wait(timeout=10)
+
+
 def test_no_port_and_no_device():
     with pytest.raises(es.DeviceError, match="cannot open /dev/nonexistent"):
         es.Instrument("/dev/nonexistent")
