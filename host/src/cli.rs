@@ -216,7 +216,7 @@ pub struct DesignArgs {
     pub p2_max: Option<f64>,
     /// Rows of the table (2 to 400); the smallest stabilising spring is the
     /// maximum over the whole range whatever the rows.
-    #[arg(long, default_value_t = 25, value_parser = clap::value_parser!(u16).range(2..=400))]
+    #[arg(long, default_value_t = 25, value_parser = clap::value_parser!(u16).range(DESIGN_POINTS))]
     pub points: u16,
     /// The weight (N) whose balance the spring's rest length is put at (spring_rest_m); default the
     /// middle of the range (the geometric mean of its ends).
@@ -559,6 +559,9 @@ pub struct ConfigFileArgs {
     #[arg(value_name = "FILE.toml")]
     pub file: std::path::PathBuf,
 }
+
+/// How many rows `design` may have (`--points`).
+pub const DESIGN_POINTS: std::ops::RangeInclusive<i64> = 2..=400;
 
 /// The sleeve length l* (m) when none is given: only drawn shapes use it.
 pub const DEFAULT_L_STAR_M: f64 = 0.1;

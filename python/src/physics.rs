@@ -6,7 +6,8 @@ use crate::errors::to_py;
 use crate::table::{Cell, Row, columns, run};
 use clap::ValueEnum;
 use elastica_host::cli::{
-    DEFAULT_L_STAR_M, DesignArgs, ForwardArgs, InvertArgs, Mode, RangeArgs, ScaleArgs,
+    DEFAULT_L_STAR_M, DESIGN_POINTS, DesignArgs, ForwardArgs, InvertArgs, Mode, RangeArgs,
+    ScaleArgs,
 };
 use elastica_host::commands::{design as design_cmd, forward, invert, range, scale};
 use elastica_host::error::CliError;
@@ -176,6 +177,18 @@ pub fn table<'py>(
     }
 }
 
+/// The scale's arguments as the command line takes them, B and lbar given.
+fn scale_args(alpha_deg: f64, p1: f64, b: f64, lbar: f64, l_star: Option<f64>) -> ScaleArgs {
+    ScaleArgs {
+        alpha_deg,
+        p1,
+        b: Some(b),
+        lbar: Some(lbar),
+        l_star: l_star.unwrap_or(DEFAULT_L_STAR_M),
+        json: true,
+    }
+}
+
 /// `shape(alpha_deg, p1, b, lbar, p2, l_star, points)`: the deformed rod
 /// as `(x_m, y_m)` arrays of `points` points (4 to 100000), the left tip
 /// first, the sleeve's entry at the origin, as `elastica plot shape`
@@ -192,14 +205,7 @@ pub fn shape<'py>(
     l_star: Option<f64>,
     points: usize,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let sa = ScaleArgs {
-        alpha_deg,
-        p1,
-        b: Some(b),
-        lbar: Some(lbar),
-        l_star: l_star.unwrap_or(DEFAULT_L_STAR_M),
-        json: true,
-    };
+    let sa = scale_args(alpha_deg, p1, b, lbar, l_star);
     let pts = py
         .detach(|| elastica_host::plot::shape::points(&sa, p2, points))
         .map_err(|e| to_py(py, &e, None))?;
@@ -221,32 +227,30 @@ pub fn design(
     friction_n: f64,
     spring_n_per_m: Option<f64>,
     p2_max: Option<f64>,
-    points: u16,
+    points: i64,
     rest_at_n: Option<f64>,
     l_star: Option<f64>,
 ) -> PyResult<String> {
-    if !(2..=400).contains(&points) {
-        return Err(to_py(
-            py,
-            &CliError::invalid(format!(
-                "invalid value '{points}' for '--points <POINTS>': {points} is not in 2..=400"
-            )),
-            None,
-        ));
-    }
+    let rows = u16::try_from(points)
+        .ok()
+        .filter(|p| DESIGN_POINTS.contains(&i64::from(*p)))
+        .ok_or_else(|| {
+            to_py(
+                py,
+                &CliError::invalid(format!(
+                    "invalid value '{points}' for '--points <POINTS>': {points} is not in {}..={}",
+                    DESIGN_POINTS.start(),
+                    DESIGN_POINTS.end()
+                )),
+                None,
+            )
+        })?;
     let a = DesignArgs {
-        scale: ScaleArgs {
-            alpha_deg,
-            p1,
-            b: Some(b),
-            lbar: Some(lbar),
-            l_star: l_star.unwrap_or(DEFAULT_L_STAR_M),
-            json: true,
-        },
+        scale: scale_args(alpha_deg, p1, b, lbar, l_star),
         friction_n,
         spring_n_per_m,
         p2_max,
-        points,
+        points: rows,
         rest_at_n,
     };
     py.detach(|| design_cmd::design_json(&a))
