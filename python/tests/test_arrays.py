@@ -98,3 +98,19 @@ def test_the_steelyard_is_the_rigid_lever():
     # A rigid lever at alpha = 0: P1 a = P2 (lbar - a), so a = P2 lbar / (P1 + P2).
     r = es.steelyard(0, 5, 0.1, 0.5, np.array([1.0, 8.0]))
     assert np.allclose(r["steelyard_a_eq_m"], [1 * 0.5 / 6, 8 * 0.5 / 13], rtol=1e-15)
+
+
+def test_with_a_centring_spring_the_rest_weight_reads_back():
+    # At the weight the spring's rest length is chosen for, the spring
+    # pushes nothing: mode 2 with the spring reads that weight back from
+    # the frictionless a_eq, and the fused fit agrees.
+    d = es.design(30, 5, 0.1, 0.5, spring_n_per_m=400)
+    p, rest = d["spring_rest_at_p2_n"], d["spring_rest_m"]
+    a = es.forward(30, 5, 0.1, 0.5, p)["a_eq_m"]
+    m = es.invert("length", 30, 5, b=0.1, lbar=0.5, a_eq=a, spring_n_per_m=400,
+                  spring_rest_m=rest)
+    assert abs(m["p2_n"] - p) < 1e-9 * p and m["spring_n_per_m"] == 400
+    f = es.invert_fused(30, 5, 0.1, 0.5, a_eq=[a, a], spring_n_per_m=400, spring_rest_m=rest)
+    assert np.allclose(f["p2_n"], p, rtol=1e-9)
+    with pytest.raises(es.InvalidInput, match="spring-n-per-m is required"):
+        es.invert("length", 30, 5, b=0.1, lbar=0.5, a_eq=a, spring_rest_m=rest)

@@ -33,6 +33,11 @@ def test_readings_stream_zero_and_configuration(device):
         assert all(b > a for a, b in zip(t, t[1:])), t
         z = scale.zero()
         assert z["result"] == "ok" and "zero_g" in z
+        t = scale.tare()
+        assert t["result"] == "ok" and "tare_g" in t
+        # This virtual scale counts its length absolutely: nothing to home.
+        with pytest.raises(es.ElasticaError, match="home refused"):
+            scale.home()
         after = scale.reading()
         if after["stable"] and after["p2_g"] is not None:
             assert abs(after["p2_g"]) <= 3 * after["sigma_g"] + after["d_g"]
