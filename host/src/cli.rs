@@ -145,6 +145,7 @@ pub struct ScaleArgs {
 /// `elastica forward`.
 #[derive(Debug, Args)]
 pub struct ForwardArgs {
+    /// The scale's parameters.
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The weight P2 on the pan (N).
@@ -172,6 +173,7 @@ pub enum Mode {
 /// `elastica invert`.
 #[derive(Debug, Args)]
 pub struct InvertArgs {
+    /// The scale's parameters.
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// Measured left-tip angle psi0 (deg).
@@ -203,6 +205,7 @@ pub struct InvertArgs {
 /// `elastica design`.
 #[derive(Debug, Args)]
 pub struct DesignArgs {
+    /// The scale's parameters.
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The breakaway friction of the sleeve (N): the largest axial force it holds.
@@ -227,6 +230,7 @@ pub struct DesignArgs {
 /// `elastica range`.
 #[derive(Debug, Args)]
 pub struct RangeArgs {
+    /// The scale's parameters.
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// Report the largest weight whose sensitivity is still at least this (m/N).
@@ -349,6 +353,7 @@ fn baud_rate(s: &str) -> Result<u32, String> {
 /// `elastica serve`.
 #[derive(Debug, Args)]
 pub struct ServeArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// Where the HTTP API listens (loopback only).
@@ -374,6 +379,7 @@ pub struct ServeArgs {
 /// `elastica check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// The repeatability test weight, `MASS[:CLASS[:CERTIFICATE]]` (e.g. 200g:F1:CAL-0417).
@@ -405,6 +411,7 @@ pub struct CheckArgs {
 /// `elastica zero` and `tare`.
 #[derive(Debug, Args)]
 pub struct AtRestArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// Unit of the zero or tare shown: g, kg, mg, N or mN [default: the instrument's display_unit].
@@ -415,6 +422,7 @@ pub struct AtRestArgs {
 /// `elastica status`.
 #[derive(Debug, Args)]
 pub struct StatusArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// Unit of the weights shown: g, kg, mg (the weight over the instrument's local gravity), N or mN [default: the instrument's display_unit, g unless changed].
@@ -457,6 +465,7 @@ pub struct SicsArgs {
 /// `elastica monitor`.
 #[derive(Debug, Args)]
 pub struct MonitorArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// Stop after this many readings (default: until Ctrl-C).
@@ -532,6 +541,7 @@ pub enum ConfigCommand {
 /// `elastica config get`.
 #[derive(Debug, Args)]
 pub struct ConfigGetArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// Key name (see `elastica config --help`).
@@ -541,6 +551,7 @@ pub struct ConfigGetArgs {
 /// `elastica config set`.
 #[derive(Debug, Args)]
 pub struct ConfigSetArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// Key name (see `elastica config --help`).
@@ -553,6 +564,7 @@ pub struct ConfigSetArgs {
 /// `elastica config pull|push`.
 #[derive(Debug, Args)]
 pub struct ConfigFileArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// The TOML file.
@@ -614,6 +626,7 @@ pub struct PlotCurvesArgs {
 /// `elastica plot design`.
 #[derive(Debug, Args)]
 pub struct PlotDesignArgs {
+    /// The design's arguments.
     #[command(flatten)]
     pub design: DesignArgs,
     /// Output file: .svg (vector) or .png (raster, 2 px per point).
@@ -624,6 +637,7 @@ pub struct PlotDesignArgs {
 /// `elastica plot shape`.
 #[derive(Debug, Args)]
 pub struct PlotShapeArgs {
+    /// The scale's parameters.
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The weight P2 (N).
@@ -680,6 +694,7 @@ pub enum FitParam {
 /// `elastica calibrate`.
 #[derive(Debug, Args)]
 pub struct CalibrateArgs {
+    /// The instrument's port (or gateway).
     #[command(flatten)]
     pub port: PortArgs,
     /// Loads added to the pan, in the order they are placed: masses (100g, 0.5kg, 500mg, weighed at the instrument's local gravity) or forces (1N, 20mN); a bare number is in N.

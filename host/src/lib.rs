@@ -6,6 +6,9 @@
 //! the Python package (`python/`), which calls the same commands with the
 //! same validation, so that its errors are the command line's.
 
+// Every public item documented, as in the no_std crates.
+#![warn(missing_docs)]
+
 pub mod cli;
 pub mod commands;
 pub mod device;
