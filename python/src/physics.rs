@@ -203,7 +203,7 @@ pub fn shape<'py>(
     lbar: f64,
     p2: f64,
     l_star: Option<f64>,
-    points: usize,
+    points: i64,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let sa = scale_args(alpha_deg, p1, b, lbar, l_star);
     let pts = py

@@ -75,6 +75,8 @@ def test_inputs_that_are_not_numbers_or_options():
         es.forward(30, 5, 0.1, 0.5, 8, errors="ignore")
     with pytest.raises(es.InvalidInput, match="points"):
         es.shape(30, 5, 0.1, 0.5, 8, points=2)
+    with pytest.raises(es.InvalidInput, match=r"points \(-5\)"):
+        es.shape(30, 5, 0.1, 0.5, 8, points=-5)
     with pytest.raises(es.InvalidInput, match="points"):
         es.design(30, 5, 0.1, 0.5, points=1)
     with pytest.raises(es.InvalidInput, match="p2 must be a number"):

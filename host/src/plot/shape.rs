@@ -10,16 +10,19 @@ use std::fmt::Write;
 pub fn points(
     a: &crate::cli::ScaleArgs,
     p2: f64,
-    n: usize,
+    n: i64,
 ) -> Result<Vec<Point>, crate::error::CliError> {
     let s = crate::commands::scale(a, "the shape")?;
     let e = equilibrium(&s, p2).map_err(|e| crate::commands::with_limit(&s, p2, e))?;
-    if !(4..=100_000).contains(&n) {
-        return Err(crate::error::CliError::invalid(format!(
-            "the number of points ({n}) must be 4 to 100000"
-        )));
-    }
-    let mut pts = vec![Point::default(); n];
+    let count = usize::try_from(n)
+        .ok()
+        .filter(|k| (4..=100_000).contains(k))
+        .ok_or_else(|| {
+            crate::error::CliError::invalid(format!(
+                "the number of points ({n}) must be 4 to 100000"
+            ))
+        })?;
+    let mut pts = vec![Point::default(); count];
     rod_shape(&s, &e, &mut pts)?;
     Ok(pts)
 }
