@@ -170,7 +170,7 @@ keys! {
     /// Baud rate of the board's serial line (8N1), in force from the next
     /// start.
     BAUD = 13: ConfigKey::real("baud", "baud", 115200.0, (2400.0, 115200.0),
-        "baud rate of the board's serial line, 8N1, from the next start (2400 to 115200)")
+        "baud rate of the board's UART, 8N1, from the next start (2400 to 115200; a USB port ignores it)")
         .only(&BAUD_RATES).keeps();
     /// Resolution of the left-tip angle encoder (bits, 8 to 16).
     PSI0_BITS = 14: ConfigKey::real("psi0_bits", "bits", 14.0, (8.0, 16.0),
