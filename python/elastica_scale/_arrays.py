@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Dict, Mapping, Optional
+from typing import Any, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -51,7 +51,7 @@ def call(command: str, inputs: Mapping[str, Any], errors: str = "raise",
     return shaped(cols, shape)
 
 
-def shaped(cols: Any, shape: tuple) -> Result:
+def shaped(cols: Any, shape: Tuple[int, ...]) -> Result:
     """The extension's columns as arrays of ``shape`` (masked where an
     element has no value), or as Python scalars (None: no value) for a
     scalar call."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import warnings
-from typing import Any, Dict, Iterator, Optional
+from typing import Any, Dict, Generator, Optional, cast
 
 from . import _elastica
 
@@ -80,7 +80,7 @@ class Instrument:
             it.close()
 
     def stream(self, rate_hz: int = 10, count: Optional[int] = None
-               ) -> Iterator[Dict[str, Any]]:
+               ) -> Generator[Dict[str, Any], None, None]:
         """Readings at ``rate_hz`` (1 to 1000), as :meth:`reading` gives
         them, ``count`` of them or until the loop ends; the stream stops
         when the iterator is closed or exhausted."""
@@ -88,7 +88,7 @@ class Instrument:
         try:
             n = 0
             while count is None or n < count:
-                yield json.loads(self._link.stream_next())
+                yield _object(self._link.stream_next())
                 n += 1
         finally:
             if not self.closed:
@@ -99,21 +99,21 @@ class Instrument:
     def zero(self) -> Dict[str, Any]:
         """Zeroes at the present (empty-pan) weight, once the rod is at
         rest (``elastica zero``); the zero taken, in the unit."""
-        return json.loads(self._link.at_rest("zero"))
+        return _object(self._link.at_rest("zero"))
 
     def tare(self) -> Dict[str, Any]:
         """Tares the present load (``elastica tare``); the tare taken."""
-        return json.loads(self._link.at_rest("tare"))
+        return _object(self._link.at_rest("tare"))
 
     def home(self) -> Dict[str, Any]:
         """Homes the sliding length at the configured end stop
         (``elastica home``)."""
-        return json.loads(self._link.at_rest("home"))
+        return _object(self._link.at_rest("home"))
 
     def status(self) -> Dict[str, Any]:
         """``elastica status --json``: flags, uptime, firmware, build, zero
         and tare, link statistics."""
-        return json.loads(self._link.status())
+        return _object(self._link.status())
 
     # -- configuration ----------------------------------------------------
 
@@ -136,6 +136,11 @@ class Instrument:
     def config(self) -> Dict[str, float]:
         """Every configuration key and its value (as ``config pull``)."""
         return dict(self._link.config_all())
+
+
+def _object(text: str) -> Dict[str, Any]:
+    """A JSON object the host wrote."""
+    return cast(Dict[str, Any], json.loads(text))
 
 
 def _text(value: Any) -> str:

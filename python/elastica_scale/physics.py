@@ -22,7 +22,7 @@ array.
 from __future__ import annotations
 
 import json
-from typing import Any, Optional
+from typing import Any, Dict, Optional, Tuple, cast
 
 import numpy as np
 
@@ -248,7 +248,7 @@ def _opt(name: str, v: Any) -> Optional[float]:
 def design(alpha_deg: float, p1: float, b: float, lbar: float, *,
            friction_n: float = 2.0, spring_n_per_m: Optional[float] = None,
            p2_max: Optional[float] = None, points: int = 25,
-           rest_at_n: Optional[float] = None) -> dict:
+           rest_at_n: Optional[float] = None) -> Dict[str, Any]:
     """``elastica design --json``: the centring spring's headline figures
     over the whole range (``spring_min_over_range_n_per_m`` and where,
     ``spring_rest_m``) and ``points`` rows (2 to 400) of
@@ -258,11 +258,12 @@ def design(alpha_deg: float, p1: float, b: float, lbar: float, *,
                             _opt("spring_n_per_m", spring_n_per_m),
                             _opt("p2_max", p2_max), int(points),
                             _opt("rest_at_n", rest_at_n), None)
-    return json.loads(text)
+    return cast(Dict[str, Any], json.loads(text))
 
 
 def shape(alpha_deg: float, p1: float, b: float, lbar: float, p2: float, *,
-          points: int = 201, l_star: Optional[float] = None):
+          points: int = 201, l_star: Optional[float] = None
+          ) -> Tuple[np.ndarray, np.ndarray]:
     """The deformed rod under ``p2`` (N) as two arrays ``(x_m, y_m)`` of
     ``points`` points (4 to 100000): the left tip first, the sleeve's
     entry at the origin, y up (as ``elastica plot shape`` draws it)."""

@@ -205,7 +205,7 @@ calibrated exactly (`sim_source::config_for`), with B known to
 `b_rel_sigma` = 5e-4 (the temperature-drift scenario's B falls 7.5e-4 over
 its minute). {polled}
 
-## After: the pipeline of firmware 0.5
+## After: the pipeline of firmware {firmware}
 
 {table}
 The time to stable is from the load's arrival (or the knock) to the first
@@ -385,6 +385,10 @@ What moved, from before to after:
             .collect::<Vec<_>>()
             .join(" "),
         table = board.markdown(),
+        firmware = {
+            let [major, minor, _] = elastica_firmware::app::FIRMWARE;
+            format!("{major}.{minor}")
+        },
         statuses = board.statuses_markdown(),
         before = BEFORE,
         chain_seeds = chain_seeds,
