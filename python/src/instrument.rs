@@ -3,8 +3,7 @@
 //! the commands' own functions for zero, tare, home, status and the
 //! configuration.
 
-use crate::errors::to_py;
-use clap::ValueEnum;
+use crate::errors::{choice, to_py};
 use elastica_host::commands::{at_rest, config, monitor, status};
 use elastica_host::error::{CliError, EXIT_DEVICE};
 use elastica_host::link::{DEFAULT_BAUD, Link, TIMEOUT};
@@ -56,16 +55,7 @@ impl Instrument {
 }
 
 fn unit_of(unit: Option<&str>) -> Result<Option<UnitArg>, CliError> {
-    unit.map(|u| {
-        UnitArg::from_str(u, true).map_err(|_| {
-            let names: Vec<String> = UnitArg::value_variants()
-                .iter()
-                .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
-                .collect();
-            CliError::invalid(format!("unknown unit {u:?}: one of {}", names.join(", ")))
-        })
-    })
-    .transpose()
+    unit.map(|u| choice::<UnitArg>("unit", u)).transpose()
 }
 
 #[pymethods]

@@ -2,9 +2,8 @@
 //! own command (`forward`, `invert`, `range`, the design's rows), built
 //! from the element's inputs as the command line builds it from flags.
 
-use crate::errors::to_py;
+use crate::errors::{choice, to_py};
 use crate::table::{Cell, Row, columns, run};
-use clap::ValueEnum;
 use elastica_host::cli::{
     DEFAULT_L_STAR_M, DESIGN_POINTS, DesignArgs, ForwardArgs, InvertArgs, Mode, RangeArgs,
     ScaleArgs,
@@ -61,19 +60,6 @@ fn json_row(v: &serde_json::Value) -> Row {
         .unwrap_or_default()
 }
 
-fn mode_of(name: &str) -> Result<Mode, CliError> {
-    Mode::from_str(name, true).map_err(|_| {
-        let names: Vec<String> = Mode::value_variants()
-            .iter()
-            .filter_map(|m| m.to_possible_value().map(|v| v.get_name().to_string()))
-            .collect();
-        CliError::invalid(format!(
-            "unknown mode {name:?}: one of {}",
-            names.join(", ")
-        ))
-    })
-}
-
 /// `table(command, n, inputs, options, raise_errors)`: runs `command`
 /// (`forward`, `invert`, `range`, `steelyard`, `design_point`) on `n` elements and
 /// returns its columns (`table::columns`). With `raise_errors`, the first
@@ -111,7 +97,7 @@ pub fn table<'py>(
             forward::run(&a).map(|r| report_row(&r))
         }),
         "invert" => {
-            let mode = mode_of(options.get("mode").map_or("fused", String::as_str))
+            let mode = choice::<Mode>("mode", options.get("mode").map_or("fused", String::as_str))
                 .map_err(|e| to_py(py, &e, None))?;
             run(py, n, raise_errors, |i| {
                 let a = InvertArgs {
@@ -139,17 +125,8 @@ pub fn table<'py>(
             let s = scale(&inp.scale(i)?, "the steelyard")?;
             let p2 = inp.need("p2", i)?;
             let mut r = Report::default();
-            r.num("p2_n", p2, "N")
-                .num(
-                    "steelyard_a_eq_m",
-                    elastica_core::steelyard_a_eq(&s, p2)?,
-                    "m",
-                )
-                .num(
-                    "steelyard_sensitivity_m_per_n",
-                    elastica_core::steelyard_sensitivity(&s, p2)?,
-                    "m/N",
-                );
+            r.num("p2_n", p2, "N");
+            forward::steelyard(&mut r, &s, p2)?;
             Ok(report_row(&r))
         }),
         "design_point" => run(py, n, raise_errors, |i| {

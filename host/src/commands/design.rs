@@ -103,49 +103,58 @@ pub fn point_json(p: &DesignPoint) -> serde_json::Value {
     })
 }
 
-/// The design as `design --json` writes it: the spring's headline
-/// figures and every row.
-pub fn design_json(a: &DesignArgs) -> Result<serde_json::Value, CliError> {
+/// A design: its rows, the spring the whole range needs, and the
+/// spring's rest length `(m, at the weight N)`.
+struct Design {
+    pts: Vec<DesignPoint>,
+    worst: elastica_core::design::SpringOverRange,
+    rest: (f64, f64),
+}
+
+fn design(a: &DesignArgs) -> Result<Design, CliError> {
     let pts = points(a)?;
     let s = super::scale(&a.scale, "design")?;
+    // The spring a stable build needs everywhere: stiffer than the largest
+    // dF/da over the whole range (not only the table's rows).
     let worst = spring_over_range(&s, a.p2_max)?;
     let rest_at = rest_weight(a, &pts);
     let rest = spring_rest(&s, rest_at)?;
-    Ok(summary_json(a, &pts, &worst, (rest, rest_at)))
+    Ok(Design {
+        pts,
+        worst,
+        rest: (rest, rest_at),
+    })
 }
 
-fn summary_json(
-    a: &DesignArgs,
-    pts: &[DesignPoint],
-    worst: &elastica_core::design::SpringOverRange,
-    (rest, rest_at): (f64, f64),
-) -> serde_json::Value {
+/// The design as `design --json` writes it: the spring's headline
+/// figures and every row.
+pub fn design_json(a: &DesignArgs) -> Result<serde_json::Value, CliError> {
+    Ok(summary_json(a, &design(a)?))
+}
+
+fn summary_json(a: &DesignArgs, d: &Design) -> serde_json::Value {
     serde_json::json!({
         "friction_n": json_number(a.friction_n),
         "spring_n_per_m": a.spring_n_per_m.map(json_number),
-        "spring_min_over_range_n_per_m": json_number(worst.spring_min_n_per_m),
-        "spring_min_at_p2_n": json_number(worst.at_p2_n),
-        "spring_rest_m": json_number(rest),
-        "spring_rest_at_p2_n": json_number(rest_at),
-        "points": pts.iter().map(point_json).collect::<Vec<_>>(),
+        "spring_min_over_range_n_per_m": json_number(d.worst.spring_min_n_per_m),
+        "spring_min_at_p2_n": json_number(d.worst.at_p2_n),
+        "spring_rest_m": json_number(d.rest.0),
+        "spring_rest_at_p2_n": json_number(d.rest.1),
+        "points": d.pts.iter().map(point_json).collect::<Vec<_>>(),
     })
 }
 
 /// `elastica design`.
 pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
-    let pts = points(a)?;
-    // The spring a stable build needs everywhere: stiffer than the largest
-    // dF/da over the whole range (not only the table's rows).
-    let worst = spring_over_range(&super::scale(&a.scale, "design")?, a.p2_max)?;
+    let d = design(a)?;
+    let (pts, worst, (rest, rest_at)) = (&d.pts, &d.worst, d.rest);
     let unstable: Vec<f64> = pts
         .iter()
         .filter(|p| a.spring_n_per_m.is_some() && p.spring_sensitivity_m_per_n.is_none())
         .map(|p| p.p2_n)
         .collect();
-    let rest_at = rest_weight(a, &pts);
-    let rest = spring_rest(&super::scale(&a.scale, "design")?, rest_at)?;
     if a.scale.json {
-        println!("{}", summary_json(a, &pts, &worst, (rest, rest_at)));
+        println!("{}", summary_json(a, &d));
         return Ok(Report::default());
     }
     println!(
@@ -157,7 +166,7 @@ pub fn run(a: &DesignArgs) -> Result<Report, CliError> {
         "S (mm/N)",
         "S spring (mm/N)"
     );
-    for p in &pts {
+    for p in pts {
         let spring = match (a.spring_n_per_m, p.spring_sensitivity_m_per_n) {
             (None, _) => "-".to_string(),
             (Some(_), None) => "unstable".to_string(),

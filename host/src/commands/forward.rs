@@ -4,8 +4,20 @@ use crate::cli::ForwardArgs;
 use crate::error::CliError;
 use crate::output::Report;
 use elastica_core::{
-    derivatives, equilibrium, sliding_stiffness, steelyard_a_eq, steelyard_sensitivity,
+    Scale, derivatives, equilibrium, sliding_stiffness, steelyard_a_eq, steelyard_sensitivity,
 };
+
+/// The steelyard of the scale `s` under `p2_n` (N), the lever the
+/// elastica is compared with: its sensitivity and its sliding length.
+pub fn steelyard(r: &mut Report, s: &Scale, p2_n: f64) -> Result<(), CliError> {
+    r.num(
+        "steelyard_sensitivity_m_per_n",
+        steelyard_sensitivity(s, p2_n)?,
+        "m/N",
+    )
+    .num("steelyard_a_eq_m", steelyard_a_eq(s, p2_n)?, "m");
+    Ok(())
+}
 
 /// Runs the forward model.
 pub fn run(a: &ForwardArgs) -> Result<Report, CliError> {
@@ -21,18 +33,13 @@ pub fn run(a: &ForwardArgs) -> Result<Report, CliError> {
         .num("a_eq_m", e.a_eq_m, "m")
         .num("m1_nm", e.m1_nm, "N m")
         .num("m2_nm", e.m2_nm, "N m")
-        .num("sensitivity_m_per_n", d.da_dp2, "m/N")
-        .num(
-            "steelyard_sensitivity_m_per_n",
-            steelyard_sensitivity(&s, a.p2)?,
-            "m/N",
-        )
-        .num("steelyard_a_eq_m", steelyard_a_eq(&s, a.p2)?, "m")
-        // dF/da > 0: the frictionless equilibrium is unstable in sliding.
-        .num(
-            "sliding_stiffness_n_per_m",
-            sliding_stiffness(&s, &e)?,
-            "N/m",
-        );
+        .num("sensitivity_m_per_n", d.da_dp2, "m/N");
+    steelyard(&mut r, &s, a.p2)?;
+    // dF/da > 0: the frictionless equilibrium is unstable in sliding.
+    r.num(
+        "sliding_stiffness_n_per_m",
+        sliding_stiffness(&s, &e)?,
+        "N/m",
+    );
     Ok(r)
 }
