@@ -81,7 +81,7 @@ pub enum Command {
     Demo(DemoArgs),
     /// The gateway: holds the serial port and shares the instrument (HTTP API, live stream, MT-SICS over TCP).
     #[command(
-        after_help = "One process holds the port; every elastica command given that port then goes through the\ngateway (zero and tare while monitor logs), lab scripts use the JSON API and its live stream,\nand lab software speaks MT-SICS over TCP as to a balance with an Ethernet interface. Loopback\nonly, unless --listen adds an address whose every request needs the token printed at start\n(Authorization: Bearer TOKEN; --public-read opens its GETs). Port 0 picks a free one.\n  GET /api/config/KEY, PUT /api/config/KEY {\"value\": 0.02}\n  GET /api/reading, GET /api/status, GET /api/stream (Server-Sent Events, one JSON per reading),\n  POST /api/zero, /api/tare, /api/clear-tare, /api/home\nExamples:\n  elastica serve --port /dev/ttyUSB0 &\n  elastica monitor --port /dev/ttyUSB0 --csv day.csv &    # through the gateway\n  elastica zero --port /dev/ttyUSB0                       # while monitor logs\n  curl http://127.0.0.1:8421/api/reading\n  printf 'S\\r\\n' | nc 127.0.0.1 8422"
+        after_help = "One process holds the port; every elastica command given that port then goes through the\ngateway (zero and tare while monitor logs), lab scripts use the JSON API and its live stream,\nand lab software speaks MT-SICS over TCP as to a balance with an Ethernet interface. Loopback\nonly, unless --listen adds an address whose every request needs a token (Authorization: Bearer\nTOKEN) of a role: read (GETs), operate (zero, tare, home), configure (configuration, calibration,\nReset); --public-read opens its GETs. A change carries Content-Type: application/json, and no\nother web page may make one. A reading is served only while fresh (two stream periods or 250 ms):\nelse 503 instrument_lost, MT-SICS S I. Port 0 picks a free one.\n  GET /api/config/KEY, PUT /api/config/KEY {\"value\": 0.02}\n  GET /api/reading, GET /api/status, GET /api/stream (Server-Sent Events, one JSON per reading),\n  POST /api/zero, /api/tare, /api/clear-tare, /api/home\nExamples:\n  elastica serve --port /dev/ttyUSB0 &\n  elastica monitor --port /dev/ttyUSB0 --csv day.csv &    # through the gateway\n  elastica zero --port /dev/ttyUSB0                       # while monitor logs\n  curl http://127.0.0.1:8421/api/reading\n  printf 'S\\r\\n' | nc 127.0.0.1 8422"
     )]
     Serve(ServeArgs),
     /// A routine test a lab files: repeatability, accuracy, minimum weight (USP <41>), with a report.
@@ -365,15 +365,22 @@ pub struct ServeArgs {
     /// Readings per second the gateway streams from the instrument (every client gets these).
     #[arg(long, value_name = "HZ", default_value_t = 20, value_parser = clap::value_parser!(u16).range(1..=1000))]
     pub rate: u16,
-    /// Also serve HTTP here (e.g. 0.0.0.0:8423 for the lab's network): every request needs the token.
+    /// Also serve HTTP here (e.g. 0.0.0.0:8423 for the lab's network): every request needs a token.
     #[arg(long, value_name = "ADDR:PORT")]
     pub listen: Option<std::net::SocketAddr>,
-    /// The --listen token from this file's first line (else a random one, printed at start).
+    /// The --listen tokens, one a line: `read TOKEN`, `operate TOKEN`, `configure TOKEN`, or a bare TOKEN (configure); at least 16 characters, 8 of them different (else one random token a role, printed at start).
     #[arg(long, value_name = "FILE")]
     pub token_file: Option<std::path::PathBuf>,
-    /// On the --listen address, let anyone read (GET) without the token; changes still need it.
+    /// On the --listen address, let anyone read (GET) without a token; changes still need one.
     #[arg(long)]
     pub public_read: bool,
+    /// A name by which other machines reach the --listen address (its Host header); IP addresses always do.
+    #[arg(long, value_name = "NAME")]
+    pub server_name: Vec<String>,
+    /// Test tap: the gateway's clock (by which a reading is fresh) stands still until a line
+    /// `to T` (seconds) on stdin, acknowledged `clock T`.
+    #[arg(long, hide = true)]
+    pub clock_stdin: bool,
 }
 
 /// `elastica check`.

@@ -107,6 +107,12 @@ impl Link {
                 &url,
             ))));
         }
+        Link::open_direct(path, baud)
+    }
+
+    /// Opens the serial port at `path` at `baud` itself, never through a
+    /// gateway: what the gateway does (also when it reopens the port).
+    pub fn open_direct(path: &str, baud: u32) -> Result<Self, CliError> {
         let port = open_port(path, baud)?;
         let mut link = Link::over(Box::new(port));
         link.drain();

@@ -4,68 +4,19 @@
 //! through it too; the JSON API and its live stream reach 20 clients at
 //! once with no reading dropped; MT-SICS over TCP answers as the serial
 //! line does.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::result_large_err
+)]
 
 mod common;
+use common::gateway::{post_json, put_json, serve, serve_with, status};
 use common::{Clocked, bin, run, text, wait_at_most};
 use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, Stdio};
+use std::process::Stdio;
 use std::time::Duration;
-
-/// A gateway on `port`, and the addresses it printed.
-struct Gateway {
-    child: Child,
-    http: String,
-    sics: String,
-}
-
-impl Drop for Gateway {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-fn serve(port: &str) -> Gateway {
-    serve_with(port, &[]).0
-}
-
-/// A gateway with more arguments, and the lines it printed after its two
-/// addresses (the `--listen` address and its token).
-fn serve_with(port: &str, more: &[&str]) -> (Gateway, Vec<String>) {
-    let mut child = bin()
-        .args([
-            "serve",
-            "--port",
-            port,
-            "--http",
-            "127.0.0.1:0",
-            "--sics",
-            "127.0.0.1:0",
-        ])
-        .args(more)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut out = BufReader::new(child.stdout.take().unwrap());
-    let mut line = |prefix: &str| {
-        let mut l = String::new();
-        out.read_line(&mut l).unwrap();
-        l.trim()
-            .strip_prefix(prefix)
-            .unwrap_or_else(|| panic!("{l:?}"))
-            .to_string()
-    };
-    let http = line("http: ");
-    let sics = line("sics: ");
-    let extra = if more.contains(&"--listen") {
-        vec![line("listen: "), line("token: ")]
-    } else {
-        vec![]
-    };
-    (Gateway { child, http, sics }, extra)
-}
 
 fn json(url: &str) -> serde_json::Value {
     ureq::get(url).call().unwrap().into_json().unwrap()
@@ -122,13 +73,12 @@ fn one_holder_of_the_port_many_clients() {
     );
     run_clock(&mut dev, 3.5);
     // The JSON API's actions: tare takes the 20 g on the pan since 2 s.
-    let t: serde_json::Value = ureq::post(&format!("{}/api/tare", g.http))
-        .call()
+    let t: serde_json::Value = post_json(&format!("{}/api/tare", g.http))
         .unwrap()
         .into_json()
         .unwrap();
     assert_eq!(t["result"], "ok");
-    let bad = ureq::post(&format!("{}/api/explode", g.http)).call();
+    let bad = post_json(&format!("{}/api/explode", g.http));
     assert!(matches!(bad, Err(ureq::Error::Status(404, _))));
     // status through the gateway (its reading a moment later, while the
     // clock runs on for it).
@@ -265,7 +215,7 @@ fn twenty_clients_of_the_stream_each_get_every_reading() {
 fn hostile_requests_are_refused_and_the_stream_goes_on() {
     let mut dev = Clocked::start(&["--scenario", "step-load"]);
     let (g, extra) = serve_with(&dev.port, &["--listen", "127.0.0.1:0"]);
-    let (remote, token) = (&extra[0], &extra[1]);
+    let (remote, token, operate, read) = (&extra[0], &extra[1], &extra[2], &extra[3]);
     dev.wait_request(elastica_proto::kind::STREAM_START);
     let stream = ureq::get(&format!("{}/api/stream", g.http)).call().unwrap();
     let reader = std::thread::spawn(move || {
@@ -278,44 +228,35 @@ fn hostile_requests_are_refused_and_the_stream_goes_on() {
     });
     // A client that asks for the stream and never reads it.
     let mut slow = std::net::TcpStream::connect(g.http.trim_start_matches("http://")).unwrap();
-    slow.write_all(b"GET /api/stream HTTP/1.1\r\nHost: x\r\n\r\n")
+    slow.write_all(b"GET /api/stream HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
         .unwrap();
     run_clock(&mut dev, 0.5);
-    let status = |r: Result<ureq::Response, ureq::Error>| match r {
-        Ok(r) => r.status(),
-        Err(ureq::Error::Status(c, _)) => c,
-        Err(e) => panic!("{e}"),
-    };
     let frame = format!("{}/api/frame", g.http);
+    let secret = g.secret();
+    let relay = || {
+        ureq::post(&frame)
+            .set("content-type", "application/octet-stream")
+            .set("x-elastica-secret", &secret)
+    };
     // A huge body, garbage, a frame of nothing.
     // (the gateway answers 413 and closes: the client may see the
     // connection close while it still sends)
-    match ureq::post(&frame).send_bytes(&vec![1u8; 1 << 20]) {
+    match relay().send_bytes(&vec![1u8; 1 << 20]) {
         Err(ureq::Error::Status(413, _)) | Err(ureq::Error::Transport(_)) => {}
         r => panic!("a 1 MiB body taken: {:?}", r.map(|r| r.status())),
     }
-    assert_eq!(
-        status(ureq::post(&frame).send_bytes(b"\x00garbage\x00")),
-        400
-    );
-    assert_eq!(status(ureq::post(&frame).send_bytes(b"")), 400);
+    assert_eq!(status(relay().send_bytes(b"\x00garbage\x00")), 400);
+    assert_eq!(status(relay().send_bytes(b"")), 400);
     // Bad JSON, an unknown key, a value out of its domain.
     let cfg = |k: &str| format!("{}/api/config/{k}", g.http);
+    assert_eq!(status(put_json(&cfg("scale_interval_n"), "{not json")), 400);
+    assert_eq!(status(put_json(&cfg("no_such_key"), "{\"value\":1}")), 404);
     assert_eq!(
-        status(ureq::put(&cfg("scale_interval_n")).send_string("{not json")),
-        400
-    );
-    assert_eq!(
-        status(ureq::put(&cfg("no_such_key")).send_string("{\"value\":1}")),
-        404
-    );
-    assert_eq!(
-        status(ureq::put(&cfg("scale_interval_n")).send_string("{\"value\":-1}")),
+        status(put_json(&cfg("scale_interval_n"), "{\"value\":-1}")),
         400
     );
     // A good one is set and read back.
-    let v: serde_json::Value = ureq::put(&cfg("scale_interval_n"))
-        .send_string("{\"value\":0.02}")
+    let v: serde_json::Value = put_json(&cfg("scale_interval_n"), "{\"value\":0.02}")
         .unwrap()
         .into_json()
         .unwrap();
@@ -345,10 +286,23 @@ fn hostile_requests_are_refused_and_the_stream_goes_on() {
         401
     );
     let zero = format!("{remote}/api/zero");
-    assert_eq!(
-        status(ureq::post(&zero).set("authorization", "Bearer nope").call()),
-        401
-    );
+    let with = |url: &str, t: &str| {
+        ureq::post(url)
+            .set("content-type", "application/json")
+            .set("authorization", &format!("Bearer {t}"))
+    };
+    assert_eq!(status(with(&zero, "nope").send_string("{}")), 401);
+    // Each role what it may: read no zero, operate no configuration.
+    assert_eq!(status(with(&zero, read).send_string("{}")), 403);
+    let put = format!("{remote}/api/config/scale_interval_n");
+    let put_with = |t: &str| {
+        ureq::put(&put)
+            .set("content-type", "application/json")
+            .set("authorization", &format!("Bearer {t}"))
+            .send_string("{\"value\":0.02}")
+    };
+    assert_eq!(status(put_with(operate)), 403);
+    assert_eq!(status(put_with(token)), 200);
     assert_eq!(
         status(
             ureq::get(&format!("{remote}/api/reading"))

@@ -34,8 +34,14 @@ pub struct ErrorCode {
 /// that is there), or the instrument is not configured to home.
 pub const NOT_AT_STOP: u8 = 6;
 
+/// Sent by a gateway sharing the instrument, never by the device: another
+/// client of the gateway has a configuration change open (ConfigBegin
+/// to ConfigCommit is one client's), so this change or setting was not
+/// applied.
+pub const OTHER_CLIENT: u8 = 7;
+
 /// Every code.
-pub const CODES: [ErrorCode; 6] = [
+pub const CODES: [ErrorCode; 7] = [
     ErrorCode {
         code: UNKNOWN_KIND,
         name: "unknown_kind",
@@ -54,7 +60,7 @@ pub const CODES: [ErrorCode; 6] = [
     ErrorCode {
         code: BUSY,
         name: "busy",
-        meaning: "not now: zero and tare need a stable reading",
+        meaning: "not now: zero and tare need a stable reading, and a commit needs the change it opened (none is open now)",
     },
     ErrorCode {
         code: STORAGE,
@@ -65,6 +71,11 @@ pub const CODES: [ErrorCode; 6] = [
         code: NOT_AT_STOP,
         name: "not_at_stop",
         meaning: "home: the rod is not against the home stop, or the instrument is not configured to home (homing 0)",
+    },
+    ErrorCode {
+        code: OTHER_CLIENT,
+        name: "other_client",
+        meaning: "another client of the gateway is changing the configuration: nothing was applied; try again once it is done",
     },
 ];
 

@@ -2,17 +2,21 @@
 //! frame for `elastica` commands (`/api/frame`, `/api/frames`), and a JSON
 //! API with a live stream for lab scripts and pages (`/api/reading`,
 //! `/api/status`, `/api/stream`, `POST /api/zero|tare|clear-tare|home`).
-//! Requests are at most 4 KiB; a malformed one is refused without
-//! disturbing anyone else.
+//! Requests are at most 4 KiB, read whole before anything is done; a
+//! malformed one is refused without disturbing anyone else. Who may do
+//! what is [`access`](super::access)'s, checked before any route; a
+//! reading is served only while it is fresh (else 503 `instrument_lost`,
+//! and the streams say `event: lost`).
 
-use super::instrument::Instrument;
-use super::wire::to_hex;
+use super::access::{self, Access, Role};
+use super::instrument::{Client, Event, Instrument};
+use super::wire::{CLIENT_HEADER, SECRET_HEADER, to_hex};
 use crate::status_words::status_words;
 use axum::Router;
 use axum::body::Bytes;
-use axum::extract::{DefaultBodyLimit, Path, State};
-use axum::http::StatusCode;
-use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::extract::{DefaultBodyLimit, Extension, Path, State};
+use axum::http::{Method, StatusCode};
+use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
 use axum::response::{IntoResponse, Json, Response};
 use axum::routing::{get, post};
 use elastica_proto::{Decoder, Frame, MAX_ENCODED, Message, encode, kind, status};
@@ -22,43 +26,58 @@ use std::sync::Arc;
 use tokio_stream::StreamExt;
 use tokio_stream::wrappers::BroadcastStream;
 
-/// Who may use a listener beyond the loopback: the bearer of the token,
-/// and anyone for reading when `public_read`.
-#[derive(Debug, Clone)]
-pub struct Auth {
-    /// The token (`Authorization: Bearer <token>`).
-    pub token: String,
-    /// Whether GET requests need no token.
-    pub public_read: bool,
-}
-
-/// The routes; with `auth`, every request needs the token (but reads
-/// when they are public).
-pub fn router(inst: Arc<Instrument>, auth: Option<Auth>, sics: std::net::SocketAddr) -> Router {
-    let r = routes(inst, sics);
-    match auth {
-        None => r,
-        Some(a) => r.layer(axum::middleware::from_fn(move |req: axum::extract::Request, next: axum::middleware::Next| {
-            let a = a.clone();
+/// The routes of a listener with `access`'s rules.
+pub fn router(inst: Arc<Instrument>, access: Access, sics: std::net::SocketAddr) -> Router {
+    let access = Arc::new(access);
+    routes(inst, sics).layer(axum::middleware::from_fn(
+        move |mut req: axum::extract::Request, next: axum::middleware::Next| {
+            let access = access.clone();
             async move {
-                let read = req.method() == axum::http::Method::GET;
-                let bearer = req
-                    .headers()
-                    .get("authorization")
-                    .and_then(|v| v.to_str().ok())
-                    .and_then(|v| v.strip_prefix("Bearer "));
-                if (read && a.public_read) || bearer == Some(a.token.as_str()) {
-                    next.run(req).await
-                } else {
-                    refused(
-                        StatusCode::UNAUTHORIZED,
-                        "unauthorized",
-                        "this address needs the gateway's token (Authorization: Bearer <token>, printed at its start)",
-                    )
+                let h = req.headers();
+                let header = |name: &str| h.get(name).and_then(|v| v.to_str().ok());
+                let checked = access.check(&access::Request {
+                    read_only: matches!(*req.method(), Method::GET | Method::HEAD),
+                    path: req.uri().path(),
+                    host: header("host"),
+                    origin: header("origin"),
+                    content_type: header("content-type"),
+                    client: header(CLIENT_HEADER),
+                    secret: header(SECRET_HEADER),
+                    bearer: header("authorization").and_then(|v| v.strip_prefix("Bearer ")),
+                });
+                let client = header(CLIENT_HEADER).and_then(|c| u64::from_str_radix(c, 16).ok());
+                match checked {
+                    Ok(role) => {
+                        req.extensions_mut().insert(Granted { role, client });
+                        next.run(req).await
+                    }
+                    Err(r) => refusal(&r),
                 }
             }
-        })),
-    }
+        },
+    ))
+}
+
+/// What the access checks granted a request: its role, and its client's
+/// id if it gave one.
+#[derive(Debug, Clone, Copy)]
+struct Granted {
+    role: Role,
+    client: Client,
+}
+
+/// An access refusal as a response.
+fn refusal(r: &access::Refused) -> Response {
+    refused(
+        StatusCode::from_u16(r.status).unwrap_or(StatusCode::FORBIDDEN),
+        r.kind,
+        &r.message,
+    )
+}
+
+/// The refusal of a request whose role is less than `needed`.
+fn needs(g: &Granted, needed: Role) -> Result<(), Response> {
+    access::needs(g.role, needed).map_err(|r| refusal(&r))
 }
 
 fn routes(inst: Arc<Instrument>, sics: std::net::SocketAddr) -> Router {
@@ -90,11 +109,18 @@ fn refused(code: StatusCode, kind: &str, message: &str) -> Response {
 /// One binary request frame in, its reply frame out. The stream is the
 /// gateway's: StreamStart and StreamStop are answered here (the readings
 /// come on `/api/frames`), everything else is the instrument's answer.
-async fn frame(State(inst): State<Arc<Instrument>>, body: Bytes) -> Response {
+async fn frame(
+    State(inst): State<Arc<Instrument>>,
+    Extension(g): Extension<Granted>,
+    body: Bytes,
+) -> Response {
     let mut d = Decoder::new();
     let Some(Ok(f)) = body.iter().find_map(|&b| d.push(b)) else {
         return refused(StatusCode::BAD_REQUEST, "malformed", "not one whole frame");
     };
+    if let Err(r) = needs(&g, Role::of(&f.msg)) {
+        return r;
+    }
     let reply = match f.msg {
         Message::StreamStart { .. } => Ok(Message::Ack {
             of: kind::STREAM_START,
@@ -102,7 +128,7 @@ async fn frame(State(inst): State<Arc<Instrument>>, body: Bytes) -> Response {
         Message::StreamStop => Ok(Message::Ack {
             of: kind::STREAM_STOP,
         }),
-        m => tokio::task::spawn_blocking(move || inst.request(m))
+        m => tokio::task::spawn_blocking(move || inst.request_from(g.client, m))
             .await
             .unwrap_or_else(|_| Err(crate::error::CliError::invalid("the gateway failed"))),
     };
@@ -156,7 +182,7 @@ async fn shape(State(inst): State<Arc<Instrument>>) -> Response {
             );
         }
     };
-    let Some(s) = inst.scale else {
+    let Some(s) = inst.settings().scale else {
         return refused(
             StatusCode::SERVICE_UNAVAILABLE,
             "scale",
@@ -191,23 +217,39 @@ async fn frames(
     axum::extract::Query(q): axum::extract::Query<FramesQuery>,
 ) -> impl IntoResponse {
     let raw = q.raw == Some(1);
-    let s = BroadcastStream::new(inst.events.subscribe()).filter_map(move |e| {
-        let (seq, msg) = e.ok()?;
-        let msg = match msg {
-            Message::MeasurementRaw(m, _) if !raw => Message::Measurement(m),
-            m => m,
-        };
-        Some(Ok::<_, Infallible>(
-            Event::default().data(to_hex(&encoded(&Frame { seq, msg }))),
-        ))
+    let s = events(&inst).filter_map(move |e| match e {
+        Event::Frame(seq, msg) => {
+            let msg = match msg {
+                Message::MeasurementRaw(m, _) if !raw => Message::Measurement(m),
+                m => m,
+            };
+            Some(Ok::<_, Infallible>(
+                SseEvent::default().data(to_hex(&encoded(&Frame { seq, msg }))),
+            ))
+        }
+        Event::Lost(why) => Some(Ok(SseEvent::default().event("lost").data(why))),
+        Event::Back => Some(Ok(SseEvent::default()
+            .event("back")
+            .data("readings are fresh again"))),
     });
-    Sse::new(s).keep_alive(KeepAlive::default())
+    Sse::new(s).keep_alive(KeepAlive::new().interval(super::conn::KEEP_ALIVE))
+}
+
+/// The instrument's events from now on, after its loss if it is lost
+/// now (a subscriber hears at once that no reading will come).
+fn events(inst: &Instrument) -> impl tokio_stream::Stream<Item = Event> + use<> {
+    let now: Vec<Event> = match inst.current() {
+        Err(e) if e.kind == "instrument_lost" => vec![Event::Lost(e.message)],
+        _ => vec![],
+    };
+    tokio_stream::iter(now)
+        .chain(BroadcastStream::new(inst.events.subscribe()).filter_map(Result::ok))
 }
 
 /// A reading as JSON: full precision in N, the rounded text a person
 /// reads, the status in words.
 fn reading_json(inst: &Instrument, seq: u16, m: &elastica_proto::Measurement) -> serde_json::Value {
-    let s = &inst.shown;
+    let s = &inst.settings().shown;
     let weight = crate::reading::weighed(m);
     let num = |v: Option<f64>| v.map_or(serde_json::Value::Null, crate::output::json_number);
     json!({
@@ -227,13 +269,9 @@ fn reading_json(inst: &Instrument, seq: u16, m: &elastica_proto::Measurement) ->
 }
 
 async fn reading(State(inst): State<Arc<Instrument>>) -> Response {
-    match inst.latest().reading {
-        Some((seq, m)) => Json(reading_json(&inst, seq, &m)).into_response(),
-        None => refused(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "starting",
-            "no reading yet",
-        ),
+    match inst.current() {
+        Ok((seq, m)) => Json(reading_json(&inst, seq, &m)).into_response(),
+        Err(e) => refused(StatusCode::SERVICE_UNAVAILABLE, e.kind, &e.message),
     }
 }
 
@@ -243,21 +281,30 @@ async fn status_json(State(inst): State<Arc<Instrument>>, sics: std::net::Socket
         .await
         .ok()
         .and_then(Result::ok);
-    let s = &inst.shown;
+    let set = inst.settings();
+    let s = &set.shown;
+    let f = set.firmware;
     let mut o = json!({
-        "device_id": format!("{:016x}", inst.device_id),
-        "firmware": format!("{}.{}.{}", inst.firmware[0], inst.firmware[1], inst.firmware[2]),
-        "capacity_n": crate::output::json_number(inst.capacity_n),
+        "device_id": format!("{:016x}", set.device_id),
+        "firmware": format!("{}.{}.{}", f[0], f[1], f[2]),
+        "capacity_n": crate::output::json_number(set.capacity_n),
         "sics": sics.to_string(),
+        "fresh_ms": inst.fresh_ms,
     });
-    let latest = inst.latest();
-    if let Some((seq, m)) = latest.reading {
-        o["reading"] = reading_json(&inst, seq, &m);
-        if let Some(g) = latest
-            .guidance
-            .and_then(|g| crate::status_words::guidance_text(&g, m.status))
-        {
-            o["guidance"] = json!(g);
+    match inst.current() {
+        Ok((seq, m)) => {
+            o["state"] = json!("ok");
+            o["reading"] = reading_json(&inst, seq, &m);
+            if let Some(g) = inst
+                .guidance()
+                .and_then(|g| crate::status_words::guidance_text(&g, m.status))
+            {
+                o["guidance"] = json!(g);
+            }
+        }
+        Err(e) => {
+            o["state"] = json!(e.kind);
+            o["error"] = json!({"kind": e.kind, "message": e.message});
         }
     }
     if let Some(Message::ZeroReply(z)) = zero {
@@ -275,18 +322,23 @@ async fn status_json(State(inst): State<Arc<Instrument>>, sics: std::net::Socket
 /// sequence number).
 async fn stream(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
     let i = inst.clone();
-    let s = BroadcastStream::new(inst.events.subscribe()).filter_map(move |e| {
-        let (seq, msg) = e.ok()?;
-        let (Message::Measurement(m) | Message::MeasurementRaw(m, _)) = msg else {
-            return None;
-        };
-        Some(Ok::<_, Infallible>(
-            Event::default()
-                .id(seq.to_string())
-                .data(reading_json(&i, seq, &m).to_string()),
-        ))
+    let s = events(&inst).filter_map(move |e| match e {
+        Event::Frame(seq, Message::Measurement(m) | Message::MeasurementRaw(m, _)) => {
+            Some(Ok::<_, Infallible>(
+                SseEvent::default()
+                    .id(seq.to_string())
+                    .data(reading_json(&i, seq, &m).to_string()),
+            ))
+        }
+        Event::Frame(..) => None,
+        Event::Lost(why) => Some(Ok(SseEvent::default()
+            .event("lost")
+            .data(json!({"error": {"kind": "instrument_lost", "message": why}}).to_string()))),
+        Event::Back => Some(Ok(SseEvent::default()
+            .event("back")
+            .data(json!({"state": "ok"}).to_string()))),
     });
-    Sse::new(s).keep_alive(KeepAlive::default())
+    Sse::new(s).keep_alive(KeepAlive::new().interval(super::conn::KEEP_ALIVE))
 }
 
 /// A key's value as JSON: `{"key", "value", "unit"}`.
@@ -346,9 +398,13 @@ async fn config_get(State(inst): State<Arc<Instrument>>, Path(key): Path<String>
 /// validation of the whole configuration), then set and stored.
 async fn config_set(
     State(inst): State<Arc<Instrument>>,
+    Extension(g): Extension<Granted>,
     Path(key): Path<String>,
     body: Bytes,
 ) -> Response {
+    if let Err(r) = needs(&g, Role::Configure) {
+        return r;
+    }
     let k = match crate::commands::config::key_of(&key) {
         Ok(k) => k,
         Err(e) => return refused(StatusCode::NOT_FOUND, e.kind, &e.message),
@@ -389,7 +445,7 @@ async fn config_set(
             }
         }
         crate::commands::config::with_values(&now, &[(k.id, value)])?;
-        inst.request(Message::SetConfig { key: k.id, value })
+        inst.request_from(g.client, Message::SetConfig { key: k.id, value })
     })
     .await;
     match r {
@@ -404,7 +460,16 @@ async fn config_set(
 }
 
 /// `POST /api/zero`, `tare`, `clear-tare`, `home`.
-async fn action(State(inst): State<Arc<Instrument>>, Path(action): Path<String>) -> Response {
+async fn action(
+    State(inst): State<Arc<Instrument>>,
+    Extension(g): Extension<Granted>,
+    Path(action): Path<String>,
+    // Read whole (at most 4 KiB) before anything is done.
+    _body: Bytes,
+) -> Response {
+    if let Err(r) = needs(&g, Role::Operate) {
+        return r;
+    }
     let msg = match action.as_str() {
         "zero" => Message::Zero,
         "tare" => Message::Tare,
@@ -419,7 +484,10 @@ async fn action(State(inst): State<Arc<Instrument>>, Path(action): Path<String>)
         }
     };
     let what = action.clone();
-    let r = blocking(StatusCode::SERVICE_UNAVAILABLE, move || inst.request(msg)).await;
+    let r = blocking(StatusCode::SERVICE_UNAVAILABLE, move || {
+        inst.request_from(g.client, msg)
+    })
+    .await;
     match r {
         Ok(Message::Ack { .. }) => Json(json!({"result": "ok"})).into_response(),
         Ok(Message::Error { code, .. }) => refused(

@@ -1,6 +1,8 @@
 //! What the pty tests share: the binary, a virtual instrument, JSON.
 #![allow(dead_code)]
 
+pub mod gateway;
+
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 

@@ -292,6 +292,19 @@ impl Dialogue {
         })
     }
 
+    /// The instrument behind the balance is lost (a gateway whose device
+    /// has gone or stopped): a waiting command answers `I` now, since its
+    /// deadline's clock (the instrument's) no longer runs; `SIR` says
+    /// `S I` once and goes on when readings come again.
+    pub fn lost(&mut self, b: &mut impl Balance) {
+        if let Some((w, _)) = self.waiting.take() {
+            b.send(&Reply::status(w.id(), 'I'));
+        }
+        if self.repeat_due.is_some() {
+            b.send(&Reply::status("S", 'I'));
+        }
+    }
+
     /// After a reading at `now_ms`: a waiting command that is done or
     /// timed out, and `SIR`'s reading when due.
     pub fn tick(&mut self, b: &mut impl Balance, now_ms: u32) {
@@ -428,6 +441,23 @@ mod tests {
         d.on_line(&mut b, 20_010, Some(parse("SI")));
         assert_eq!(lines(&mut b), ["Z I", "S D         20 g"]);
         assert_eq!(b.zeroes, 0);
+    }
+
+    #[test]
+    fn a_lost_instrument_ends_the_wait_and_says_so_once() {
+        let mut d = Dialogue::new();
+        let mut b = fake(0.2, false);
+        d.on_line(&mut b, 0, Some(parse("S")));
+        assert!(lines(&mut b).is_empty(), "S waits");
+        d.lost(&mut b);
+        assert_eq!(lines(&mut b), ["S I"]);
+        d.lost(&mut b);
+        assert!(lines(&mut b).is_empty(), "nothing waits any more");
+        b.reading = Reading::Absent;
+        d.on_line(&mut b, 10, Some(parse("SIR")));
+        assert_eq!(lines(&mut b), ["S I"]);
+        d.lost(&mut b);
+        assert_eq!(lines(&mut b), ["S I"]);
     }
 
     #[test]
