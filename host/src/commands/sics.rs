@@ -178,6 +178,21 @@ pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
         let o = serde_json::json!({"command": command, "replies": replies});
         println!("{o}");
     }
+    // `<id> I`: understood, but the instrument cannot do it now (no
+    // current weight: starting, a fault, or a gateway that has lost it).
+    if command != "SIR"
+        && let Some(l) = replies.last()
+        && l.split_whitespace().nth(1) == Some("I")
+        && l.split_whitespace().count() == 2
+    {
+        return Err(CliError {
+            kind: "not_executable",
+            message: format!(
+                "{command}: {l}, the instrument cannot do it now (no current weight: it is starting, has a fault, or a gateway has lost it; elastica status says which)"
+            ),
+            code: crate::error::EXIT_DEVICE,
+        });
+    }
     if let Some(e) = replies.iter().find(|l| is_error(l)) {
         let why = match e.as_str() {
             "ES" => syntax_error(&command),

@@ -26,6 +26,9 @@ use std::sync::Arc;
 use tokio_stream::StreamExt;
 use tokio_stream::wrappers::BroadcastStream;
 
+/// The largest request body (bytes).
+pub const MAX_BODY: usize = 4096;
+
 /// The routes of a listener with `access`'s rules.
 pub fn router(inst: Arc<Instrument>, access: Access, sics: std::net::SocketAddr) -> Router {
     let access = Arc::new(access);
@@ -34,6 +37,19 @@ pub fn router(inst: Arc<Instrument>, access: Access, sics: std::net::SocketAddr)
             let access = access.clone();
             async move {
                 let h = req.headers();
+                // A body announced larger than any request: refused before
+                // it is waited for.
+                let announced = h
+                    .get("content-length")
+                    .and_then(|v| v.to_str().ok())
+                    .map(|v| v.trim().parse::<u64>().unwrap_or(u64::MAX));
+                if announced.is_some_and(|n| n > MAX_BODY as u64) {
+                    return refused(
+                        StatusCode::PAYLOAD_TOO_LARGE,
+                        "too_large",
+                        &format!("a request body is at most {MAX_BODY} bytes"),
+                    );
+                }
                 let header = |name: &str| h.get(name).and_then(|v| v.to_str().ok());
                 let checked = access.check(&access::Request {
                     read_only: matches!(*req.method(), Method::GET | Method::HEAD),
@@ -94,7 +110,7 @@ fn routes(inst: Arc<Instrument>, sics: std::net::SocketAddr) -> Router {
         )
         .route("/api/stream", get(stream))
         .route("/api/{action}", post(action))
-        .layer(DefaultBodyLimit::max(4096))
+        .layer(DefaultBodyLimit::max(MAX_BODY))
         .with_state(inst)
 }
 

@@ -188,7 +188,12 @@ async fn connection(conn: tokio::net::TcpStream, inst: Arc<Instrument>) {
                         match split.push(b) {
                             Some(Line::Text(t)) => d.on_line(&mut tcp, now, Some(parse(t))),
                             Some(Line::Garbled) => d.on_line(&mut tcp, now, None),
-                            None => {}
+                            None => continue,
+                        }
+                        // No wait for a stable weight from a lost
+                        // instrument: its clock does not run.
+                        if inst.current().is_err_and(|e| e.kind == "instrument_lost") {
+                            d.lost(&mut tcp);
                         }
                     }
                 });

@@ -167,6 +167,11 @@ impl Clocked {
         self.stdin.flush().unwrap();
     }
 
+    /// Its process id (to stop and continue it).
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
     /// Stops it (as a pulled plug: killed).
     pub fn kill(&mut self) {
         let _ = self.child.kill();
