@@ -118,19 +118,20 @@ pub enum Command {
 #[derive(Debug, Args, Clone)]
 pub struct ScaleArgs {
     /// Sleeve inclination from the vertical alpha (deg), 0 to 90.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "DEG", allow_negative_numbers = true)]
     pub alpha_deg: f64,
     /// Counterweight P1 (N).
-    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "N", allow_negative_numbers = true)]
     pub p1: f64,
     /// Bending stiffness of the lamina B = E I (N m^2).
-    #[arg(long, value_name = "NM2", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "NM2", allow_negative_numbers = true)]
     pub b: Option<f64>,
     /// Free length of the rod outside the sleeve lbar (m).
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "M", allow_negative_numbers = true)]
     pub lbar: Option<f64>,
     /// Sleeve length l* (m); only drawn shapes use it.
     #[arg(
+        value_parser = finite,
         long,
         value_name = "M",
         default_value_t = DEFAULT_L_STAR_M,
@@ -149,7 +150,7 @@ pub struct ForwardArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The weight P2 on the pan (N).
-    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "N", allow_negative_numbers = true)]
     pub p2: f64,
 }
 
@@ -177,28 +178,28 @@ pub struct InvertArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// Measured left-tip angle psi0 (deg).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "DEG", allow_negative_numbers = true)]
     pub psi0_deg: Option<f64>,
     /// Measured right-tip angle psie (deg).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "DEG", allow_negative_numbers = true)]
     pub psie_deg: Option<f64>,
     /// Measured sliding length a_eq (m).
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "M", allow_negative_numbers = true)]
     pub a_eq: Option<f64>,
     /// Standard deviation of each angle reading (deg); enables p2_sigma_n.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "DEG", allow_negative_numbers = true)]
     pub sigma_psi_deg: Option<f64>,
     /// Standard deviation of the a_eq reading (m); enables p2_sigma_n.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "M", allow_negative_numbers = true)]
     pub sigma_a_eq: Option<f64>,
     /// Inversion mode (default: fused over the readings given).
     #[arg(long, value_enum, default_value_t = Mode::Fused)]
     pub mode: Mode,
     /// A centring spring on the rod (N/m): the axial balance of the angles, length and fused modes includes its force.
-    #[arg(long, value_name = "N_PER_M", requires = "spring_rest_m")]
+    #[arg(value_parser = finite, long, value_name = "N_PER_M", requires = "spring_rest_m")]
     pub spring_n_per_m: Option<f64>,
     /// The centring spring's rest length (m); only with --spring-n-per-m.
-    #[arg(long, value_name = "M", requires = "spring_n_per_m")]
+    #[arg(value_parser = finite, long, value_name = "M", requires = "spring_n_per_m")]
     pub spring_rest_m: Option<f64>,
 }
 
@@ -209,13 +210,13 @@ pub struct DesignArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The breakaway friction of the sleeve (N): the largest axial force it holds.
-    #[arg(long, value_name = "N", default_value_t = 2.0)]
+    #[arg(value_parser = finite, long, value_name = "N", default_value_t = 2.0)]
     pub friction_n: f64,
     /// A centring spring's stiffness (N/m), to see whether it makes the balance stable and the sensitivity it leaves.
-    #[arg(long, value_name = "N_PER_M")]
+    #[arg(value_parser = finite, long, value_name = "N_PER_M")]
     pub spring_n_per_m: Option<f64>,
     /// The heaviest weight of the table (N); default 4 times the minimum weight (4 P1 on a horizontal sleeve).
-    #[arg(long, value_name = "N")]
+    #[arg(value_parser = finite, long, value_name = "N")]
     pub p2_max: Option<f64>,
     /// Rows of the table (2 to 400); the smallest stabilising spring is the
     /// maximum over the whole range whatever the rows.
@@ -223,7 +224,7 @@ pub struct DesignArgs {
     pub points: u16,
     /// The weight (N) whose balance the spring's rest length is put at (spring_rest_m); default the
     /// middle of the range (the geometric mean of its ends).
-    #[arg(long, value_name = "N")]
+    #[arg(value_parser = finite, long, value_name = "N")]
     pub rest_at_n: Option<f64>,
 }
 
@@ -234,7 +235,7 @@ pub struct RangeArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// Report the largest weight whose sensitivity is still at least this (m/N).
-    #[arg(long, value_name = "M_PER_N", allow_negative_numbers = true)]
+    #[arg(value_parser = finite, long, value_name = "M_PER_N", allow_negative_numbers = true)]
     pub s_min: Option<f64>,
 }
 
@@ -251,7 +252,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub seed: u64,
     /// Simulated duration (s); default: the scenario's own.
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(value_parser = seconds, long, value_name = "T", allow_negative_numbers = true)]
     pub duration_s: Option<f64>,
     /// Parameter overrides: a TOML file of `name = value` lines with the
     /// names of the trace header (e.g. `friction_static_n = 1.0`).
@@ -282,7 +283,7 @@ pub struct SimDeviceArgs {
     #[arg(long, value_name = "FILE")]
     pub flash: Option<std::path::PathBuf>,
     /// Stop after this many simulated seconds, at least 0.01 (default: run until killed).
-    #[arg(long, value_name = "T", value_parser = positive_seconds)]
+    #[arg(long, value_name = "T", value_parser = seconds)]
     pub duration_s: Option<f64>,
     /// Also make PATH a symlink to the pty, so that clients find a restarted device at one path.
     #[arg(long, value_name = "PATH")]
@@ -290,7 +291,7 @@ pub struct SimDeviceArgs {
     /// Testing aid: every T simulated seconds, alternately write a burst of
     /// garbage or flip a bit in a measurement frame (the host must reject
     /// and count both).
-    #[arg(long, value_name = "T", value_parser = positive_seconds)]
+    #[arg(long, value_name = "T", value_parser = seconds)]
     pub line_noise_every_s: Option<f64>,
     /// Testing aid: simulated time follows stdin instead of the wall clock.
     /// It stands still until a line `to T`, runs as fast as it can to T
@@ -302,7 +303,7 @@ pub struct SimDeviceArgs {
 
 /// A speed-up of simulated time over the wall clock: 0.01 to 1000.
 fn speed_factor(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
+    match finite(s) {
         Ok(v) if (0.01..=1000.0).contains(&v) => Ok(v),
         _ => Err(format!(
             "{s:?} is not a speed from 0.01 to 1000 (simulated seconds per second)"
@@ -310,10 +311,26 @@ fn speed_factor(s: &str) -> Result<f64, String> {
     }
 }
 
-fn positive_seconds(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.01 => Ok(v),
-        _ => Err(format!("{s:?} is not a number of seconds >= 0.01")),
+/// The longest time any option takes (s): 11.6 days.
+pub const MAX_SECONDS: f64 = 1e6;
+
+/// The one check of a number given on the command line: finite (no NaN,
+/// no infinity); each quantity's domain is then its own check's (core's
+/// for the physics).
+pub fn finite(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("{s:?} is not a finite number")),
+    }
+}
+
+/// A time in seconds: from 0.01 to [`MAX_SECONDS`].
+pub fn seconds(s: &str) -> Result<f64, String> {
+    match finite(s) {
+        Ok(v) if (0.01..=MAX_SECONDS).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "{s:?} is not a number of seconds from 0.01 to {MAX_SECONDS:e}"
+        )),
     }
 }
 
@@ -408,7 +425,7 @@ pub struct CheckArgs {
     #[arg(long, default_value = ".", value_name = "DIR")]
     pub out_dir: std::path::PathBuf,
     /// Give up on a step that is not done within this many seconds of the instrument's time.
-    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    #[arg(value_parser = seconds, long, value_name = "S", default_value_t = 600.0)]
     pub timeout_s: f64,
     /// Unit of the report: g, kg, mg, N or mN [default: the instrument's display_unit].
     #[arg(long, value_enum, ignore_case = true)]
@@ -455,7 +472,7 @@ pub struct SicsArgs {
     #[arg(long, default_value_t = crate::link::DEFAULT_BAUD, value_parser = baud_rate)]
     pub baud: u32,
     /// Seconds to wait for a reply (S, Z and T wait up to 10 s for stability themselves).
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(value_parser = seconds, long, default_value_t = 15.0)]
     pub timeout_s: f64,
     /// Replies to wait for (SIR: readings; default all of one command's, SIR until Ctrl-C).
     #[arg(long, value_name = "N")]
@@ -609,19 +626,19 @@ pub enum PlotCommand {
 #[derive(Debug, Args)]
 pub struct PlotCurvesArgs {
     /// Inclinations (deg), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "0,30,60,90")]
+    #[arg(value_parser = finite, long, value_delimiter = ',', default_value = "0,30,60,90")]
     pub alpha_deg: Vec<f64>,
     /// Counterweight P1 (N).
-    #[arg(long)]
+    #[arg(value_parser = finite, long)]
     pub p1: f64,
     /// Bending stiffness B (N m^2).
-    #[arg(long)]
+    #[arg(value_parser = finite, long)]
     pub b: f64,
     /// Free length lbar (m).
-    #[arg(long)]
+    #[arg(value_parser = finite, long)]
     pub lbar: f64,
     /// Largest weight on the axis (N); default 6 P1.
-    #[arg(long, value_name = "N")]
+    #[arg(value_parser = finite, long, value_name = "N")]
     pub p2_max: Option<f64>,
     /// Output file: .svg (vector), .png (raster, 2 px per point) or .csv
     /// (the curves' numbers: curve, alpha_deg, p2_n, a_eq_m,
@@ -648,7 +665,7 @@ pub struct PlotShapeArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The weight P2 (N).
-    #[arg(long, value_name = "N")]
+    #[arg(value_parser = finite, long, value_name = "N")]
     pub p2: f64,
     /// Output file: .svg (vector) or .png (raster, 2 px per point).
     #[arg(long, value_name = "FILE.svg|png")]
@@ -714,7 +731,7 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub auto: bool,
     /// Give up when a plateau has not come within this many seconds.
-    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    #[arg(value_parser = seconds, long, value_name = "S", default_value_t = 600.0)]
     pub timeout_s: f64,
     /// What to fit: b, offsets and/or alpha (comma-separated; alpha needs four or more weights).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "b,offsets")]

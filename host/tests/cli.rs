@@ -279,7 +279,10 @@ proptest! {
         prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
         prop_assert!(matches!(o.status.code(), Some(0..=3)), "{args:?}: {:?}", o.status);
         let out = String::from_utf8_lossy(&o.stdout);
-        prop_assert!(!out.contains("NaN") && !out.contains("inf"), "{args:?}: {out}");
+        // No non-finite number comes out (a refusal may quote the input).
+        let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap_or_default();
+        let numbers = if o.status.success() { v.to_string() } else { v["error"]["kind"].to_string() };
+        prop_assert!(!numbers.contains("NaN") && !numbers.contains("inf"), "{args:?}: {out}");
         if o.status.success() {
             prop_assert!(!out.contains("null") || which == 2, "{args:?}: {out}");
         }
@@ -1134,5 +1137,85 @@ fn inversions_with_a_spring_cover_its_stable_domain_and_refuse_the_rest() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(3), "{extra:?}: {err}");
         assert!(!err.contains("--p2"), "{err}");
+    }
+}
+
+/// Every number option of every command, found by walking the whole clap
+/// surface: NaN and the infinities are refused by its parser (none can
+/// reach a computation), and a time in seconds also refuses what no
+/// clock can wait (negative, zero, 1e20, 1e308).
+#[test]
+fn every_number_option_refuses_hostile_values() {
+    use clap::CommandFactory;
+    use clap::error::ErrorKind;
+    let root = elastica_host::cli::Cli::command();
+    let f64_id = clap::builder::ValueParser::from(clap::value_parser!(f64)).type_id();
+    let mut stack = vec![(vec!["elastica".to_string()], root)];
+    let mut checked = Vec::new();
+    while let Some((path, cmd)) = stack.pop() {
+        for arg in cmd.get_arguments() {
+            if arg.get_value_parser().type_id() != f64_id || arg.get_long().is_none() {
+                continue;
+            }
+            let flag = format!("--{}", arg.get_long().unwrap());
+            let id = format!("{} {flag}", path[1..].join(" "));
+            let refuses = |bad: &str| {
+                let mut argv = path.clone();
+                argv.push(format!("{flag}={bad}"));
+                let e = root_matches(&argv);
+                matches!(
+                    e,
+                    Some(ErrorKind::ValueValidation | ErrorKind::InvalidValue)
+                )
+            };
+            for bad in ["nan", "NaN", "inf", "-inf", "infinity", "1e400", "", "x"] {
+                assert!(refuses(bad), "{id} takes {bad:?}");
+            }
+            if flag.ends_with("-s") {
+                for bad in ["-1", "0", "1e20", "1e308"] {
+                    assert!(refuses(bad), "{id} takes {bad:?} seconds");
+                }
+            }
+            checked.push(id);
+        }
+        for sub in cmd.get_subcommands() {
+            let mut p = path.clone();
+            p.push(sub.get_name().to_string());
+            stack.push((p, sub.clone()));
+        }
+    }
+    // The walk reached the commands' numbers (not none by mistake).
+    for want in [
+        "sics --timeout-s",
+        "forward --p2",
+        "invert --psi0-deg",
+        "check --timeout-s",
+    ] {
+        assert!(
+            checked.iter().any(|c| c == want),
+            "{want} not among {checked:?}"
+        );
+    }
+}
+
+/// The kind of error parsing `argv` gives, if any.
+fn root_matches(argv: &[String]) -> Option<clap::error::ErrorKind> {
+    use clap::CommandFactory;
+    elastica_host::cli::Cli::command()
+        .try_get_matches_from(argv)
+        .err()
+        .map(|e| e.kind())
+}
+
+/// The values that made `sics --timeout-s` panic: refused, exit 2.
+#[test]
+fn hostile_timeouts_are_refused_not_a_panic() {
+    for bad in ["nan", "-1", "inf", "1e20", "1e308"] {
+        let o = run(&["sics", "--port", "/nonexistent", "S", "--timeout-s", bad]);
+        assert_eq!(o.status.code(), Some(2), "--timeout-s {bad}: {o:?}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("seconds"),
+            "{o:?}"
+        );
     }
 }
