@@ -398,6 +398,9 @@ pub struct ServeArgs {
     /// `to T` (seconds) on stdin, acknowledged `clock T`.
     #[arg(long, hide = true)]
     pub clock_stdin: bool,
+    /// Test tap: close an HTTP connection silent both ways this long (s) instead of 15 s.
+    #[arg(long, hide = true, value_parser = seconds)]
+    pub idle_s: Option<f64>,
 }
 
 /// `elastica check`.

@@ -120,6 +120,7 @@ pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
         Some(url) => Some(crate::gateway::sics_address(url)?),
         None => crate::gateway::registry::sics_of(&a.port),
     };
+    let through = gateway.clone();
     let mut port: Box<dyn crate::link::Wire> = match gateway {
         Some(addr) => {
             eprintln!(
@@ -173,7 +174,16 @@ pub fn run(a: &SicsArgs) -> Result<Report, CliError> {
         // Stop the repetition: any other command does.
         let _ = port.write_all(b"I4\r\n");
     }
-    result?;
+    result.map_err(|e| match &through {
+        Some(addr) if e.kind == "timeout" => CliError {
+            message: format!(
+                "the gateway's MT-SICS at {addr} did not answer within {} s (is the gateway stopped?)",
+                a.timeout_s
+            ),
+            ..e
+        },
+        _ => e,
+    })?;
     if a.json {
         let o = serde_json::json!({"command": command, "replies": replies});
         println!("{o}");

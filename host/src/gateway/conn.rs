@@ -27,14 +27,17 @@ pub const KEEP_ALIVE: Duration = Duration::from_secs(5);
 pub struct Guarded {
     listener: TcpListener,
     permits: Arc<Semaphore>,
+    idle: Duration,
 }
 
 impl Guarded {
-    /// Guards `listener`.
-    pub fn new(listener: TcpListener) -> Guarded {
+    /// Guards `listener`, closing a connection silent for `idle`
+    /// ([`IDLE`] but in tests).
+    pub fn new(listener: TcpListener, idle: Duration) -> Guarded {
         Guarded {
             listener,
             permits: Arc::new(Semaphore::new(MAX_CONNECTIONS)),
+            idle,
         }
     }
 }
@@ -52,7 +55,7 @@ impl axum::serve::Listener for Guarded {
             match self.listener.accept().await {
                 Ok((io, addr)) => {
                     let _ = io.set_nodelay(true);
-                    return (Conn::new(io, permit), addr);
+                    return (Conn::new(io, permit, self.idle), addr);
                 }
                 // Out of descriptors, say: try again shortly, no panic.
                 Err(_) => tokio::time::sleep(Duration::from_millis(50)).await,
@@ -65,25 +68,29 @@ impl axum::serve::Listener for Guarded {
     }
 }
 
-/// One guarded connection: closed after [`IDLE`] of silence both ways.
+/// One guarded connection: closed after its idle limit of silence both
+/// ways.
 pub struct Conn {
     io: TcpStream,
     _permit: OwnedSemaphorePermit,
+    limit: Duration,
     idle: Pin<Box<Sleep>>,
 }
 
 impl Conn {
-    fn new(io: TcpStream, permit: OwnedSemaphorePermit) -> Conn {
+    fn new(io: TcpStream, permit: OwnedSemaphorePermit, limit: Duration) -> Conn {
         Conn {
             io,
             _permit: permit,
-            idle: Box::pin(tokio::time::sleep(IDLE)),
+            limit,
+            idle: Box::pin(tokio::time::sleep(limit)),
         }
     }
 
     /// A byte went one way: the silence starts again.
     fn touch(&mut self) {
-        self.idle.as_mut().reset(Instant::now() + IDLE);
+        let limit = self.limit;
+        self.idle.as_mut().reset(Instant::now() + limit);
     }
 
     /// Whether the connection has been silent too long (and, if not, a

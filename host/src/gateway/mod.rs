@@ -136,6 +136,9 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
         .map_err(|e| io("the runtime", e))?;
     let public_read = a.public_read;
     let names = a.server_name.clone();
+    let idle = a
+        .idle_s
+        .map_or(conn::IDLE, std::time::Duration::from_secs_f64);
     rt.block_on(async move {
         sics.set_nonblocking(true).map_err(|e| io("sics", e))?;
         let s = tokio::net::TcpListener::from_std(sics).map_err(|e| io("sics", e))?;
@@ -153,14 +156,17 @@ pub fn serve(a: &ServeArgs) -> Result<Report, CliError> {
                 },
             };
             let r = http::router(inst.clone(), rules, sics_addr);
-            tokio::spawn(async move { axum::serve(conn::Guarded::new(l), r).await });
+            tokio::spawn(async move { axum::serve(conn::Guarded::new(l, idle), r).await });
         }
         http.set_nonblocking(true).map_err(|e| io("http", e))?;
         let l = tokio::net::TcpListener::from_std(http).map_err(|e| io("http", e))?;
         let rules = access::Access::local(http_addr.port(), secret);
-        axum::serve(conn::Guarded::new(l), http::router(inst, rules, sics_addr))
-            .await
-            .map_err(|e| io("http", e))
+        axum::serve(
+            conn::Guarded::new(l, idle),
+            http::router(inst, rules, sics_addr),
+        )
+        .await
+        .map_err(|e| io("http", e))
     })?;
     Ok(Report::default())
 }

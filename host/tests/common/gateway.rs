@@ -37,6 +37,11 @@ impl Gateway {
         }
     }
 
+    /// Its process id (to stop and continue it).
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
     /// The relay's secret, from the gateway's registry entry.
     pub fn secret(&self) -> String {
         elastica_host::gateway::registry::secret_for(&self.http).expect("a registry entry")
