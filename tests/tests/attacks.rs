@@ -827,6 +827,41 @@ fn bytes_beyond_what_a_change_holds_are_dropped_and_counted() {
         .count();
     assert_eq!(answered, 64 / status.len(), "the whole frames held");
     assert!(answered < behind);
-    assert!(app.dropped() >= 1, "counted");
+    // Requests counted: what was answered and what was dropped add up.
+    assert_eq!(app.dropped() as usize, behind - answered, "counted");
     assert!(matches!(got[0].msg, Message::ConfigValue { .. }), "{got:?}");
+}
+
+/// MT-SICS lines behind a change: the one the 64 held bytes would cut is
+/// dropped whole, so that nothing of it joins the next command (which was
+/// answered `ES` when its first byte was held), and it is counted once.
+#[test]
+fn a_line_the_held_bytes_would_cut_is_dropped_whole() {
+    let mut app = App::new(store(SimFlash::new()), 1);
+    let mut burst = frame_bytes(
+        1,
+        Message::SetConfig {
+            key: key::STABLE_BAND_E,
+            value: 3.5,
+        },
+    );
+    // 3 + 15 x 4 = 63 bytes fit; the 16th SI would be cut after its "S".
+    burst.extend(b"S\r\n");
+    for _ in 0..16 {
+        burst.extend(b"SI\r\n");
+    }
+    let mut tx = [0u8; 4096];
+    app.on_bytes(0, &burst, &mut tx);
+    let mut text = Vec::new();
+    for t in 1..=3 {
+        let n = app.poll(t, &mut tx);
+        text.extend(tx[..n].iter().filter(|&&b| b != 0 && b.is_ascii()));
+    }
+    // The next command, whole: answered as itself.
+    let n = app.on_bytes(4, b"SI\r\n", &mut tx);
+    let reply = String::from_utf8_lossy(&tx[..n]).to_string();
+    assert!(reply.starts_with("S "), "{reply:?}");
+    assert_eq!(app.dropped(), 1);
+    let replies = String::from_utf8_lossy(&text).matches("\r\n").count();
+    assert!(replies >= 16, "the 16 lines held answered: {replies}");
 }

@@ -4,7 +4,7 @@
 //! the flash's stall (validation 26,000, the store's commit and the
 //! programming of its units 33,000, the pipeline's new state 30,000), more
 //! than one 1 kHz tick's budget. The bytes that arrive meanwhile wait in
-//! [`Held`] and are taken, in order, in the tick after the answer, so that
+//! [`Held`](super::held::Held) and are taken, in order, in the tick after the answer, so that
 //! a request behind the change sees it applied.
 
 use super::App;
@@ -16,15 +16,6 @@ use elastica_proto::config_key as key;
 use elastica_proto::error_code as code;
 use elastica_proto::{Calibration, Frame, Message};
 use embedded_storage::nor_flash::NorFlash;
-
-/// Bytes held while a change is under way: a few requests (a SetConfig
-/// frame is 20 bytes). A client that waits for each reply (the host's
-/// link, the gateway, an MT-SICS client) sends none meanwhile; beyond this
-/// they are dropped and counted with the dropped frames.
-pub(super) const HELD: usize = 64;
-
-/// The bytes held while a change is under way.
-pub(super) type Held = heapless::Vec<u8, HELD>;
 
 /// What a change sets on the configuration in force: small, so that the
 /// new configuration is made again in each of its ticks rather than kept
@@ -195,14 +186,12 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         self.send_frame(tx, at, &Frame { seq: ch.seq, msg })
     }
 
-    /// Holds `bytes` until the change under way ends (those beyond
-    /// [`HELD`] are dropped, and counted).
+    /// Holds `bytes` until the change under way ends: whole requests, one
+    /// beyond [`HELD`](super::held::HELD) dropped whole and counted.
     pub(super) fn hold(&mut self, bytes: &[u8]) {
-        let room = HELD - self.held.len();
-        let take = bytes.len().min(room);
-        let _ = self.held.extend_from_slice(&bytes[..take]);
-        if take < bytes.len() {
-            self.note_dropped();
+        for &b in bytes {
+            let n = self.held.push(b);
+            self.dropped = self.dropped.wrapping_add(n);
         }
     }
 }

@@ -11,6 +11,7 @@
 
 mod binary;
 mod change;
+mod held;
 mod out;
 mod sics;
 
@@ -243,7 +244,7 @@ pub struct App<F, T = FrictionInverter> {
     /// A configuration change under way over three ticks (`change.rs`).
     change: Option<change::Change>,
     /// Bytes that arrived while it was: taken once it ends.
-    held: change::Held,
+    held: held::Held,
     /// The board's name, as the Build request answers it
     /// ([`App::set_board`]).
     board: &'static str,
@@ -319,7 +320,7 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
             magnets: [None, None],
             pending: None,
             change: None,
-            held: change::Held::new(),
+            held: held::Held::new(),
             board: "unknown",
         }
     }
@@ -545,8 +546,8 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         } else if self.held.is_empty() {
             0
         } else {
-            let held = core::mem::take(&mut self.held);
-            self.take_bytes(now_ms, &held, tx, 0)
+            let held = self.held.take();
+            self.take_bytes(now_ms, &held, tx, 0, false)
         }
     }
 
@@ -625,17 +626,34 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
     /// the boards do). Returns the bytes written.
     #[inline(never)]
     pub fn on_bytes(&mut self, now_ms: u32, rx: &[u8], tx: &mut [u8]) -> usize {
-        self.take_bytes(now_ms, rx, tx, 0)
+        self.take_bytes(now_ms, rx, tx, 0, true)
     }
 
     /// [`App::on_bytes`] writing from `at`: each byte taken in turn until
-    /// a configuration change begins, the rest held until it ends.
-    fn take_bytes(&mut self, now_ms: u32, rx: &[u8], tx: &mut [u8], at: usize) -> usize {
+    /// a configuration change begins, the rest held until it ends; bytes
+    /// from the wire (`wire`, not a replay of held ones) of a request that
+    /// did not fit among them are dropped to its end.
+    fn take_bytes(
+        &mut self,
+        now_ms: u32,
+        rx: &[u8],
+        tx: &mut [u8],
+        at: usize,
+        wire: bool,
+    ) -> usize {
         let mut len = at;
         for (i, &b) in rx.iter().enumerate() {
             if self.change.is_some() {
-                self.hold(&rx[i..]);
+                if wire {
+                    self.hold(&rx[i..]);
+                } else {
+                    self.held.restore(&rx[i..]);
+                }
                 break;
+            }
+            if wire && self.held.dropping() {
+                self.hold(&rx[i..=i]);
+                continue;
             }
             len += self.take_byte(now_ms, b, tx, len);
         }
