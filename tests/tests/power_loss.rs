@@ -93,12 +93,14 @@ fn a_fresh_flash_holds_nothing_and_the_first_commit_everything() {
     let mut s = open(SimFlash {
         mem: bytes.clone(),
         budget: None,
+        stuck: None,
     });
     s.commit(&[(3, 0.1)]).unwrap();
     assert_eq!(s.release().mem, bytes);
     let s = open(SimFlash {
         mem: bytes,
         budget: None,
+        stuck: None,
     });
     assert_eq!(*s.items(), state(&[(3, 0.1), (5, 0.01)]));
     assert!(s.has_log());
@@ -113,6 +115,7 @@ fn a_blank_sector_is_written_without_an_erase() {
         let mut s = open(SimFlash {
             mem: vec![0xFF; 8 * SECTOR],
             budget: Some(budget),
+            stuck: None,
         });
         s.commit(&[(3, 0.1), (5, 0.01)]).is_ok()
     };
@@ -190,4 +193,60 @@ fn a_save_ends_the_damage_of_garbage_beside_the_log() {
     let s = open(s.release());
     assert!(!s.damaged());
     assert_eq!(*s.items(), state(&[(5, 0.02)]));
+}
+
+/// The byte offset of the first erased unit of the active log (sector
+/// 0 here), from the end of what `s` wrote.
+fn first_erased_unit(f: &SimFlash) -> usize {
+    let unit = elastica_firmware::storage::UNIT;
+    (0..SECTOR / unit)
+        .map(|u| u * unit)
+        .find(|&o| f.mem[o..o + unit].iter().all(|&b| b == 0xFF))
+        .unwrap()
+}
+
+/// One flipped bit in the erased tail ahead of the log's end, where the
+/// next save would write: the start sees it (damaged), the next save is
+/// written elsewhere, and after a restart it is there, whole.
+#[test]
+fn a_flipped_bit_in_the_erased_tail_is_seen_and_no_save_is_lost() {
+    let mut s = open(SimFlash::new());
+    s.commit(&[(1, 1.5), (2, 2.5)]).unwrap();
+    let mut f = s.release();
+    let unit = elastica_firmware::storage::UNIT;
+    // The next save's second unit, and one far ahead.
+    for at in [first_erased_unit(&f) + unit + 3, SECTOR - 5] {
+        let mut g = f.clone();
+        g.mem[at] &= !0x10;
+        let mut s = open(g);
+        assert!(s.damaged(), "the tail at {at} is not erased");
+        s.commit(&[(1, 7.0), (3, 3.5)]).unwrap();
+        assert!(!s.damaged(), "the save rewrote it");
+        let s = open(s.release());
+        assert_eq!(*s.items(), state(&[(1, 7.0), (2, 2.5), (3, 3.5)]));
+        assert!(!s.damaged());
+    }
+    // Unspoilt: the tail is erased, nothing is damaged.
+    f = open(f).release();
+    assert!(!open(f).damaged());
+}
+
+/// A flash that spoils a unit as it is written (a bit that will not
+/// program): the save reads it back, writes the whole state into the
+/// other sector, and the restart reads it there.
+#[test]
+fn a_unit_that_does_not_read_back_sends_the_save_elsewhere() {
+    let mut s = open(SimFlash::new());
+    s.commit(&[(1, 1.5), (2, 2.5)]).unwrap();
+    let mut f = s.release();
+    // A bit of the next unit to be written will not program: the start
+    // reads it erased, the save's read-back finds it.
+    f.stuck = Some((first_erased_unit(&f), 0xFF));
+    let mut s = open(f);
+    assert!(!s.damaged());
+    s.commit(&[(1, 7.0)]).unwrap();
+    let mut f = s.release();
+    f.stuck = None;
+    let s = open(f);
+    assert_eq!(*s.items(), state(&[(1, 7.0), (2, 2.5)]));
 }

@@ -13,6 +13,12 @@
 //! * A start reads the newer sector whose first batch is committed and
 //!   replays its batches; the latest value of every item, known to this
 //!   firmware or not, is kept ([`Items`]).
+//! * A start also reads the active sector's tail, which must be erased: a
+//!   unit there that is not (a flipped bit, a write of another program)
+//!   would spoil the next save written over it, so the next save writes a
+//!   whole state into the other sector instead. Every unit written is read
+//!   back before the save counts; one that does not read back as written
+//!   sends the save to the other sector too.
 //! * A flash with no log holds, perhaps, a record of earlier firmware
 //!   (`crate::legacy`, [`Store::legacy_record`]): it is read and adopted,
 //!   and the first save writes the log into the slot that did not hold it.
@@ -36,6 +42,9 @@ pub enum Error<E> {
     Full,
     /// The flash geometry does not fit two sectors at the base.
     Geometry,
+    /// A unit did not read back as it was written, in either sector: the
+    /// flash is failing.
+    Verify,
 }
 
 /// What a sector holds.
@@ -133,11 +142,13 @@ impl<F: NorFlash> Store<F> {
             self.active = s.seq.map(|q| (i, q, s.end));
             self.spare = 1 - i;
             self.spare_erased = other.erased;
-            // A bad unit here, or a sector beside it that is neither
+            // A bad unit here, a tail that is not erased where the next
+            // save would write, or a sector beside it that is neither
             // erased nor an older whole state (a compaction cut short, or
             // garbage): damaged until the next save rewrites it.
             let other_ok = other.erased || other.whole || self.legacy_at(1 - i)?;
-            self.damaged = s.bad || !other_ok;
+            let tail_ok = self.erased_from(i, s.end)?;
+            self.damaged = s.bad || !other_ok || !tail_ok;
             self.compact = self.damaged;
         } else {
             self.active = None;
@@ -227,20 +238,44 @@ impl<F: NorFlash> Store<F> {
                 if n == 0 {
                     return Ok(());
                 }
-                let (mut at, mut cursor) = (end, 0);
-                for (id, v) in (0..next.len()).filter_map(|j| next.entry(j)) {
-                    if !self.items.holds_from(&mut cursor, id, v) {
-                        self.write_unit(i, at, Unit::Value(id, v))?;
-                        at += 1;
-                    }
+                match self.append(i, end, &next, n) {
+                    Ok(at) => self.active = Some((i, seq, at)),
+                    // A unit that did not read back: the whole state to
+                    // the other sector (the batch left open here is not
+                    // read, and the newer sector wins).
+                    Err(Error::Verify) => self.compact_into(&next)?,
+                    Err(e) => return Err(e),
                 }
-                self.write_unit(i, at, Unit::Commit(n as u16))?;
-                self.active = Some((i, seq, at + 1));
             }
             _ => self.compact_into(&next)?,
         }
         self.items = next;
         Ok(())
+    }
+
+    /// Appends the items of `next` that differ from the state (`n` of
+    /// them) and their commit to sector `i` from unit `end`; the first
+    /// unit after it.
+    fn append(&mut self, i: u32, end: u32, next: &Items, n: usize) -> Result<u32, Error<F::Error>> {
+        let (mut at, mut cursor) = (end, 0);
+        for (id, v) in (0..next.len()).filter_map(|j| next.entry(j)) {
+            if !self.items.holds_from(&mut cursor, id, v) {
+                self.write_unit(i, at, Unit::Value(id, v))?;
+                at += 1;
+            }
+        }
+        self.write_unit(i, at, Unit::Commit(n as u16))?;
+        Ok(at + 1)
+    }
+
+    /// Whether sector `i` reads erased from unit `from` to its end.
+    fn erased_from(&mut self, i: u32, from: u32) -> Result<bool, Error<F::Error>> {
+        for u in from..self.sector_size / UNIT as u32 {
+            if self.read_unit(i, u)? != Unit::Erased {
+                return Ok(false);
+            }
+        }
+        Ok(true)
     }
 
     /// Gives the flash back.
@@ -257,19 +292,24 @@ impl<F: NorFlash> Store<F> {
         let beside_erased =
             self.active.is_none() && core::mem::take(&mut self.beside_erased) && i == 0;
         let at = self.base + i * self.sector_size;
-        if !core::mem::take(&mut self.spare_erased) {
+        let erased = core::mem::take(&mut self.spare_erased);
+        if !erased {
             self.flash
                 .erase(at, at + self.sector_size)
                 .map_err(Error::Flash)?;
         }
-        self.write_unit(i, 0, Unit::Header(seq))?;
-        let mut u = 1;
-        for (id, v) in state.iter() {
-            self.write_unit(i, u, Unit::Value(id, v))?;
-            u += 1;
-        }
-        self.write_unit(i, u, Unit::Commit(state.len() as u16))?;
-        self.active = Some((i, seq, u + 1));
+        let end = match self.write_state(i, seq, state) {
+            // A sector read erased at the start that no longer is: erased
+            // now, and written again.
+            Err(Error::Verify) if erased => {
+                self.flash
+                    .erase(at, at + self.sector_size)
+                    .map_err(Error::Flash)?;
+                self.write_state(i, seq, state)?
+            }
+            r => r?,
+        };
+        self.active = Some((i, seq, end));
         self.spare = 1 - i;
         self.compact = false;
         // The state stands whole here: a sector beside it that is garbage
@@ -299,6 +339,19 @@ impl<F: NorFlash> Store<F> {
         Ok(())
     }
 
+    /// Writes the header `seq` and `state` as one batch into erased
+    /// sector `i`; the first unit after it.
+    fn write_state(&mut self, i: u32, seq: u32, state: &Items) -> Result<u32, Error<F::Error>> {
+        self.write_unit(i, 0, Unit::Header(seq))?;
+        let mut u = 1;
+        for (id, v) in state.iter() {
+            self.write_unit(i, u, Unit::Value(id, v))?;
+            u += 1;
+        }
+        self.write_unit(i, u, Unit::Commit(state.len() as u16))?;
+        Ok(u + 1)
+    }
+
     fn unit_at(&self, sector: u32, u: u32) -> u32 {
         self.base + sector * self.sector_size + u * UNIT as u32
     }
@@ -311,9 +364,19 @@ impl<F: NorFlash> Store<F> {
         Ok(Unit::decode(&b))
     }
 
+    /// Writes `unit` and reads it back: [`Error::Verify`] when it does
+    /// not read as written.
     fn write_unit(&mut self, sector: u32, u: u32, unit: Unit) -> Result<(), Error<F::Error>> {
         let at = self.unit_at(sector, u);
-        self.flash.write(at, &unit.encode()).map_err(Error::Flash)
+        let bytes = unit.encode();
+        self.flash.write(at, &bytes).map_err(Error::Flash)?;
+        let mut back = [0u8; UNIT];
+        self.flash.read(at, &mut back).map_err(Error::Flash)?;
+        if back == bytes {
+            Ok(())
+        } else {
+            Err(Error::Verify)
+        }
     }
 
     /// Reads sector `i`; with `apply`, replays its committed batches into

@@ -25,6 +25,9 @@ impl NorFlashError for PowerLost {
 pub struct SimFlash {
     pub mem: Vec<u8>,
     pub budget: Option<usize>,
+    /// A byte whose bits in the mask will not program (they stay 1): a
+    /// worn cell that reads erased but cannot be written.
+    pub stuck: Option<(usize, u8)>,
 }
 
 pub const SECTOR: usize = 1024;
@@ -34,6 +37,7 @@ impl SimFlash {
         SimFlash {
             mem: vec![0xFF; 8 * SECTOR],
             budget: None,
+            stuck: None,
         }
     }
     fn spend(&mut self) -> bool {
@@ -85,7 +89,13 @@ impl NorFlash for SimFlash {
             if !self.spend() {
                 return Err(PowerLost);
             }
-            self.mem[offset as usize + i] &= b;
+            let at = offset as usize + i;
+            self.mem[at] &= b;
+            if let Some((s, mask)) = self.stuck
+                && s == at
+            {
+                self.mem[at] |= mask;
+            }
         }
         Ok(())
     }
