@@ -243,10 +243,11 @@ fn saves_append_without_an_erase() {
     let mut s = Store::new(flash(Mock::new()), 0x4_0000, 128 * 1024).unwrap();
     s.reload().unwrap();
     s.commit(&[(3, 0.1), (5, 0.01), (0xF0, 0.0)]).unwrap();
-    // The first save reads nothing more: not the blank sector beside
-    // again (1.8 M instructions on the F411).
+    // The first save reads nothing more than the five units it wrote
+    // (header, three values, commit), each read back: not the blank
+    // sector beside again (1.8 M instructions on the F411).
     let m = s.release().release();
-    assert_eq!(m.read_bytes, loaded);
+    assert_eq!(m.read_bytes, loaded + 5 * elastica_firmware::storage::UNIT);
     let mut s = Store::new(flash(m), 0x4_0000, 128 * 1024).unwrap();
     s.reload().unwrap();
     for i in 0..100 {

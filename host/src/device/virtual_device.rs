@@ -271,13 +271,14 @@ pub fn run(pty: Pty, o: &DeviceOptions, flash: FileFlash) -> Result<(), String> 
             }
             continue;
         }
-        if matches!(pace, Pace::Until(_)) {
-            // Run as fast as it can, the device still has the idle time a
-            // board has between samples for the weighing tables.
-            for _ in 0..elastica_firmware::app::BOARD_STEPS_PER_MS {
-                if !app.background() {
-                    break;
-                }
+        // Behind its time (run as fast as it can, or a wall clock it
+        // cannot keep up with on a busy machine), the device still has the
+        // idle time a board has between samples for the weighing tables:
+        // else a request that waits for them would wait as long as the
+        // machine is busy.
+        for _ in 0..elastica_firmware::app::BOARD_STEPS_PER_MS {
+            if !app.background() {
+                break;
             }
         }
         // One sensor tick.
