@@ -141,10 +141,38 @@ fn a_killed_device_is_said_at_once_and_its_successor_is_reopened() {
     let events = stream_events(&g);
     let mut sics = Sics::connect(&g);
     assert_eq!(sics.ask("SI"), "S S        612 g");
+    // A monitor through the gateway, streaming.
+    let mut mon = common::bin()
+        .args(["monitor", "--via", &g.http, "--lines", "--unit", "N"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // (The gateway answers its StreamStart: the device's stream is the
+    // gateway's.) The device's time runs until it prints a reading.
+    let (tx, lines) = std::sync::mpsc::channel();
+    let out = mon.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for l in BufReader::new(out).lines().map_while(Result::ok) {
+            let _ = tx.send(l);
+        }
+    });
+    while lines.try_recv().is_err() {
+        assert!(mon.try_wait().unwrap().is_none(), "the monitor ended");
+        let later = dev.now() + 0.01;
+        dev.run_to(later);
+    }
 
     // Pulled plug: every interface says so, none gives the last weight.
     dev.kill();
     expect_event(&events, "lost");
+    // The monitor says so and ends (exit 4), no frozen reading.
+    let o = common::wait_at_most(mon, Duration::from_secs(30));
+    assert_eq!(o.status.code(), Some(4), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("lost the instrument"),
+        "{o:?}"
+    );
     let (code, r) = reading(&g);
     assert_eq!(
         (code, r["error"]["kind"].as_str()),
@@ -464,4 +492,95 @@ fn no_web_page_can_change_anything_and_the_relay_needs_the_secret() {
         status(post_json(&format!("{}/api/clear-tare", g.http))),
         200
     );
+}
+
+/// Writes a `config push` file.
+fn push_file(dir: &std::path::Path, name: &str, body: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+/// Two `config push` at once through one gateway, round after round:
+/// each either applies its whole file and says so, or applies nothing
+/// and says why; the instrument always holds one file whole.
+#[test]
+fn two_pushes_at_once_are_each_all_or_nothing() {
+    let dir = std::env::temp_dir().join(format!("elastica-push2-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let a = push_file(
+        &dir,
+        "a.toml",
+        "scale_interval_n = 0.02\nstable_band_e = 2.5\nstable_window_s = 0.6\n",
+    );
+    let b = push_file(
+        &dir,
+        "b.toml",
+        "scale_interval_n = 0.05\nstable_band_e = 3.5\nstable_window_s = 0.9\n",
+    );
+    let mut dev = Clocked::start(&["--scenario", "weight-sequence"]);
+    let g = serve(&dev.port);
+    dev.wait_request(kind::STREAM_START);
+    let get = |k: &str| -> f64 {
+        let v: serde_json::Value = ureq::get(&format!("{}/api/config/{k}", g.http))
+            .call()
+            .unwrap()
+            .into_json()
+            .unwrap();
+        v["value"].as_f64().unwrap()
+    };
+    let mut refused = 0;
+    for round in 0..12 {
+        let spawn = |f: &str| {
+            common::bin()
+                .args(["config", "push", "--port", &dev.port, f])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        };
+        let (mut ca, mut cb) = (spawn(&a), spawn(&b));
+        // The device's time runs while either pushes.
+        let mut to = dev.now();
+        while ca.try_wait().unwrap().is_none() || cb.try_wait().unwrap().is_none() {
+            to += 0.005;
+            dev.run_to(to);
+        }
+        let (oa, ob) = (
+            ca.wait_with_output().unwrap(),
+            cb.wait_with_output().unwrap(),
+        );
+        let held = (
+            get("scale_interval_n"),
+            get("stable_band_e"),
+            get("stable_window_s"),
+        );
+        let is_a = held == (0.02, 2.5, 0.6);
+        let is_b = held == (0.05, 3.5, 0.9);
+        assert!(is_a || is_b, "round {round}: a mix {held:?}");
+        // A push that failed applied nothing: the other's file stands.
+        for (o, others) in [(&oa, is_b), (&ob, is_a)] {
+            if o.status.success() {
+                continue;
+            }
+            refused += 1;
+            let t = text(o);
+            assert!(
+                t.contains("nothing was applied") && t.contains("another client"),
+                "round {round}: {t}"
+            );
+            assert!(
+                others,
+                "round {round}: a failed push's values stand: {held:?}"
+            );
+        }
+        assert!(
+            oa.status.success() || ob.status.success(),
+            "round {round}: neither applied: {} {}",
+            text(&oa),
+            text(&ob)
+        );
+    }
+    eprintln!("{refused} of 24 pushes refused while the other's change was open");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -504,6 +504,52 @@ mod tests {
         assert_eq!(Role::of(&Message::Status), Role::Read);
     }
 
+    proptest::proptest! {
+        /// Any headers: no panic; a change that no page could send
+        /// without asking first is the only kind let through, and only to
+        /// a Host that names the loopback.
+        #[test]
+        fn any_headers_are_judged_without_a_panic(
+            host in proptest::option::of(".{0,40}"),
+            origin in proptest::option::of(".{0,40}"),
+            ct in proptest::option::of(".{0,40}"),
+            client in proptest::option::of("[0-9a-f]{0,16}"),
+            secret in proptest::option::of(".{0,20}"),
+            read_only: bool,
+            relay: bool,
+        ) {
+            let l = Access::local(8421, "s3cr3t".into());
+            let r = Request {
+                read_only,
+                path: if relay { "/api/frame" } else { "/api/tare" },
+                host: host.as_deref(),
+                origin: origin.as_deref(),
+                content_type: ct.as_deref(),
+                client: client.as_deref(),
+                secret: secret.as_deref(),
+                bearer: None,
+            };
+            if l.check(&r).is_ok() {
+                let h = host.unwrap_or_default().trim().to_ascii_lowercase();
+                proptest::prop_assert!(
+                    ["localhost", "127.", "[::1]", "::1"].iter().any(|p| h.starts_with(p)),
+                    "{h:?}"
+                );
+                if !read_only {
+                    let c = ct.unwrap_or_default().to_ascii_lowercase();
+                    proptest::prop_assert!(
+                        c.starts_with("application/json")
+                            || c.starts_with("application/octet-stream")
+                            || client.is_some()
+                    );
+                }
+                if relay {
+                    proptest::prop_assert_eq!(secret.as_deref(), Some("s3cr3t"));
+                }
+            }
+        }
+    }
+
     #[test]
     fn weak_tokens_are_refused() {
         assert!(weak_token("aaaaaaaaaaaaaaaa").is_some());

@@ -25,6 +25,7 @@ use std::convert::Infallible;
 use std::sync::Arc;
 use tokio_stream::StreamExt;
 use tokio_stream::wrappers::BroadcastStream;
+use tokio_stream::wrappers::errors::BroadcastStreamRecvError;
 
 /// The largest request body (bytes).
 pub const MAX_BODY: usize = 4096;
@@ -234,32 +235,61 @@ async fn frames(
 ) -> impl IntoResponse {
     let raw = q.raw == Some(1);
     let s = events(&inst).filter_map(move |e| match e {
+        Err(n) => Some(Ok::<_, Infallible>(lagged(lagged_text(n)))),
+        Ok(e) => frame_event(e, raw),
+    });
+    Sse::new(s).keep_alive(KeepAlive::new().interval(super::conn::KEEP_ALIVE))
+}
+
+/// An event of `/api/frames`.
+fn frame_event(e: Event, raw: bool) -> Option<Result<SseEvent, Infallible>> {
+    match e {
         Event::Frame(seq, msg) => {
             let msg = match msg {
                 Message::MeasurementRaw(m, _) if !raw => Message::Measurement(m),
                 m => m,
             };
-            Some(Ok::<_, Infallible>(
-                SseEvent::default().data(to_hex(&encoded(&Frame { seq, msg }))),
+            Some(Ok(
+                SseEvent::default().data(to_hex(&encoded(&Frame { seq, msg })))
             ))
         }
         Event::Lost(why) => Some(Ok(SseEvent::default().event("lost").data(why))),
         Event::Back => Some(Ok(SseEvent::default()
             .event("back")
             .data("readings are fresh again"))),
-    });
-    Sse::new(s).keep_alive(KeepAlive::new().interval(super::conn::KEEP_ALIVE))
+    }
+}
+
+/// The sentence of a subscriber that fell `n` events behind.
+fn lagged_text(n: u64) -> String {
+    format!(
+        "this client read too slowly: the gateway dropped {n} events for it and ends its stream"
+    )
+}
+
+/// The last event of a stream whose subscriber fell behind.
+fn lagged(data: String) -> SseEvent {
+    SseEvent::default().event("lagged").data(data)
 }
 
 /// The instrument's events from now on, after its loss if it is lost
-/// now (a subscriber hears at once that no reading will come).
-fn events(inst: &Instrument) -> impl tokio_stream::Stream<Item = Event> + use<> {
-    let now: Vec<Event> = match inst.current() {
-        Err(e) if e.kind == "instrument_lost" => vec![Event::Lost(e.message)],
+/// now (a subscriber hears at once that no reading will come); one that
+/// falls behind by more than the events kept gets `Err(dropped)` and
+/// nothing after it, never a silent gap.
+fn events(inst: &Instrument) -> impl tokio_stream::Stream<Item = Result<Event, u64>> + use<> {
+    let now: Vec<Result<Event, u64>> = match inst.current() {
+        Err(e) if e.kind == "instrument_lost" => vec![Ok(Event::Lost(e.message))],
         _ => vec![],
     };
-    tokio_stream::iter(now)
-        .chain(BroadcastStream::new(inst.events.subscribe()).filter_map(Result::ok))
+    let mut ended = false;
+    let live = BroadcastStream::new(inst.events.subscribe())
+        .map(|e| e.map_err(|BroadcastStreamRecvError::Lagged(n)| n))
+        .take_while(move |e| {
+            let go = !ended;
+            ended |= e.is_err();
+            go
+        });
+    tokio_stream::iter(now).chain(live)
 }
 
 /// A reading as JSON: full precision in N, the rounded text a person
@@ -339,12 +369,21 @@ async fn status_json(State(inst): State<Arc<Instrument>>, sics: std::net::Socket
 async fn stream(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
     let i = inst.clone();
     let s = events(&inst).filter_map(move |e| match e {
+        Err(n) => Some(Ok::<_, Infallible>(lagged(
+            json!({"error": {"kind": "lagged", "message": lagged_text(n)}}).to_string(),
+        ))),
+        Ok(e) => reading_event(&i, e),
+    });
+    Sse::new(s).keep_alive(KeepAlive::new().interval(super::conn::KEEP_ALIVE))
+}
+
+/// An event of `/api/stream`.
+fn reading_event(i: &Instrument, e: Event) -> Option<Result<SseEvent, Infallible>> {
+    match e {
         Event::Frame(seq, Message::Measurement(m) | Message::MeasurementRaw(m, _)) => {
-            Some(Ok::<_, Infallible>(
-                SseEvent::default()
-                    .id(seq.to_string())
-                    .data(reading_json(&i, seq, &m).to_string()),
-            ))
+            Some(Ok(SseEvent::default()
+                .id(seq.to_string())
+                .data(reading_json(i, seq, &m).to_string())))
         }
         Event::Frame(..) => None,
         Event::Lost(why) => Some(Ok(SseEvent::default()
@@ -353,8 +392,7 @@ async fn stream(State(inst): State<Arc<Instrument>>) -> impl IntoResponse {
         Event::Back => Some(Ok(SseEvent::default()
             .event("back")
             .data(json!({"state": "ok"}).to_string()))),
-    });
-    Sse::new(s).keep_alive(KeepAlive::new().interval(super::conn::KEEP_ALIVE))
+    }
 }
 
 /// A key's value as JSON: `{"key", "value", "unit"}`.

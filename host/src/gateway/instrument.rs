@@ -37,6 +37,11 @@ pub const CHANGE_EXPIRY_MS: u64 = 10_000;
 /// The longest a client waits for its request to be run and answered.
 pub const REQUEST_DEADLINE: Duration = Duration::from_secs(10);
 
+/// Events a subscriber may fall behind by (about three and a half minutes
+/// of readings and guidance at 20 a second) before it is told it lagged
+/// and its stream ends.
+pub const EVENTS: usize = 8192;
+
 /// The freshness rule: a reading is current for at most two stream
 /// periods or 250 ms, whichever is longer (ms).
 pub fn fresh_ms(rate_hz: u16) -> u64 {
@@ -166,7 +171,7 @@ impl Instrument {
         let mut link = Link::open_direct(path, baud)?;
         let settings = start_stream(&mut link, rate_hz)?;
         let (tx, rx) = mpsc::channel::<Job>();
-        let (events, _) = tokio::sync::broadcast::channel(1024);
+        let (events, _) = tokio::sync::broadcast::channel(EVENTS);
         let inst = std::sync::Arc::new(Instrument {
             state: Mutex::new(State {
                 reading: None,

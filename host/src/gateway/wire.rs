@@ -206,7 +206,7 @@ impl HttpWire {
                 if let Some(e) = line.strip_prefix("event: ") {
                     event = e.trim().to_string();
                 } else if let Some(data) = line.strip_prefix("data: ") {
-                    if event == "lost" {
+                    if event == "lost" || event == "lagged" {
                         HttpWire::fail(&inbound, data.trim().to_string());
                         return;
                     }

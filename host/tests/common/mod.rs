@@ -242,7 +242,7 @@ impl Clocked {
     /// Runs `elastica ARGS`, a command that reads the stream (`status`,
     /// `monitor`), against the device standing at `from_s`: once the
     /// device has taken its StreamStart, simulated time runs on in steps of
-    /// `step_s` until the command ends (at most 30 s on), so its readings
+    /// `step_s` until the command ends (at most 300 s on), so its readings
     /// are the scenario's from `from_s` on, however slow the machine. Its
     /// output.
     pub fn client(&mut self, args: &[&str], from_s: f64, step_s: f64) -> std::process::Output {
@@ -250,7 +250,7 @@ impl Clocked {
     }
 
     /// Runs `elastica ARGS` while the clock runs on from where it stands
-    /// in 50 ms steps, at most 30 s on (a command whose requests, through a
+    /// in 50 ms steps, at most 300 s on (a command whose requests, through a
     /// gateway, need the device's time to move; no StreamStart awaited).
     pub fn during(&mut self, args: &[&str]) -> std::process::Output {
         self.run_command(args, None, 0.05)
@@ -277,9 +277,12 @@ impl Clocked {
             }
             None => self.now(),
         };
+        // However slowly a busy machine runs the client, the device's
+        // time waits for it only so far: 300 s on (a guard against a hang;
+        // the clients here end within seconds of simulated time).
         assert!(
-            self.run_while(&mut child, from_s, step_s, from_s + 30.0),
-            "{args:?} still runs 30 s on"
+            self.run_while(&mut child, from_s, step_s, from_s + 300.0),
+            "{args:?} still runs 300 s on"
         );
         child.wait_with_output().unwrap()
     }
