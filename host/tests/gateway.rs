@@ -144,24 +144,25 @@ fn one_holder_of_the_port_many_clients() {
 fn calibrate_works_through_the_gateway() {
     // The clamped calibration rod: 0, 1, 2 and 5 N on a 6 N pan.
     let mut dev = Clocked::start(&["--scenario", "calibration"]);
-    let g = serve(&dev.port);
+    let mut g = serve(&dev.port);
     dev.wait_request(elastica_proto::kind::STREAM_START);
     let dir = std::env::temp_dir().join(format!("elastica-gw-cal-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("calibration.toml");
-    let port = dev.port.clone();
-    let o = dev.during(&[
-        "calibrate",
-        "--port",
-        &port,
-        "--weights",
-        "0,1N,2N,5N",
-        "--pan",
-        "6N",
-        "--auto",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let mut cal = bin()
+        .args(["calibrate", "--port", &dev.port])
+        .args(["--weights", "0,1N,2N,5N", "--pan", "6N", "--auto"])
+        .args(["--out", out.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The device's time runs once calibrate streams (through the
+    // gateway), however long a busy machine takes it to get there.
+    g.wait_line("subscribed frames");
+    let now = dev.now();
+    assert!(dev.run_while(&mut cal, now, 0.05, now + 300.0), "calibrate hangs");
+    let o = cal.wait_with_output().unwrap();
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     let b: f64 = t

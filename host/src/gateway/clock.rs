@@ -52,6 +52,19 @@ impl Clock {
         Clock::Driven(ms)
     }
 
+    /// Says `what` on stdout when the clock is a test's (a tap, as the
+    /// virtual device says the requests it takes): the test then knows a
+    /// client has got as far as, say, subscribing, before it lets time
+    /// run.
+    pub fn tap(&self, what: &str) {
+        if let Clock::Driven(_) = self {
+            use std::io::Write;
+            let mut out = std::io::stdout();
+            let _ = writeln!(out, "{what}");
+            let _ = out.flush();
+        }
+    }
+
     /// Milliseconds since the clock's start.
     pub fn now_ms(&self) -> u64 {
         match self {

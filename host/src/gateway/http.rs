@@ -234,7 +234,9 @@ async fn frames(
     axum::extract::Query(q): axum::extract::Query<FramesQuery>,
 ) -> impl IntoResponse {
     let raw = q.raw == Some(1);
-    let s = events(&inst).filter_map(move |e| match e {
+    let live = events(&inst);
+    inst.tap("subscribed frames");
+    let s = live.filter_map(move |e| match e {
         Err(n) => Some(Ok::<_, Infallible>(lagged(lagged_text(n)))),
         Ok(e) => frame_event(e, raw),
     });

@@ -256,6 +256,12 @@ impl Instrument {
         Ok((r.seq, r.m))
     }
 
+    /// Says `what` to a test driving the gateway's clock
+    /// ([`Clock::tap`]).
+    pub fn tap(&self, what: &str) {
+        self.clock.tap(what);
+    }
+
     /// The latest guidance (while a reading is current).
     pub fn guidance(&self) -> Option<Guidance> {
         self.current().ok()?;

@@ -30,8 +30,14 @@ impl Gateway {
     pub fn clock_to(&mut self, t_s: f64) {
         writeln!(self.stdin, "to {t_s}").unwrap();
         self.stdin.flush().unwrap();
+        self.wait_line("clock ");
+    }
+
+    /// Returns once the gateway has said a line starting with `what` (its
+    /// test tap: `subscribed frames` when a client's stream begins).
+    pub fn wait_line(&mut self, what: &str) {
         let mut l = String::new();
-        while !l.starts_with("clock ") {
+        while !l.starts_with(what) {
             l.clear();
             assert!(self.out.read_line(&mut l).unwrap() > 0, "the gateway ended");
         }
