@@ -39,6 +39,9 @@ const MULTILIB: [&str; 4] = [
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=ELASTICA_SOFT_FLOAT");
+    // Where the GNU Arm toolchain is looked for: a build made without it is
+    // made again once it appears (a new PATH, or the program installed).
+    println!("cargo:rerun-if-env-changed=PATH");
     build_info();
     if env::var("TARGET").as_deref() != Ok("thumbv7em-none-eabihf") {
         return;
@@ -55,6 +58,15 @@ fn main() {
             "cargo:warning=f64 arithmetic from compiler_builtins (slower than measured): {why}. \
              Install the GNU Arm toolchain (Debian: apt-get install gcc-arm-none-eabi)."
         );
+        // Not found: every place PATH names is watched for it (a path
+        // that does not exist makes cargo run this script again each
+        // build, which is what a build without the toolchain wants).
+        for dir in env::split_paths(&env::var_os("PATH").unwrap_or_default()) {
+            println!(
+                "cargo:rerun-if-changed={}",
+                dir.join("arm-none-eabi-gcc").display()
+            );
+        }
     }
 }
 

@@ -15,6 +15,7 @@ macro_rules! log {
 pub(crate) use log;
 
 pub mod app;
+pub mod board;
 pub mod drivers;
 pub mod feed;
 pub mod legacy;

@@ -10,6 +10,8 @@ fn frame(out: u16, back: u16) -> Vec<SpiT<u8>> {
     vec![
         SpiT::transaction_start(),
         SpiT::transfer_in_place(out.to_be_bytes().to_vec(), back.to_be_bytes().to_vec()),
+        // Chip select held half a clock after the last edge.
+        SpiT::delay(elastica_firmware::drivers::as5048a::CS_HOLD_NS),
         SpiT::transaction_end(),
     ]
 }

@@ -46,12 +46,23 @@ pub fn reply_error(of: &str, m: Message) -> CliError {
     }
 }
 
-/// Opens a serial port at `baud` 8N1 with a short read timeout.
+/// Opens a serial port at `baud` 8N1 with a short read timeout, ready
+/// ([`ready`]).
 pub fn open_port(path: &str, baud: u32) -> Result<Box<dyn serialport::SerialPort>, CliError> {
     serialport::new(path, baud)
         .timeout(Duration::from_millis(20))
         .open()
+        .map(ready)
         .map_err(|e| io_error(&format!("cannot open {path}"), e))
+}
+
+/// A port just opened, with DTR raised: a USB serial device (the Black
+/// Pill's CDC-ACM port) sends nothing to a host that has not, and Windows
+/// never raises it by itself (Linux and macOS do). A port without modem
+/// lines (a pty) refuses, and that is no error.
+fn ready(mut port: Box<dyn serialport::SerialPort>) -> Box<dyn serialport::SerialPort> {
+    let _ = port.write_data_terminal_ready(true);
+    port
 }
 
 /// What a link talks over: a serial port, or a gateway's HTTP relay
@@ -276,5 +287,118 @@ impl Link {
         kept.extend(self.queued.drain(..));
         self.queued = kept;
         result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serialport::{ClearBuffer, DataBits, FlowControl, Parity, SerialPort, StopBits};
+    use std::sync::{Arc, Mutex};
+
+    /// A port that records the modem lines it is asked to set.
+    #[derive(Clone, Default)]
+    struct Lines(Arc<Mutex<Vec<(&'static str, bool)>>>);
+
+    impl Read for Lines {
+        fn read(&mut self, _: &mut [u8]) -> std::io::Result<usize> {
+            Err(std::io::ErrorKind::TimedOut.into())
+        }
+    }
+
+    impl Write for Lines {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl SerialPort for Lines {
+        fn name(&self) -> Option<String> {
+            None
+        }
+        fn baud_rate(&self) -> serialport::Result<u32> {
+            Ok(115_200)
+        }
+        fn data_bits(&self) -> serialport::Result<DataBits> {
+            Ok(DataBits::Eight)
+        }
+        fn flow_control(&self) -> serialport::Result<FlowControl> {
+            Ok(FlowControl::None)
+        }
+        fn parity(&self) -> serialport::Result<Parity> {
+            Ok(Parity::None)
+        }
+        fn stop_bits(&self) -> serialport::Result<StopBits> {
+            Ok(StopBits::One)
+        }
+        fn timeout(&self) -> Duration {
+            Duration::ZERO
+        }
+        fn set_baud_rate(&mut self, _: u32) -> serialport::Result<()> {
+            Ok(())
+        }
+        fn set_data_bits(&mut self, _: DataBits) -> serialport::Result<()> {
+            Ok(())
+        }
+        fn set_flow_control(&mut self, _: FlowControl) -> serialport::Result<()> {
+            Ok(())
+        }
+        fn set_parity(&mut self, _: Parity) -> serialport::Result<()> {
+            Ok(())
+        }
+        fn set_stop_bits(&mut self, _: StopBits) -> serialport::Result<()> {
+            Ok(())
+        }
+        fn set_timeout(&mut self, _: Duration) -> serialport::Result<()> {
+            Ok(())
+        }
+        fn write_request_to_send(&mut self, on: bool) -> serialport::Result<()> {
+            self.0.lock().unwrap().push(("rts", on));
+            Ok(())
+        }
+        fn write_data_terminal_ready(&mut self, on: bool) -> serialport::Result<()> {
+            self.0.lock().unwrap().push(("dtr", on));
+            Ok(())
+        }
+        fn read_clear_to_send(&mut self) -> serialport::Result<bool> {
+            Ok(false)
+        }
+        fn read_data_set_ready(&mut self) -> serialport::Result<bool> {
+            Ok(false)
+        }
+        fn read_ring_indicator(&mut self) -> serialport::Result<bool> {
+            Ok(false)
+        }
+        fn read_carrier_detect(&mut self) -> serialport::Result<bool> {
+            Ok(false)
+        }
+        fn bytes_to_read(&self) -> serialport::Result<u32> {
+            Ok(0)
+        }
+        fn bytes_to_write(&self) -> serialport::Result<u32> {
+            Ok(0)
+        }
+        fn clear(&self, _: ClearBuffer) -> serialport::Result<()> {
+            Ok(())
+        }
+        fn try_clone(&self) -> serialport::Result<Box<dyn SerialPort>> {
+            Ok(Box::new(self.clone()))
+        }
+        fn set_break(&self) -> serialport::Result<()> {
+            Ok(())
+        }
+        fn clear_break(&self) -> serialport::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_port_is_opened_with_dtr_raised() {
+        let lines = Lines::default();
+        let _port = ready(Box::new(lines.clone()));
+        assert_eq!(*lines.0.lock().unwrap(), [("dtr", true)]);
     }
 }

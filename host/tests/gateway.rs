@@ -161,7 +161,10 @@ fn calibrate_works_through_the_gateway() {
     // gateway), however long a busy machine takes it to get there.
     g.wait_line("subscribed frames");
     let now = dev.now();
-    assert!(dev.run_while(&mut cal, now, 0.05, now + 300.0), "calibrate hangs");
+    assert!(
+        dev.run_while(&mut cal, now, 0.05, now + 300.0),
+        "calibrate hangs"
+    );
     let o = cal.wait_with_output().unwrap();
     let t = text(&o);
     assert!(o.status.success(), "{t}");

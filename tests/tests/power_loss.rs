@@ -94,6 +94,7 @@ fn a_fresh_flash_holds_nothing_and_the_first_commit_everything() {
         mem: bytes.clone(),
         budget: None,
         stuck: None,
+        erases: 0,
     });
     s.commit(&[(3, 0.1)]).unwrap();
     assert_eq!(s.release().mem, bytes);
@@ -101,6 +102,7 @@ fn a_fresh_flash_holds_nothing_and_the_first_commit_everything() {
         mem: bytes,
         budget: None,
         stuck: None,
+        erases: 0,
     });
     assert_eq!(*s.items(), state(&[(3, 0.1), (5, 0.01)]));
     assert!(s.has_log());
@@ -116,6 +118,7 @@ fn a_blank_sector_is_written_without_an_erase() {
             mem: vec![0xFF; 8 * SECTOR],
             budget: Some(budget),
             stuck: None,
+            erases: 0,
         });
         s.commit(&[(3, 0.1), (5, 0.01)]).is_ok()
     };
@@ -249,4 +252,40 @@ fn a_unit_that_does_not_read_back_sends_the_save_elsewhere() {
     f.stuck = None;
     let s = open(f);
     assert_eq!(*s.items(), state(&[(1, 7.0), (2, 2.5)]));
+}
+
+/// At start a board erases the spare sector (a stall it can take there),
+/// so that the compaction that fills the active sector erases nothing.
+#[test]
+fn a_spare_erased_at_start_leaves_the_compaction_only_programs() {
+    // Saves, each after a start, until a compaction has moved the log and
+    // a start finds the old sector to erase.
+    let mut flash = SimFlash::new();
+    let mut i = 0u32;
+    loop {
+        let mut s = open(flash);
+        s.commit(&[(1, f64::from(i))]).unwrap();
+        i += 1;
+        assert!(i < 10_000, "never a compaction");
+        let mut started = open(s.release());
+        let erased = started.erase_spare().unwrap();
+        flash = started.release();
+        if erased {
+            break;
+        }
+    }
+    let mut s = open(flash);
+    assert!(!s.erase_spare().unwrap(), "erased once");
+    // Saves through the next compaction (a sector is 128 units here, a
+    // save 2): none erases, and the compaction did happen (a start finds a
+    // spare to erase again).
+    let mut f = s.release();
+    f.erases = 0;
+    let mut s = open(f);
+    for j in 0..100 {
+        s.commit(&[(1, f64::from(j) + 0.5)]).unwrap();
+    }
+    let f = s.release();
+    assert_eq!(f.erases, 0, "a save during weighing erased");
+    assert!(open(f).erase_spare().unwrap(), "the compaction happened");
 }

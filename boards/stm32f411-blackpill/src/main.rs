@@ -14,12 +14,16 @@
 //!   no invalid-transition flag: `quad_invalid` stays 0.)
 //! * Host link: USART1 (PA9 TX, PA10 RX), 8N1 at the `baud` configuration
 //!   key (115,200 by default; MT-SICS clients often want 9600), received by
-//!   interrupt into a 512-byte queue (nothing is lost while a table-build
-//!   step holds the main loop), the protocol of PROTOCOL.md.
+//!   interrupt into a 256-byte queue (nothing is lost while a table-build
+//!   step holds the main loop), the protocol of PROTOCOL.md. PA10 (RX) is
+//!   pulled up, so that an unwired RX does not float: noise on it would
+//!   switch the replies to USART1 and feed the parser.
 //! * Host link on USB: the USB-C connector (PA11 D-, PA12 D+, OTG FS) as a
 //!   CDC-ACM serial port (`/dev/ttyACM0`, `COM3`), the same protocols as
 //!   USART1 (which stays). The board answers on the link its last request
-//!   came on, and streams there: one host at a time. USB needs the crystal
+//!   came on, and streams there: one host at a time; the port counts as
+//!   open while DTR is high or once a request came over it (Windows never
+//!   raises DTR by itself: `firmware::board::usb_open`). USB needs the crystal
 //!   (the PLL's 48 MHz within 0.25 %): on the HSI it stays off. VID/PID
 //!   1209:0001 is a placeholder (`elastica_proto::usb`).
 //! * End-stop switch at the weight's end (home stop): PB4 with its pull-up,
@@ -36,13 +40,24 @@
 //! * Store: flash sectors 6 and 7, the firmware's append-only log (an
 //!   erase only when a sector fills).
 //! * Log: defmt over RTT (`probe-rs run` prints it).
-//! * Watchdog: the IWDG, fed every pass of the main loop, 8 s period (a
-//!   128 KiB sector erase at x8 stalls the CPU for up to 4 s, once in some
-//!   2,000 saves; the per-scale tables are built a step at a time whenever
-//!   the loop is idle), stopped while a debugger halts the core.
+//! * Watchdog: the IWDG, 8 s period, fed only while samples advance
+//!   (`firmware::board::watchdog`: a loop that spins without sampling
+//!   restarts the chip), stopped while a debugger halts the core. A
+//!   128 KiB sector erase at x32 stalls the CPU for 1 s typically, 2 s at
+//!   most (RM0383, DS10314): the spare sector is erased at start, before
+//!   USB is connected, so that a compaction during weighing only programs.
+//!   One erase in operation remains possible: the second compaction
+//!   without a restart between (some 2,700 saves after the first), up to
+//!   2 s without samples, USB polls or USART reception.
 //! * Clock: 25 MHz crystal (the 16 MHz HSI if it does not start), 96 MHz
-//!   core with the PLL's 48 MHz ready for USB; SysTick counts
+//!   core in voltage scale 1 (the F411 resets in scale 2, rated to
+//!   84 MHz) with the PLL's 48 MHz ready for USB; SysTick counts
 //!   milliseconds.
+//! * Start: from the reset state whatever ran before. The ROM's DFU
+//!   bootloader (`dfu-util -s 0x08000000:leave`) jumps to the image with
+//!   its PLL running and VTOR in system memory; the image then restarts
+//!   the chip once through the system reset request (and VTOR is set to
+//!   its own table in any case, cortex-m-rt's `set-vtor`).
 //! * Heartbeat: the LED on PC13 toggles every 500 ms; blinking fast, the
 //!   board stopped on a fault the log names (an F411 with less than
 //!   512 KiB of flash, a store that does not fit).
@@ -58,6 +73,8 @@ use cortex_m_rt::{entry, exception};
 use defmt_rtt as _;
 use elastica_core::invert::FrictionInverter;
 use elastica_firmware::app::App;
+use elastica_firmware::board::usb_open::UsbOpen;
+use elastica_firmware::board::watchdog::FeedRule;
 use elastica_firmware::drivers::as5048a::{As5048a, MagnetWatch};
 use elastica_firmware::drivers::index::mark_count;
 use elastica_firmware::pipeline::{AngleSample, Config, RawSample};
@@ -84,7 +101,7 @@ use usb_device::prelude::*;
 use usbd_serial::SerialPort;
 
 /// Bytes from the host, queued by the USART1 interrupt as they arrive (a
-/// table-build step holds the main loop for up to 3.5 ms, 40 bytes at
+/// table-build step holds the main loop for about 0.26 ms, 3 bytes at
 /// 115,200 baud, and the USART holds one).
 static RX_BYTES: cortex_m::interrupt::Mutex<RefCell<heapless::Deque<u8, 256>>> =
     cortex_m::interrupt::Mutex::new(RefCell::new(heapless::Deque::new()));
@@ -184,11 +201,38 @@ fn device_id() -> u64 {
     h
 }
 
+/// Whether the clocks are not as a reset leaves them: the system clock
+/// not the HSI, or the PLL or the crystal on (RM0383 6.3.1, 6.3.3). Then
+/// something ran before this image without a reset (the ROM's DFU
+/// bootloader, a debugger's jump).
+fn clocks_not_at_reset(rcc: &pac::RCC) -> bool {
+    let cr = rcc.cr().read();
+    rcc.cfgr().read().sws().bits() != 0 || cr.pllon().bit_is_set() || cr.hseon().bit_is_set()
+}
+
+/// A busy-wait delay at the core clock, for the encoders' chip-select
+/// hold (SysTick counts the milliseconds).
+struct CycleDelay {
+    hz: u32,
+}
+
+impl embedded_hal::delay::DelayNs for CycleDelay {
+    fn delay_ns(&mut self, ns: u32) {
+        let cycles = (u64::from(ns) * u64::from(self.hz)).div_ceil(1_000_000_000);
+        cortex_m::asm::delay(cycles.max(1) as u32);
+    }
+}
+
 #[entry]
 fn main() -> ! {
     let (Some(dp), Some(mut cp)) = (pac::Peripherals::take(), cortex_m::Peripherals::take()) else {
         halt()
     };
+    // Started by a jump, not a reset: restart from the reset state (the
+    // next start finds the clocks at their reset values).
+    if clocks_not_at_reset(&dp.RCC) {
+        cortex_m::peripheral::SCB::sys_reset();
+    }
     let mut watchdog = IndependentWatchdog::new(dp.IWDG);
     // A debugger halting the core stops the watchdog too: a breakpoint
     // does not reset the board.
@@ -199,6 +243,10 @@ fn main() -> ! {
     // start: the HAL would wait for it forever), with the PLL's 48 MHz
     // ready for USB.
     let hse = hse_starts(&dp.RCC);
+    // Voltage scale 1 before the clocks go to 96 MHz (scale 2, the reset
+    // value, is rated to 84 MHz): the PWR clock on, VOS = 0b11.
+    dp.RCC.apb1enr().modify(|_, w| w.pwren().set_bit());
+    dp.PWR.cr().modify(|_, w| unsafe { w.vos().bits(0b11) });
     let rcc = dp.RCC.constrain();
     let cfgr = if hse {
         rcc.cfgr.use_hse(25.MHz())
@@ -251,8 +299,9 @@ fn main() -> ! {
     let cs_psi0 = gpiob.pb0.into_push_pull_output_in_state(PinState::High);
     let cs_psie = gpiob.pb1.into_push_pull_output_in_state(PinState::High);
     // Chip select pins cannot fail to switch (the error type is Infallible).
-    let Ok(d0) = RefCellDevice::new_no_delay(&bus, cs_psi0);
-    let Ok(de) = RefCellDevice::new_no_delay(&bus, cs_psie);
+    let hz = clocks.sysclk().raw();
+    let Ok(d0) = RefCellDevice::new(&bus, cs_psi0, CycleDelay { hz });
+    let Ok(de) = RefCellDevice::new(&bus, cs_psie, CycleDelay { hz });
     let (mut enc_psi0, mut enc_psie) = (As5048a::new(d0), As5048a::new(de));
 
     // PA15 and PB3 leave reset as JTAG pins (SWD needs only PA13/PA14):
@@ -318,10 +367,20 @@ fn main() -> ! {
     };
     app.set_board("stm32f411-blackpill");
     app.start();
+    // The spare sector erased now, before USB is connected (1 to 2 s with
+    // the CPU stalled), so that a compaction while weighing only programs.
+    watchdog.feed();
+    if app.prepare_store() {
+        defmt::info!("store: the spare sector erased at start");
+    }
+    watchdog.feed();
     // The line's speed is a configuration key (`baud`), taken at start.
     let baud = app.pipeline().config().baud;
     let Ok(serial) = dp.USART1.serial(
-        (gpioa.pa9, gpioa.pa10),
+        (
+            gpioa.pa9,
+            gpioa.pa10.into_alternate::<7>().internal_pull_up(true),
+        ),
         SerialConfig::default().baudrate(baud.bps()),
         &clocks,
     ) else {
@@ -353,6 +412,8 @@ fn main() -> ! {
         None
     };
     let mut line = Line::Usart;
+    let mut usb_open = UsbOpen::new();
+    let mut feed = FeedRule::new();
 
     // A reply or a sample's frames are at most a few hundred bytes (I0's
     // 16 lines, a measurement with its guidance and an SIR reading); the
@@ -369,7 +430,10 @@ fn main() -> ! {
     let mut beat = last_sample;
     let mut last_count = qei.count() as i32;
     loop {
-        watchdog.feed();
+        // Fed only while samples advance.
+        if feed.feed(last_sample) {
+            watchdog.feed();
+        }
         if last_sample.wrapping_sub(beat) >= 500 {
             beat = last_sample;
             led.toggle();
@@ -384,15 +448,20 @@ fn main() -> ! {
         }
         // USB: the device answers the bus (enumeration, control requests)
         // and hands over the bytes the host sent.
-        if let Some((dev, serial)) = usb.as_mut()
-            && dev.poll(&mut [serial])
-        {
+        if let Some((dev, serial)) = usb.as_mut() {
+            let polled = dev.poll(&mut [serial]);
+            if dev.state() == UsbDeviceState::Configured {
+                usb_open.dtr(serial.dtr());
+            } else {
+                usb_open.reset();
+            }
             let mut buf = [0u8; 64];
-            while let Ok(k) = serial.read(&mut buf) {
+            while polled && let Ok(k) = serial.read(&mut buf) {
                 if k == 0 {
                     break;
                 }
                 line = Line::Usb;
+                usb_open.request();
                 for &b in &buf[..k] {
                     let n = app.on_bytes(last_sample, &[b], &mut out);
                     if !queue.push(&out[..n]) {
@@ -401,7 +470,7 @@ fn main() -> ! {
                 }
             }
         }
-        drain(&mut queue, line, &mut tx, usb.as_mut());
+        drain(&mut queue, line, &mut tx, usb.as_mut(), usb_open.is_open());
         if app.take_reset() {
             // Let the Ack go out, then restart the chip.
             while !queue.is_empty() {
@@ -409,7 +478,7 @@ fn main() -> ! {
                 if let Some((dev, serial)) = usb.as_mut() {
                     dev.poll(&mut [serial]);
                 }
-                drain(&mut queue, line, &mut tx, usb.as_mut());
+                drain(&mut queue, line, &mut tx, usb.as_mut(), usb_open.is_open());
             }
             while tx.flush().is_err() {}
             cortex_m::peripheral::SCB::sys_reset();
@@ -417,7 +486,7 @@ fn main() -> ! {
         let now = MILLIS.load(Ordering::Relaxed);
         if now.wrapping_sub(last_sample) < SAMPLE_PERIOD_MS {
             // Nothing due: the weighing tables (after start or a new
-            // configuration), a step (at most 3.5 ms) at a time.
+            // configuration), a step (about 0.26 ms) at a time.
             app.background();
         } else {
             last_sample = now;
@@ -480,22 +549,29 @@ fn usb_serial(usb: USB, id: u64) -> Option<(UsbDevice<'static, UsbBusType>, UsbS
         defmt::error!("the USB descriptors do not build: USB stays off");
         return None;
     };
+    // The board's draw (README.md): the MCU about 30 mA, two AS5048A
+    // 15 mA each, the LED, an optical length encoder up to 50 mA.
+    let Ok(builder) = builder.max_power(150) else {
+        return None;
+    };
     let dev = builder.device_class(usbd_serial::USB_CLASS_CDC).build();
     Some((dev, serial))
 }
 
 /// Sends what the queue holds on the line the host spoke on last. A USB
-/// port no host has open takes nothing and keeps nothing: its bytes are
-/// dropped rather than held until the queue fills.
+/// port no host has open (`usb_open`: DTR, or a request since it fell)
+/// takes nothing and keeps nothing: its bytes are dropped rather than
+/// held until the queue fills.
 fn drain<const N: usize>(
     queue: &mut TxQueue<N>,
     line: Line,
     tx: &mut stm32f4xx_hal::serial::Tx<pac::USART1>,
     usb: Option<&mut (UsbDevice<'static, UsbBusType>, UsbSerial)>,
+    usb_open: bool,
 ) {
     match (line, usb) {
         (Line::Usb, Some((dev, serial))) => {
-            if dev.state() == UsbDeviceState::Configured && serial.dtr() {
+            if dev.state() == UsbDeviceState::Configured && usb_open {
                 queue.drain(|b| serial.write(&[b]).is_ok_and(|n| n == 1));
             } else {
                 queue.drain(|_| true);

@@ -715,6 +715,14 @@ impl<F: NorFlash, T: BorrowMut<FrictionInverter>> App<F, T> {
         self.decoder.stats()
     }
 
+    /// Erases the store's spare sector if it needs it (a board calls it
+    /// at start, before its host link is up: an erase stalls the CPU for
+    /// 1 to 2 s on the F411), so that a compaction during weighing only
+    /// programs. Whether it erased; a failure is the next save's to see.
+    pub fn prepare_store(&mut self) -> bool {
+        self.store.erase_spare().unwrap_or(false)
+    }
+
     /// Frames dropped so far (replies and readings that did not fit).
     pub fn dropped(&self) -> u32 {
         self.dropped

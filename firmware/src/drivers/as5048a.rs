@@ -8,6 +8,12 @@
 
 use embedded_hal::spi::{Operation, SpiDevice};
 
+/// How long chip select stays low after a frame's last clock edge (ns):
+/// the datasheet's tH, half a clock period (667 ns at the boards' 750 kHz),
+/// with a margin. The bus's own delay between the last edge and CSn is
+/// 0.3 to 0.5 us on the F411, short of it without this.
+pub const CS_HOLD_NS: u32 = 700;
+
 /// Register addresses.
 pub mod reg {
     /// No operation (reads as 0).
@@ -154,7 +160,11 @@ impl<SPI: SpiDevice> As5048a<SPI> {
     fn frame(&mut self, word: u16) -> Result<u16, Error<SPI::Error>> {
         let mut buf = word.to_be_bytes();
         self.spi
-            .transaction(&mut [Operation::TransferInPlace(&mut buf)])
+            .transaction(&mut [
+                Operation::TransferInPlace(&mut buf),
+                // CSn stays low half a clock after the last edge.
+                Operation::DelayNs(CS_HOLD_NS),
+            ])
             .map_err(Error::Bus)?;
         Ok(u16::from_be_bytes(buf))
     }

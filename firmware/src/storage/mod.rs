@@ -278,6 +278,22 @@ impl<F: NorFlash> Store<F> {
         Ok(true)
     }
 
+    /// Erases the spare sector now if it is not erased and the log's
+    /// state stands whole in the other one (nothing is lost), so that the
+    /// next compaction only programs: what a board does at start, where a
+    /// 1 to 2 s erase stall harms nothing. Whether it erased.
+    pub fn erase_spare(&mut self) -> Result<bool, Error<F::Error>> {
+        if !self.loaded || self.active.is_none() || self.spare_erased || self.compact {
+            return Ok(false);
+        }
+        let at = self.base + self.spare * self.sector_size;
+        self.flash
+            .erase(at, at + self.sector_size)
+            .map_err(Error::Flash)?;
+        self.spare_erased = true;
+        Ok(true)
+    }
+
     /// Gives the flash back.
     pub fn release(self) -> F {
         self.flash

@@ -28,6 +28,8 @@ pub struct SimFlash {
     /// A byte whose bits in the mask will not program (they stay 1): a
     /// worn cell that reads erased but cannot be written.
     pub stuck: Option<(usize, u8)>,
+    /// Sector erases done.
+    pub erases: usize,
 }
 
 pub const SECTOR: usize = 1024;
@@ -38,6 +40,7 @@ impl SimFlash {
             mem: vec![0xFF; 8 * SECTOR],
             budget: None,
             stuck: None,
+            erases: 0,
         }
     }
     fn spend(&mut self) -> bool {
@@ -81,6 +84,7 @@ impl NorFlash for SimFlash {
                 return Err(PowerLost);
             }
             self.mem[s..s + SECTOR].fill(0xFF);
+            self.erases += 1;
         }
         Ok(())
     }
