@@ -7,29 +7,26 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 mod common;
-use common::{Kill, bin, device, json_num};
+use common::{Clocked, Kill, bin, device, json_num};
 
 #[test]
 fn monitor_logs_every_reading_without_drops_and_converges() {
-    let (child, port) = device(&[
-        "--scenario",
-        "weight-sequence",
-        "--speed",
-        "20",
-        "--duration-s",
-        "70",
-    ]);
-    let _guard = Kill(child);
+    // On the test's clock: the readings are the scenario's at known times
+    // however busy the machine.
+    let mut dev = Clocked::start(&["--scenario", "weight-sequence"]);
+    let port = dev.port.clone();
+    dev.run_to(1.0);
     let dir = std::env::temp_dir().join(format!("elastica-mon-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("log.csv");
     // Zero the empty pan first, as a user would (it also cancels the fixed
     // quantisation of a on the rod the sleeve holds still).
-    let z = bin().args(["zero", "--port", &port]).output().unwrap();
+    let z = dev.during(&["zero", "--port", &port]);
     assert!(z.status.success(), "{}", String::from_utf8_lossy(&z.stderr));
     // 600 readings at 10 Hz = 60 simulated seconds.
-    let o = bin()
-        .args([
+    let now = dev.now();
+    let o = dev.client(
+        &[
             "monitor",
             "--port",
             &port,
@@ -41,9 +38,10 @@ fn monitor_logs_every_reading_without_drops_and_converges() {
             csv.to_str().unwrap(),
             "--unit",
             "N",
-        ])
-        .output()
-        .unwrap();
+        ],
+        now,
+        0.05,
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("600 readings, 0 dropped"), "{err}");
@@ -365,9 +363,11 @@ fn value(text: &str, key: &str) -> f64 {
 /// (still running), the TOML file written, and the output.
 fn calibrate_on_the_scenario(
     fit: &str,
-) -> (Kill, String, std::path::PathBuf, std::process::Output) {
-    let (child, port) = device(&["--scenario", "calibration", "--speed", "5"]);
-    let guard = Kill(child);
+) -> (Clocked, String, std::path::PathBuf, std::process::Output) {
+    // The device's time runs from 0 once calibrate streams, however long
+    // a busy machine takes it to get there.
+    let mut dev = Clocked::start(&["--scenario", "calibration"]);
+    let port = dev.port.clone();
     let dir = std::env::temp_dir().join(format!(
         "elastica-cal-{}-{}",
         fit.replace(',', "-"),
@@ -376,8 +376,8 @@ fn calibrate_on_the_scenario(
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("calibration.toml");
     // The 6 N pan given as its mass at the device's (standard) gravity.
-    let o = bin()
-        .args([
+    let o = dev.client(
+        &[
             "calibrate",
             "--port",
             &port,
@@ -390,17 +390,18 @@ fn calibrate_on_the_scenario(
             fit,
             "--out",
             out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    (guard, port, out, o)
+        ],
+        0.0,
+        0.05,
+    );
+    (dev, port, out, o)
 }
 
 #[test]
 fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
     // True B 0.104 N m^2, offsets +0.012 and -0.015 rad (sim scenario
     // "calibration"); the device starts from B = 0.1 and zero offsets.
-    let (_guard, port, out, o) = calibrate_on_the_scenario("b,offsets");
+    let (mut dev, port, out, o) = calibrate_on_the_scenario("b,offsets");
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
         o.status.success(),
@@ -467,12 +468,14 @@ fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
         "{history}"
     );
     // After calibration the device reads the 11 N on the pan within 3 sigma.
-    let o = bin()
-        .args([
+    let now = dev.now();
+    let o = dev.client(
+        &[
             "monitor", "--port", &port, "--count", "5", "--json", "--unit", "N",
-        ])
-        .output()
-        .unwrap();
+        ],
+        now,
+        0.05,
+    );
     let out = String::from_utf8(o.stdout).unwrap();
     let (p, s) = (json_num(&out, "p2_n"), json_num(&out, "sigma_n"));
     assert!((p - 11.0).abs() <= 3.0 * s, "{out}");
@@ -482,11 +485,11 @@ fn calibrate_recovers_b_and_offsets_and_the_weights_follow() {
 #[test]
 fn calibrate_refuses_implausible_residuals() {
     // Wrong weights (the pan is 6 N, not 2): the fit cannot match.
-    let (child, port) = device(&["--scenario", "calibration", "--speed", "5"]);
-    let _guard = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "calibration"]);
+    let port = dev.port.clone();
     let out = std::env::temp_dir().join(format!("elastica-cal-bad-{}.toml", std::process::id()));
-    let o = bin()
-        .args([
+    let o = dev.client(
+        &[
             "calibrate",
             "--port",
             &port,
@@ -497,9 +500,10 @@ fn calibrate_refuses_implausible_residuals() {
             "--auto",
             "--out",
             out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+        ],
+        0.0,
+        0.05,
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && err.contains("residuals implausible"),
@@ -562,7 +566,7 @@ fn calibrate_can_fit_alpha_and_says_how_well() {
     // The calibration scenario's true alpha is the device's 30 deg: fitted
     // with B and the offsets it must come back within 3 of its sigma, and
     // B and the offsets likewise.
-    let (_guard, port, out, o) = calibrate_on_the_scenario("b,offsets,alpha");
+    let (_dev, port, out, o) = calibrate_on_the_scenario("b,offsets,alpha");
     let text = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{text}\n{err}");

@@ -270,6 +270,19 @@ impl Clocked {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
+        // Its output read as it comes: a client that prints a lot would
+        // otherwise stop on a full pipe, and stop reading its port.
+        let read = |r: Option<Box<dyn std::io::Read + Send>>| {
+            std::thread::spawn(move || {
+                let mut v = Vec::new();
+                if let Some(mut r) = r {
+                    let _ = r.read_to_end(&mut v);
+                }
+                v
+            })
+        };
+        let out = read(child.stdout.take().map(|o| Box::new(o) as _));
+        let err = read(child.stderr.take().map(|e| Box::new(e) as _));
         let from_s = match from_s {
             Some(t) => {
                 self.wait_request(elastica_proto::kind::STREAM_START);
@@ -280,10 +293,22 @@ impl Clocked {
         // However slowly a busy machine runs the client, the device's
         // time waits for it only so far: 300 s on (a guard against a hang;
         // the clients here end within seconds of simulated time).
+        let ended = self.run_while(&mut child, from_s, step_s, from_s + 300.0);
+        if !ended {
+            let _ = child.kill();
+        }
+        let status = child.wait().unwrap();
+        let o = std::process::Output {
+            status,
+            stdout: out.join().unwrap(),
+            stderr: err.join().unwrap(),
+        };
         assert!(
-            self.run_while(&mut child, from_s, step_s, from_s + 300.0),
-            "{args:?} still runs 300 s on"
+            ended,
+            "{args:?} still runs 300 s on: {}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
         );
-        child.wait_with_output().unwrap()
+        o
     }
 }
