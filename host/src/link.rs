@@ -46,8 +46,8 @@ pub fn reply_error(of: &str, m: Message) -> CliError {
     }
 }
 
-/// Opens a serial port at `baud` 8N1 with a short read timeout, ready
-/// ([`ready`]).
+/// Opens a serial port at `baud` 8N1 with a short read timeout, DTR
+/// raised.
 pub fn open_port(path: &str, baud: u32) -> Result<Box<dyn serialport::SerialPort>, CliError> {
     serialport::new(path, baud)
         .timeout(Duration::from_millis(20))

@@ -4,7 +4,7 @@
 //! `/api/status`, `/api/stream`, `POST /api/zero|tare|clear-tare|home`).
 //! Requests are at most 4 KiB, read whole before anything is done; a
 //! malformed one is refused without disturbing anyone else. Who may do
-//! what is [`access`](super::access)'s, checked before any route; a
+//! what is [`super::access`]'s, checked before any route; a
 //! reading is served only while it is fresh (else 503 `instrument_lost`,
 //! and the streams say `event: lost`).
 
