@@ -13,22 +13,13 @@
 
 mod common;
 use common::gateway::{post_json, put_json, serve, serve_with, status};
-use common::{Clocked, bin, run, text, wait_at_most};
+use common::{Clocked, bin, run, run_clock, text, wait_at_most};
 use std::io::{BufRead, BufReader, Write};
 use std::process::Stdio;
 use std::time::Duration;
 
 fn json(url: &str) -> serde_json::Value {
     ureq::get(url).call().unwrap().into_json().unwrap()
-}
-
-/// Runs the clock on from where it stands to `to_s` in 50 ms steps.
-fn run_clock(dev: &mut Clocked, to_s: f64) {
-    let mut t = dev.now();
-    while t < to_s {
-        t += 0.05;
-        dev.run_to(t);
-    }
 }
 
 #[test]

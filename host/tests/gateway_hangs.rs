@@ -12,19 +12,11 @@
 
 mod common;
 use common::gateway::{Gateway, serve, serve_with};
-use common::{Clocked, bin, text, wait_at_most};
+use common::{Clocked, bin, run_clock, signal, text, wait_at_most};
 use elastica_proto::kind;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 use std::time::Duration;
-
-fn run_clock(dev: &mut Clocked, to_s: f64) {
-    let mut t = dev.now();
-    while t < to_s {
-        t += 0.05;
-        dev.run_to(t);
-    }
-}
 
 fn addr(g: &Gateway) -> String {
     g.http.trim_start_matches("http://").to_string()
@@ -124,15 +116,6 @@ fn mt_sics_connections_are_tasks_not_threads() {
     let mut last = idle.pop().unwrap();
     idle.clear();
     assert_eq!(ask(&mut last, "SI"), "S S        612 g");
-}
-
-fn signal(pid: u32, sig: &str) {
-    let ok = std::process::Command::new("kill")
-        .args([sig, &pid.to_string()])
-        .status()
-        .unwrap()
-        .success();
-    assert!(ok);
 }
 
 #[test]

@@ -15,19 +15,10 @@
 
 mod common;
 use common::gateway::{Gateway, post_json, put_json, serve, status};
-use common::{Clocked, run, text};
+use common::{Clocked, run, run_clock, signal, text};
 use elastica_proto::{Frame, MAX_ENCODED, Message, encode, kind};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::time::{Duration, Instant};
-
-/// Runs the device's clock on to `to_s` in 50 ms steps.
-fn run_clock(dev: &mut Clocked, to_s: f64) {
-    let mut t = dev.now();
-    while t < to_s {
-        t += 0.05;
-        dev.run_to(t);
-    }
-}
 
 /// `/api/reading`: its status and body.
 fn reading(g: &Gateway) -> (u16, serde_json::Value) {
@@ -112,15 +103,6 @@ fn frame(msg: Message) -> Vec<u8> {
     let mut buf = [0u8; MAX_ENCODED + 1];
     let n = encode(&Frame { seq: 7, msg }, &mut buf[1..]).unwrap();
     buf[..n + 1].to_vec()
-}
-
-fn signal(pid: u32, sig: &str) {
-    let ok = std::process::Command::new("kill")
-        .args([sig, &pid.to_string()])
-        .status()
-        .unwrap()
-        .success();
-    assert!(ok, "kill {sig} {pid}");
 }
 
 #[test]

@@ -4,7 +4,7 @@
 //! `monitor`'s words and JSON.
 
 mod common;
-use common::{Clocked, Kill, device, json_num, run, text};
+use common::{Clocked, json_num, run, text};
 
 /// `monitor ARGS` against `dev` standing at `from_s`, time running on in
 /// steps of `step_s` once it streams ([`Clocked::client`]): its stdout and
@@ -142,11 +142,17 @@ fn a_spring_stabilised_rod_weighs_the_sequence_by_itself() {
         4 => 6.0,
         _ => 6.3,
     };
-    let (child, port) = device(&["--scenario", "spring", "--speed", "4"]);
-    let _g = Kill(child);
-    let o = run(&[
-        "monitor", "--port", &port, "--count", "180", "--rate", "20", "--json", "--unit", "N",
-    ]);
+    // On the test's clock: the plateaus at their simulated times, however
+    // busy the machine.
+    let mut dev = Clocked::start(&["--scenario", "spring"]);
+    let port = dev.port.clone();
+    let o = dev.client(
+        &[
+            "monitor", "--port", &port, "--count", "180", "--rate", "20", "--json", "--unit", "N",
+        ],
+        0.0,
+        0.05,
+    );
     assert!(o.status.success(), "{}", text(&o));
     let out = String::from_utf8_lossy(&o.stdout).to_string();
     let mut plateaus_stable = [false; 6];

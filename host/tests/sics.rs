@@ -6,7 +6,7 @@
 //! (CSV appended, JSON that parses for every scenario).
 
 mod common;
-use common::{Clocked, Kill, bin, device, json_num};
+use common::{Clocked, bin, json_num};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
@@ -421,14 +421,17 @@ fn grams_match_the_true_mass_and_follow_the_gravity_key() {
 
 #[test]
 fn csv_appends_and_json_parses_for_every_scenario() {
-    let (child, port) = device(&["--scenario", "weight-sequence", "--speed", "10"]);
-    let _g = Kill(child);
+    // On the test's clock: every reading at its simulated time, however
+    // busy the machine.
+    let mut dev = Clocked::start(&["--scenario", "weight-sequence"]);
+    let port = dev.port.clone();
     let dir = std::env::temp_dir().join(format!("elastica-log-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("log.csv");
-    let log = |n: &str| {
-        let o = bin()
-            .args([
+    let mut log = |n: &str| {
+        let now = dev.now();
+        let o = dev.client(
+            &[
                 "monitor",
                 "--port",
                 &port,
@@ -436,9 +439,10 @@ fn csv_appends_and_json_parses_for_every_scenario() {
                 n,
                 "--csv",
                 csv.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap();
+            ],
+            now,
+            0.05,
+        );
         assert!(o.status.success());
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
@@ -449,15 +453,21 @@ fn csv_appends_and_json_parses_for_every_scenario() {
     assert!(text.starts_with(&first), "the earlier rows are kept");
     assert_eq!(text.lines().count(), 1 + 15 + 10);
     assert_eq!(text.matches("time_utc").count(), 1, "one header");
-    drop(_g);
+    drop(dev);
     // JSON: every line of every scenario parses; out of range the weight
     // is null, never a number or a non-JSON token.
     for name in elastica_sim::NAMES {
-        let (child, port) = device(&["--scenario", name, "--speed", "10"]);
-        let _g = Kill(child);
-        let out = run_ok(&[
-            "monitor", "--port", &port, "--count", "60", "--rate", "10", "--json",
-        ]);
+        let mut dev = Clocked::start(&["--scenario", name]);
+        let port = dev.port.clone();
+        let o = dev.client(
+            &[
+                "monitor", "--port", &port, "--count", "60", "--rate", "10", "--json",
+            ],
+            0.0,
+            0.05,
+        );
+        assert!(o.status.success(), "{name}: {o:?}");
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
         let mut nulls = 0;
         for l in out.lines() {
             let v: serde_json::Value =

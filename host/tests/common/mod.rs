@@ -226,6 +226,26 @@ pub fn wait_for_line(from: &mut impl BufRead, what: &str) -> String {
     }
 }
 
+/// Runs the device's clock on from where it stands to `to_s` (s) in 50 ms
+/// steps.
+pub fn run_clock(dev: &mut Clocked, to_s: f64) {
+    let mut t = dev.now();
+    while t < to_s {
+        t += 0.05;
+        dev.run_to(t);
+    }
+}
+
+/// Sends `sig` (`-STOP`, `-CONT`) to the process `pid`.
+pub fn signal(pid: u32, sig: &str) {
+    let ok = std::process::Command::new("kill")
+        .args([sig, &pid.to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill {sig} {pid}");
+}
+
 /// Waits for `child` to end, at most `limit` (a guard against a hang, not
 /// a timing the test relies on).
 pub fn wait_at_most(child: Child, limit: std::time::Duration) -> std::process::Output {
