@@ -4,7 +4,7 @@
 //! answers a setting late, options after an MT-SICS command.
 
 mod common;
-use common::{Kill, bin, device, run};
+use common::{Clocked, Kill, bin, device, run};
 use elastica_proto::{Decoder, Frame, MAX_ENCODED, Message, encode};
 use serialport::SerialPort;
 use std::io::{Read, Write};
@@ -12,7 +12,18 @@ use std::time::{Duration, Instant};
 
 /// Runs a command that must succeed; its stdout and stderr.
 fn ok(args: &[&str]) -> (String, String) {
-    let o = run(args);
+    succeeded(args, run(args))
+}
+
+/// Runs a command that must succeed against `dev`, its clock running
+/// while it does; its stdout and stderr.
+fn ok_on(dev: &mut Clocked, args: &[&str]) -> (String, String) {
+    let o = dev.during(args);
+    succeeded(args, o)
+}
+
+/// The stdout and stderr of `o`, which must have succeeded.
+fn succeeded(args: &[&str], o: std::process::Output) -> (String, String) {
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(o.status.success(), "{args:?}: {err}");
     (String::from_utf8(o.stdout).unwrap(), err)
@@ -27,8 +38,9 @@ fn temp_dir(tag: &str) -> std::path::PathBuf {
 }
 
 /// The tare MT-SICS reports (`TA A <value> <unit>`): value and unit.
-fn tare(port: &str) -> (f64, String) {
-    let (out, _) = ok(&["sics", "--port", port, "TA"]);
+fn tare(dev: &mut Clocked) -> (f64, String) {
+    let port = dev.port.clone();
+    let (out, _) = ok_on(dev, &["sics", "--port", &port, "TA"]);
     let w: Vec<&str> = out.split_whitespace().collect();
     assert_eq!(&w[..2], ["TA", "A"], "{out}");
     (w[2].parse().unwrap(), w[3].to_string())
@@ -39,35 +51,36 @@ fn tare(port: &str) -> (f64, String) {
 /// says it was cleared; a new stiffness clears it, and says so.
 #[test]
 fn a_display_setting_after_a_tare_keeps_it() {
-    let (child, port) = device(&["--scenario", "weight-sequence", "--speed", "2"]);
-    let _guard = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "weight-sequence"]);
+    let port = dev.port.clone();
+    dev.run_to(1.0);
     // Z waits for a stable reading itself (MT-SICS).
-    let (z, _) = ok(&["sics", "--port", &port, "Z"]);
+    let (z, _) = ok_on(&mut dev, &["sics", "--port", &port, "Z"]);
     assert_eq!(z.trim(), "Z A");
-    let (ta, _) = ok(&["sics", "--port", &port, "TA", "20", "g"]);
+    let (ta, _) = ok_on(&mut dev, &["sics", "--port", &port, "TA", "20", "g"]);
     assert!(ta.starts_with("TA A"), "{ta}");
-    assert_eq!(tare(&port), (20.0, "g".into()));
+    assert_eq!(tare(&mut dev), (20.0, "g".into()));
     let g0 = elastica_proto::unit::STANDARD_GRAVITY_MPS2;
     for (key, value, expect_kg) in [
         ("display_unit", "kg", 0.020),
         ("gravity_mps2", "9.79", 0.020 * g0 / 9.79),
         ("baud", "9600", 0.020 * g0 / 9.79),
     ] {
-        let (_, err) = ok(&["config", "set", "--port", &port, key, value]);
+        let (_, err) = ok_on(&mut dev, &["config", "set", "--port", &port, key, value]);
         assert!(!err.contains("cleared"), "{key}: {err}");
-        let (t, unit) = tare(&port);
+        let (t, unit) = tare(&mut dev);
         assert_eq!(unit, "kg", "{key}");
         assert!((t - expect_kg).abs() <= 0.001, "{key}: tare {t} kg");
         assert!(t > 0.0, "{key}: the tare was dropped");
     }
-    let (s, _) = ok(&["status", "--port", &port, "--json"]);
+    let (s, _) = ok_on(&mut dev, &["status", "--port", &port, "--json"]);
     assert!(s.contains("tared") && s.contains("zeroed"), "{s}");
     // A key that changes the weighing clears them, and the user is told.
-    let (b, _) = ok(&["config", "get", "--port", &port, "b_nm2", "--json"]);
+    let (b, _) = ok_on(&mut dev, &["config", "get", "--port", &port, "b_nm2", "--json"]);
     let b = common::json_num(&b, "value") * 1.001;
-    let (_, err) = ok(&["config", "set", "--port", &port, "b_nm2", &b.to_string()]);
+    let (_, err) = ok_on(&mut dev, &["config", "set", "--port", &port, "b_nm2", &b.to_string()]);
     assert!(err.contains("zero and tare cleared"), "{err}");
-    assert_eq!(tare(&port).0, 0.0);
+    assert_eq!(tare(&mut dev).0, 0.0);
 }
 
 /// A small deterministic generator (the kill loop's moments).
@@ -326,14 +339,14 @@ fn a_config_set_that_timed_out_is_read_back() {
 /// `SIR --count 3`); a negative number stays a parameter.
 #[test]
 fn options_after_an_mt_sics_command_are_options() {
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "2"]);
-    let _guard = Kill(child);
-    let (out, _) = ok(&["sics", "--port", &port, "SIR", "--count", "3"]);
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
+    let (out, _) = ok_on(&mut dev, &["sics", "--port", &port, "SIR", "--count", "3"]);
     let lines: Vec<&str> = out.lines().collect();
     assert_eq!(lines.len(), 3, "{out}");
     assert!(lines.iter().all(|l| l.starts_with("S ")), "{out}");
     // A negative preset tare reaches the device (and is refused there).
-    let o = run(&["sics", "--port", &port, "TA", "-40", "g"]);
+    let o = dev.during(&["sics", "--port", &port, "TA", "-40", "g"]);
     assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "EL");
     assert_eq!(o.status.code(), Some(2));
 }
@@ -344,12 +357,12 @@ fn options_after_an_mt_sics_command_are_options() {
 /// good file is applied whole, and `config pull` gives every key back.
 #[test]
 fn config_push_is_all_or_nothing() {
-    let (child, port) = device(&["--scenario", "step-load"]);
-    let _guard = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
     let dir = std::env::temp_dir().join(format!("elastica-push-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let get = |key: &str| -> f64 {
-        let (out, _) = ok(&["config", "get", "--port", &port, key, "--json"]);
+    let get = |dev: &mut Clocked, key: &str| -> f64 {
+        let (out, _) = ok_on(dev, &["config", "get", "--port", &port, key, "--json"]);
         common::json_num(&out, "value")
     };
     let before: Vec<(&str, f64)> = [
@@ -359,7 +372,7 @@ fn config_push_is_all_or_nothing() {
         "lbar_m",
     ]
     .iter()
-    .map(|k| (*k, get(k)))
+    .map(|k| (*k, get(&mut dev, k)))
     .collect();
     for (name, body) in [
         (
@@ -377,7 +390,7 @@ fn config_push_is_all_or_nothing() {
     ] {
         let file = dir.join("bad.toml");
         std::fs::write(&file, body).unwrap();
-        let o = run(&["config", "push", "--port", &port, file.to_str().unwrap()]);
+        let o = dev.during(&["config", "push", "--port", &port, file.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{name}: {err}");
         assert!(
@@ -385,7 +398,7 @@ fn config_push_is_all_or_nothing() {
             "{name}: {err}"
         );
         for (k, v) in &before {
-            assert_eq!(get(k), *v, "{name}: {k} changed");
+            assert_eq!(get(&mut dev, k), *v, "{name}: {k} changed");
         }
     }
     let file = dir.join("good.toml");
@@ -394,12 +407,12 @@ fn config_push_is_all_or_nothing() {
         "scale_interval_n = 0.02\ngravity_mps2 = 9.79\npsie_noise_rad = 3e-4\n",
     )
     .unwrap();
-    ok(&["config", "push", "--port", &port, file.to_str().unwrap()]);
-    assert_eq!(get("scale_interval_n"), 0.02);
-    assert_eq!(get("gravity_mps2"), 9.79);
-    assert_eq!(get("psie_noise_rad"), 3e-4);
+    ok_on(&mut dev, &["config", "push", "--port", &port, file.to_str().unwrap()]);
+    assert_eq!(get(&mut dev, "scale_interval_n"), 0.02);
+    assert_eq!(get(&mut dev, "gravity_mps2"), 9.79);
+    assert_eq!(get(&mut dev, "psie_noise_rad"), 3e-4);
     let pulled = dir.join("pulled.toml");
-    let (out, _) = ok(&[
+    let (out, _) = ok_on(&mut dev, &[
         "config",
         "pull",
         "--port",
@@ -414,6 +427,6 @@ fn config_push_is_all_or_nothing() {
     let text = std::fs::read_to_string(&pulled).unwrap();
     assert!(text.contains("psie_noise_rad = 0.0003"), "{text}");
     // What was pulled pushes back whole.
-    ok(&["config", "push", "--port", &port, pulled.to_str().unwrap()]);
+    ok_on(&mut dev, &["config", "push", "--port", &port, pulled.to_str().unwrap()]);
     let _ = std::fs::remove_dir_all(&dir);
 }
