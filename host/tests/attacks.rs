@@ -76,9 +76,15 @@ fn a_display_setting_after_a_tare_keeps_it() {
     let (s, _) = ok_on(&mut dev, &["status", "--port", &port, "--json"]);
     assert!(s.contains("tared") && s.contains("zeroed"), "{s}");
     // A key that changes the weighing clears them, and the user is told.
-    let (b, _) = ok_on(&mut dev, &["config", "get", "--port", &port, "b_nm2", "--json"]);
+    let (b, _) = ok_on(
+        &mut dev,
+        &["config", "get", "--port", &port, "b_nm2", "--json"],
+    );
     let b = common::json_num(&b, "value") * 1.001;
-    let (_, err) = ok_on(&mut dev, &["config", "set", "--port", &port, "b_nm2", &b.to_string()]);
+    let (_, err) = ok_on(
+        &mut dev,
+        &["config", "set", "--port", &port, "b_nm2", &b.to_string()],
+    );
     assert!(err.contains("zero and tare cleared"), "{err}");
     assert_eq!(tare(&mut dev).0, 0.0);
 }
@@ -407,19 +413,25 @@ fn config_push_is_all_or_nothing() {
         "scale_interval_n = 0.02\ngravity_mps2 = 9.79\npsie_noise_rad = 3e-4\n",
     )
     .unwrap();
-    ok_on(&mut dev, &["config", "push", "--port", &port, file.to_str().unwrap()]);
+    ok_on(
+        &mut dev,
+        &["config", "push", "--port", &port, file.to_str().unwrap()],
+    );
     assert_eq!(get(&mut dev, "scale_interval_n"), 0.02);
     assert_eq!(get(&mut dev, "gravity_mps2"), 9.79);
     assert_eq!(get(&mut dev, "psie_noise_rad"), 3e-4);
     let pulled = dir.join("pulled.toml");
-    let (out, _) = ok_on(&mut dev, &[
-        "config",
-        "pull",
-        "--port",
-        &port,
-        pulled.to_str().unwrap(),
-        "--json",
-    ]);
+    let (out, _) = ok_on(
+        &mut dev,
+        &[
+            "config",
+            "pull",
+            "--port",
+            &port,
+            pulled.to_str().unwrap(),
+            "--json",
+        ],
+    );
     assert_eq!(
         common::json_num(&out, "values"),
         elastica_proto::config_key::KEYS.len() as f64
@@ -427,6 +439,9 @@ fn config_push_is_all_or_nothing() {
     let text = std::fs::read_to_string(&pulled).unwrap();
     assert!(text.contains("psie_noise_rad = 0.0003"), "{text}");
     // What was pulled pushes back whole.
-    ok_on(&mut dev, &["config", "push", "--port", &port, pulled.to_str().unwrap()]);
+    ok_on(
+        &mut dev,
+        &["config", "push", "--port", &port, pulled.to_str().unwrap()],
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

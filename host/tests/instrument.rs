@@ -266,8 +266,8 @@ fn config_set_survives_a_device_restart_and_garbage_is_shrugged_off() {
 
 #[test]
 fn config_push_then_pull_round_trips() {
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "5"]);
-    let _guard = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
     let dir = std::env::temp_dir().join(format!("elastica-push-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let src = dir.join("in.toml");
@@ -276,16 +276,10 @@ fn config_push_then_pull_round_trips() {
         "b_nm2 = 0.0987\nscale_interval_n = 0.005\npsie_offset_rad = -0.002\n",
     )
     .unwrap();
-    let o = bin()
-        .args(["config", "push", "--port", &port, src.to_str().unwrap()])
-        .output()
-        .unwrap();
+    let o = dev.during(&["config", "push", "--port", &port, src.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = dir.join("out.toml");
-    let o = bin()
-        .args(["config", "pull", "--port", &port, out.to_str().unwrap()])
-        .output()
-        .unwrap();
+    let o = dev.during(&["config", "pull", "--port", &port, out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t: toml::Table = std::fs::read_to_string(&out).unwrap().parse().unwrap();
     assert_eq!(t["b_nm2"].as_float(), Some(0.0987));
@@ -297,10 +291,7 @@ fn config_push_then_pull_round_trips() {
         env!("CARGO_MANIFEST_DIR"),
         "/../config/instrument.example.toml"
     );
-    let o = bin()
-        .args(["config", "push", "--port", &port, sample])
-        .output()
-        .unwrap();
+    let o = dev.during(&["config", "push", "--port", &port, sample]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -529,19 +520,13 @@ fn link_counts(err: &str) -> (u64, u64, u64) {
 fn garbage_and_corrupted_frames_from_the_device_are_rejected_and_counted() {
     // A fault every 0.5 simulated s: garbage bursts and frames with a
     // flipped bit, alternately.
-    let (child, port) = device(&[
-        "--scenario",
-        "step-load",
-        "--speed",
-        "10",
-        "--line-noise-every-s",
-        "0.5",
-    ]);
-    let _guard = Kill(child);
-    let o = bin()
-        .args(["monitor", "--port", &port, "--count", "150", "--rate", "10"])
-        .output()
-        .unwrap();
+    let mut dev = Clocked::start(&["--scenario", "step-load", "--line-noise-every-s", "0.5"]);
+    let port = dev.port.clone();
+    let o = dev.client(
+        &["monitor", "--port", &port, "--count", "150", "--rate", "10"],
+        0.0,
+        0.05,
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     let (n, dropped, rejected) = link_counts(&err);
@@ -551,12 +536,13 @@ fn garbage_and_corrupted_frames_from_the_device_are_rejected_and_counted() {
     assert!((8..=24).contains(&dropped), "{err}");
     assert!(rejected >= 2 * dropped - 2, "{err}");
     // The clean line for comparison: nothing dropped, nothing rejected.
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "10"]);
-    let _guard = Kill(child);
-    let o = bin()
-        .args(["monitor", "--port", &port, "--count", "50", "--rate", "10"])
-        .output()
-        .unwrap();
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
+    let o = dev.client(
+        &["monitor", "--port", &port, "--count", "50", "--rate", "10"],
+        0.0,
+        0.05,
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(link_counts(&err), (50, 0, 0), "{err}");
 }
@@ -708,8 +694,8 @@ fn scribble(port: &str, bytes: &[u8]) {
 /// neither reaches the next command (each of 10 tries).
 #[test]
 fn a_stale_reply_or_a_stray_byte_does_not_reach_the_next_command() {
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "5"]);
-    let _guard = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
     let alpha = 30f64.to_radians();
     for i in 0..10 {
         // A GetConfig b_nm2 from "another process" (sequence number 1, as
@@ -728,10 +714,7 @@ fn a_stale_reply_or_a_stray_byte_does_not_reach_the_next_command() {
         scribble(&port, &buf[..n]);
         // A stray byte with no delimiter after it.
         scribble(&port, b"x");
-        let o = bin()
-            .args(["config", "get", "--port", &port, "alpha_rad", "--json"])
-            .output()
-            .unwrap();
+        let o = dev.during(&["config", "get", "--port", &port, "alpha_rad", "--json"]);
         let out = String::from_utf8_lossy(&o.stdout);
         assert!(
             o.status.success(),
@@ -778,16 +761,15 @@ fn exit_codes_tell_bad_input_from_a_missing_device() {
     // A value the key's range allows but the whole configuration does not
     // (a lever arm of 1e-3 m with B = 0.1: B/(P1 lbar^2) = 2e4): the device
     // refuses it, exit 2, and nothing changes.
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "5"]);
-    let _guard = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
     assert_eq!(
-        code(&["config", "set", "--port", &port, "lbar_m", "0.001"]),
+        dev.during(&["config", "set", "--port", &port, "lbar_m", "0.001"])
+            .status
+            .code(),
         Some(2)
     );
-    let o = bin()
-        .args(["config", "get", "--port", &port, "lbar_m", "--json"])
-        .output()
-        .unwrap();
+    let o = dev.during(&["config", "get", "--port", &port, "lbar_m", "--json"]);
     assert_eq!(json_num(&String::from_utf8_lossy(&o.stdout), "value"), 0.5);
 }
 
