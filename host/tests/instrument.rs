@@ -208,8 +208,8 @@ fn config_set_survives_a_device_restart_and_garbage_is_shrugged_off() {
     let flash = dir.join("scale.flash");
     let f = flash.to_str().unwrap();
     {
-        let (child, port) = device(&["--scenario", "step-load", "--speed", "5", "--flash", f]);
-        let _guard = Kill(child);
+        let mut dev = Clocked::start(&["--scenario", "step-load", "--flash", f]);
+        let port = dev.port.clone();
         // Garbage from a second writer on the line: rejected by the device.
         {
             use std::io::Write;
@@ -220,46 +220,37 @@ fn config_set_survives_a_device_restart_and_garbage_is_shrugged_off() {
                 .collect();
             w.write_all(&junk).unwrap();
         }
-        let o = bin()
-            .args([
-                "config",
-                "set",
-                "--port",
-                &port,
-                "scale_interval_n",
-                "0.02",
-                "--json",
-            ])
-            .output()
-            .unwrap();
+        let o = dev.during(&[
+            "config",
+            "set",
+            "--port",
+            &port,
+            "scale_interval_n",
+            "0.02",
+            "--json",
+        ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert_eq!(
             json_num(&String::from_utf8(o.stdout).unwrap(), "value"),
             0.02
         );
     }
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "5", "--flash", f]);
-    let _guard = Kill(child);
-    let o = bin()
-        .args([
-            "config",
-            "get",
-            "--port",
-            &port,
-            "scale_interval_n",
-            "--json",
-        ])
-        .output()
-        .unwrap();
+    let mut dev = Clocked::start(&["--scenario", "step-load", "--flash", f]);
+    let port = dev.port.clone();
+    let o = dev.during(&[
+        "config",
+        "get",
+        "--port",
+        &port,
+        "scale_interval_n",
+        "--json",
+    ]);
     assert_eq!(
         json_num(&String::from_utf8(o.stdout).unwrap(), "value"),
         0.02,
         "not persisted"
     );
-    let o = bin()
-        .args(["config", "get", "--port", &port, "nonsense"])
-        .output()
-        .unwrap();
+    let o = dev.during(&["config", "get", "--port", &port, "nonsense"]);
     assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).ok();
 }
