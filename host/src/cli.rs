@@ -118,20 +118,19 @@ pub enum Command {
 #[derive(Debug, Args, Clone)]
 pub struct ScaleArgs {
     /// Sleeve inclination from the vertical alpha (deg), 0 to 90.
-    #[arg(value_parser = finite, long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub alpha_deg: f64,
     /// Counterweight P1 (N).
-    #[arg(value_parser = finite, long, value_name = "N", allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub p1: f64,
     /// Bending stiffness of the lamina B = E I (N m^2).
-    #[arg(value_parser = finite, long, value_name = "NM2", allow_negative_numbers = true)]
+    #[arg(long, value_name = "NM2", allow_negative_numbers = true)]
     pub b: Option<f64>,
     /// Free length of the rod outside the sleeve lbar (m).
-    #[arg(value_parser = finite, long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub lbar: Option<f64>,
     /// Sleeve length l* (m); only drawn shapes use it.
     #[arg(
-        value_parser = finite,
         long,
         value_name = "M",
         default_value_t = DEFAULT_L_STAR_M,
@@ -150,7 +149,7 @@ pub struct ForwardArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The weight P2 on the pan (N).
-    #[arg(value_parser = finite, long, value_name = "N", allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub p2: f64,
 }
 
@@ -178,28 +177,28 @@ pub struct InvertArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// Measured left-tip angle psi0 (deg).
-    #[arg(value_parser = finite, long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub psi0_deg: Option<f64>,
     /// Measured right-tip angle psie (deg).
-    #[arg(value_parser = finite, long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub psie_deg: Option<f64>,
     /// Measured sliding length a_eq (m).
-    #[arg(value_parser = finite, long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub a_eq: Option<f64>,
     /// Standard deviation of each angle reading (deg); enables p2_sigma_n.
-    #[arg(value_parser = finite, long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub sigma_psi_deg: Option<f64>,
     /// Standard deviation of the a_eq reading (m); enables p2_sigma_n.
-    #[arg(value_parser = finite, long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub sigma_a_eq: Option<f64>,
     /// Inversion mode (default: fused over the readings given).
     #[arg(long, value_enum, default_value_t = Mode::Fused)]
     pub mode: Mode,
     /// A centring spring on the rod (N/m): the axial balance of the angles, length and fused modes includes its force.
-    #[arg(value_parser = finite, long, value_name = "N_PER_M", requires = "spring_rest_m")]
+    #[arg(long, value_name = "N_PER_M", requires = "spring_rest_m")]
     pub spring_n_per_m: Option<f64>,
     /// The centring spring's rest length (m); only with --spring-n-per-m.
-    #[arg(value_parser = finite, long, value_name = "M", requires = "spring_n_per_m")]
+    #[arg(long, value_name = "M", requires = "spring_n_per_m")]
     pub spring_rest_m: Option<f64>,
 }
 
@@ -210,13 +209,13 @@ pub struct DesignArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The breakaway friction of the sleeve (N): the largest axial force it holds.
-    #[arg(value_parser = finite, long, value_name = "N", default_value_t = 2.0)]
+    #[arg(long, value_name = "N", default_value_t = 2.0)]
     pub friction_n: f64,
     /// A centring spring's stiffness (N/m), to see whether it makes the balance stable and the sensitivity it leaves.
-    #[arg(value_parser = finite, long, value_name = "N_PER_M")]
+    #[arg(long, value_name = "N_PER_M")]
     pub spring_n_per_m: Option<f64>,
     /// The heaviest weight of the table (N); default 4 times the minimum weight (4 P1 on a horizontal sleeve).
-    #[arg(value_parser = finite, long, value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub p2_max: Option<f64>,
     /// Rows of the table (2 to 400); the smallest stabilising spring is the
     /// maximum over the whole range whatever the rows.
@@ -224,7 +223,7 @@ pub struct DesignArgs {
     pub points: u16,
     /// The weight (N) whose balance the spring's rest length is put at (spring_rest_m); default the
     /// middle of the range (the geometric mean of its ends).
-    #[arg(value_parser = finite, long, value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub rest_at_n: Option<f64>,
 }
 
@@ -235,7 +234,7 @@ pub struct RangeArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// Report the largest weight whose sensitivity is still at least this (m/N).
-    #[arg(value_parser = finite, long, value_name = "M_PER_N", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M_PER_N", allow_negative_numbers = true)]
     pub s_min: Option<f64>,
 }
 
@@ -314,9 +313,10 @@ fn speed_factor(s: &str) -> Result<f64, String> {
 /// The longest time any option takes (s): 11.6 days.
 pub const MAX_SECONDS: f64 = 1e6;
 
-/// The one check of a number given on the command line: finite (no NaN,
-/// no infinity); each quantity's domain is then its own check's (core's
-/// for the physics).
+/// A finite number (no NaN, no infinity): the first check of the numbers
+/// that are the host's own (times, speeds). The physics' inputs are
+/// core's to check, as for every other caller (the Python package too):
+/// its typed error names the flag and its domain.
 pub fn finite(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
@@ -629,19 +629,19 @@ pub enum PlotCommand {
 #[derive(Debug, Args)]
 pub struct PlotCurvesArgs {
     /// Inclinations (deg), comma-separated.
-    #[arg(value_parser = finite, long, value_delimiter = ',', default_value = "0,30,60,90")]
+    #[arg(long, value_delimiter = ',', default_value = "0,30,60,90")]
     pub alpha_deg: Vec<f64>,
     /// Counterweight P1 (N).
-    #[arg(value_parser = finite, long)]
+    #[arg(long)]
     pub p1: f64,
     /// Bending stiffness B (N m^2).
-    #[arg(value_parser = finite, long)]
+    #[arg(long)]
     pub b: f64,
     /// Free length lbar (m).
-    #[arg(value_parser = finite, long)]
+    #[arg(long)]
     pub lbar: f64,
     /// Largest weight on the axis (N); default 6 P1.
-    #[arg(value_parser = finite, long, value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub p2_max: Option<f64>,
     /// Output file: .svg (vector), .png (raster, 2 px per point) or .csv
     /// (the curves' numbers: curve, alpha_deg, p2_n, a_eq_m,
@@ -668,7 +668,7 @@ pub struct PlotShapeArgs {
     #[command(flatten)]
     pub scale: ScaleArgs,
     /// The weight P2 (N).
-    #[arg(value_parser = finite, long, value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub p2: f64,
     /// Output file: .svg (vector) or .png (raster, 2 px per point).
     #[arg(long, value_name = "FILE.svg|png")]

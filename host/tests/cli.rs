@@ -1140,10 +1140,35 @@ fn inversions_with_a_spring_cover_its_stable_domain_and_refuse_the_rest() {
     }
 }
 
+/// The options whose values go to core, which checks them (NaN, the
+/// infinities, the domain) with the typed error every caller gets, the
+/// Python package's too: `cli_never_panics` and the physics tests run
+/// them with hostile values.
+const CORE_CHECKED: [&str; 17] = [
+    "alpha-deg",
+    "p1",
+    "b",
+    "lbar",
+    "l-star",
+    "p2",
+    "psi0-deg",
+    "psie-deg",
+    "a-eq",
+    "sigma-psi-deg",
+    "sigma-a-eq",
+    "spring-n-per-m",
+    "spring-rest-m",
+    "friction-n",
+    "p2-max",
+    "rest-at-n",
+    "s-min",
+];
+
 /// Every number option of every command, found by walking the whole clap
-/// surface: NaN and the infinities are refused by its parser (none can
-/// reach a computation), and a time in seconds also refuses what no
-/// clock can wait (negative, zero, 1e20, 1e308).
+/// surface: one that is not core's to check has a parser that refuses NaN
+/// and the infinities (none can reach a computation), and a time in
+/// seconds also refuses what no clock can wait (negative, zero, 1e20,
+/// 1e308).
 #[test]
 fn every_number_option_refuses_hostile_values() {
     use clap::CommandFactory;
@@ -1155,6 +1180,9 @@ fn every_number_option_refuses_hostile_values() {
     while let Some((path, cmd)) = stack.pop() {
         for arg in cmd.get_arguments() {
             if arg.get_value_parser().type_id() != f64_id || arg.get_long().is_none() {
+                continue;
+            }
+            if CORE_CHECKED.contains(&arg.get_long().unwrap()) {
                 continue;
             }
             let flag = format!("--{}", arg.get_long().unwrap());
@@ -1187,9 +1215,8 @@ fn every_number_option_refuses_hostile_values() {
     // The walk reached the commands' numbers (not none by mistake).
     for want in [
         "sics --timeout-s",
-        "forward --p2",
-        "invert --psi0-deg",
         "check --timeout-s",
+        "sim-device --speed",
     ] {
         assert!(
             checked.iter().any(|c| c == want),
