@@ -144,8 +144,8 @@ fn status_zero_and_tare_round_trip_through_the_device_and_survive_a_restart() {
 /// only that it does not hang).
 #[test]
 fn monitor_reports_a_vanished_device() {
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "1"]);
-    let mut guard = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
     let mut mon = bin()
         .args(["monitor", "--port", &port])
         .stdout(Stdio::piped())
@@ -153,9 +153,9 @@ fn monitor_reports_a_vanished_device() {
         .spawn()
         .unwrap();
     // Streaming: its first reading is out.
-    let mut out = std::io::BufReader::new(mon.stdout.take().unwrap());
-    std::io::BufRead::read_line(&mut out, &mut String::new()).unwrap();
-    let _ = guard.0.kill();
+    let lines = common::lines_of(&mut mon);
+    dev.run_until_lines(&lines, 1, &mut mon);
+    dev.kill();
     let o = common::wait_at_most(mon, Duration::from_secs(30));
     let err = String::from_utf8_lossy(&o.stderr).to_string();
     assert!(!o.status.success(), "{err}");
@@ -587,8 +587,8 @@ fn calibrate_can_fit_alpha_and_says_how_well() {
 
 #[test]
 fn monitor_exits_cleanly_on_ctrl_c_and_loses_no_line() {
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "5"]);
-    let _guard = Kill(child);
+    let mut dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
     let csv = std::env::temp_dir().join(format!("elastica-int-{}.csv", std::process::id()));
     let mut mon = bin()
         .args(["monitor", "--port", &port, "--rate", "50"])
@@ -599,16 +599,19 @@ fn monitor_exits_cleanly_on_ctrl_c_and_loses_no_line() {
         .spawn()
         .unwrap();
     // 25 readings out, then Ctrl-C.
-    let mut out = std::io::BufReader::new(mon.stdout.take().unwrap());
-    for _ in 0..25 {
-        std::io::BufRead::read_line(&mut out, &mut String::new()).unwrap();
-    }
-    std::thread::spawn(move || std::io::copy(&mut out, &mut std::io::sink()));
+    let lines = common::lines_of(&mut mon);
+    dev.run_until_lines(&lines, 25, &mut mon);
     let k = Command::new("kill")
         .args(["-INT", &mon.id().to_string()])
         .status()
         .unwrap();
     assert!(k.success());
+    // The device's time runs on while monitor stops (as a device does).
+    let now = dev.now();
+    assert!(
+        dev.run_while(&mut mon, now, 0.01, now + 30.0),
+        "monitor still runs"
+    );
     let o = common::wait_at_most(mon, Duration::from_secs(30));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "exit {:?}: {err}", o.status);

@@ -226,6 +226,44 @@ pub fn wait_for_line(from: &mut impl BufRead, what: &str) -> String {
     }
 }
 
+/// The lines `child` prints on stdout, as they come, on a channel (read
+/// by a thread of their own to the end).
+pub fn lines_of(child: &mut Child) -> std::sync::mpsc::Receiver<String> {
+    let out = child.stdout.take().expect("stdout piped");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for l in BufReader::new(out).lines().map_while(Result::ok) {
+            let _ = tx.send(l);
+        }
+    });
+    rx
+}
+
+impl Clocked {
+    /// Runs the clock on in 10 ms steps until `n` lines have come on
+    /// `lines` (a streaming client's: its readings at known simulated
+    /// times); panics if `client` ends first.
+    pub fn run_until_lines(
+        &mut self,
+        lines: &std::sync::mpsc::Receiver<String>,
+        n: usize,
+        client: &mut Child,
+    ) {
+        let mut seen = 0;
+        while seen < n {
+            while lines.try_recv().is_ok() {
+                seen += 1;
+            }
+            if seen >= n {
+                break;
+            }
+            assert!(client.try_wait().unwrap().is_none(), "the client ended");
+            let t = self.now() + 0.01;
+            self.run_to(t);
+        }
+    }
+}
+
 /// Runs the device's clock on from where it stands to `to_s` (s) in 50 ms
 /// steps.
 pub fn run_clock(dev: &mut Clocked, to_s: f64) {
