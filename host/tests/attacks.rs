@@ -195,8 +195,9 @@ fn frame(seq: u16, msg: Message) -> Vec<u8> {
 /// plus those the device counted as dropped are all it asked for.
 #[test]
 fn a_client_that_never_reads_gets_every_reply_whole_or_counted() {
-    let (child, port) = device(&["--scenario", "step-load", "--speed", "1"]);
-    let _guard = Kill(child);
+    // The device's clock stands still: it answers, and streams nothing.
+    let dev = Clocked::start(&["--scenario", "step-load"]);
+    let port = dev.port.clone();
     let mut p = serialport::new(&port, 115_200)
         .timeout(Duration::from_millis(50))
         .open()

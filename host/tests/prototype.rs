@@ -202,10 +202,10 @@ fn a_pass_over_the_stored_index_mark_homes_the_instrument() {
 /// virtual one, over its pty).
 #[test]
 fn ports_asks_the_scale_who_it_is() {
-    let (mut child, port) = common::device(&["--scenario", "weight-sequence"]);
-    let who = elastica_host::commands::ports::identify(&port);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    // The device's clock stands still: it answers all the same.
+    let mut dev = Clocked::start(&["--scenario", "weight-sequence"]);
+    let who = elastica_host::commands::ports::identify(&dev.port);
+    dev.kill();
     let who = who.expect("the virtual device answers Identify");
     let [major, minor, patch] = elastica_firmware::app::FIRMWARE;
     let firmware = format!("elastica arm scale, firmware {major}.{minor}.{patch}, device ");
