@@ -7,7 +7,7 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 mod common;
-use common::{Clocked, Kill, bin, device, json_num};
+use common::{Clocked, bin, json_num};
 
 #[test]
 fn monitor_logs_every_reading_without_drops_and_converges() {
@@ -293,8 +293,9 @@ fn monitor_reconnects_when_the_device_comes_back() {
     std::fs::create_dir_all(&dir).unwrap();
     let link = dir.join("scale");
     let l = link.to_str().unwrap();
-    let (child, _) = device(&["--scenario", "step-load", "--speed", "2", "--link", l]);
-    let mut first = Kill(child);
+    // On the test's clocks: each device's time runs only while monitor
+    // streams from it.
+    let mut first = Clocked::start(&["--scenario", "step-load", "--link", l]);
     let mut mon = bin()
         .args([
             "monitor",
@@ -312,15 +313,17 @@ fn monitor_reconnects_when_the_device_comes_back() {
         .unwrap();
     // Streaming: a first reading out; then the device goes away, and
     // monitor says it is reconnecting before the device comes back.
-    let mut out = std::io::BufReader::new(mon.stdout.take().unwrap());
-    std::io::BufRead::read_line(&mut out, &mut String::new()).unwrap();
-    let _ = first.0.kill();
-    let _ = first.0.wait();
+    let lines = common::lines_of(&mut mon);
+    first.run_until_lines(&lines, 1, &mut mon);
+    first.kill();
     let mut errs = std::io::BufReader::new(mon.stderr.take().unwrap());
     let mut err = common::wait_for_line(&mut errs, "reconnecting");
-    let (child, _) = device(&["--scenario", "step-load", "--speed", "2", "--link", l]);
-    let _second = Kill(child);
-    std::thread::spawn(move || std::io::copy(&mut out, &mut std::io::sink()));
+    let mut second = Clocked::start(&["--scenario", "step-load", "--link", l]);
+    second.wait_request(elastica_proto::kind::STREAM_START);
+    assert!(
+        second.run_while(&mut mon, 0.0, 0.05, 300.0),
+        "monitor still runs"
+    );
     let o = common::wait_at_most(mon, Duration::from_secs(60));
     std::io::Read::read_to_string(&mut errs, &mut err).unwrap();
     assert!(o.status.success(), "{err}");
@@ -773,30 +776,25 @@ fn exit_codes_tell_bad_input_from_a_missing_device() {
 fn a_flash_file_of_the_wrong_size_keeps_its_calibration() {
     let dir = std::env::temp_dir().join(format!("elastica-size-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let get = |port: &str| {
-        let o = bin()
-            .args([
-                "config",
-                "get",
-                "--port",
-                port,
-                "scale_interval_n",
-                "--json",
-            ])
-            .output()
-            .unwrap();
+    let get = |dev: &mut Clocked| {
+        let port = dev.port.clone();
+        let o = dev.during(&[
+            "config",
+            "get",
+            "--port",
+            &port,
+            "scale_interval_n",
+            "--json",
+        ]);
         String::from_utf8(o.stdout).unwrap()
     };
     for (name, cut) in [("short", Some(1024usize)), ("long", None)] {
         let flash = dir.join(format!("{name}.flash"));
         let f = flash.to_str().unwrap();
         {
-            let (child, port) = device(&["--scenario", "step-load", "--speed", "5", "--flash", f]);
-            let _guard = Kill(child);
-            let o = bin()
-                .args(["config", "set", "--port", &port, "scale_interval_n", "0.02"])
-                .output()
-                .unwrap();
+            let mut dev = Clocked::start(&["--scenario", "step-load", "--flash", f]);
+            let port = dev.port.clone();
+            let o = dev.during(&["config", "set", "--port", &port, "scale_interval_n", "0.02"]);
             assert!(o.status.success());
         }
         let mut bytes = std::fs::read(&flash).unwrap();
@@ -806,30 +804,24 @@ fn a_flash_file_of_the_wrong_size_keeps_its_calibration() {
         }
         std::fs::write(&flash, &bytes).unwrap();
         // The device's first line on stderr is the warning.
-        let (mut child, port) = device(&["--scenario", "step-load", "--speed", "5", "--flash", f]);
-        let mut err = BufReader::new(child.stderr.take().unwrap());
+        let (mut dev, err) = Clocked::start_with_stderr(&["--scenario", "step-load", "--flash", f]);
+        let port = dev.port.clone();
+        let mut err = BufReader::new(err);
         let mut warning = String::new();
         err.read_line(&mut warning).unwrap();
-        let _guard = Kill(child);
         assert!(warning.contains("bytes, not 2048"), "{name}: {warning}");
         // Reported as damage in the status and SelfTest, until a save.
-        let o = bin()
-            .args(["status", "--port", &port, "--json"])
-            .output()
-            .unwrap();
+        let o = dev.during(&["status", "--port", &port, "--json"]);
         let s = String::from_utf8_lossy(&o.stdout);
         assert!(s.contains("store_damaged"), "{name}: {s}");
         assert!(
-            (json_num(&get(&port), "value") == 0.02),
+            (json_num(&get(&mut dev), "value") == 0.02),
             "{name}: calibration lost"
         );
         // A save (the zero) goes beside the good record, not over it.
-        let o = bin()
-            .args(["config", "set", "--port", &port, "stable_band_e", "1.5"])
-            .output()
-            .unwrap();
+        let o = dev.during(&["config", "set", "--port", &port, "stable_band_e", "1.5"]);
         assert!(o.status.success());
-        assert!((json_num(&get(&port), "value") == 0.02), "{name}");
+        assert!((json_num(&get(&mut dev), "value") == 0.02), "{name}");
         assert_eq!(
             std::fs::read(&flash).unwrap().len(),
             2048,

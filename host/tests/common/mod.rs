@@ -85,13 +85,24 @@ pub struct Clocked {
 impl Clocked {
     /// Starts one, standing still at 0 s.
     pub fn start(args: &[&str]) -> Clocked {
+        Clocked::spawn(args, Stdio::null())
+    }
+
+    /// Starts one, standing still at 0 s, with its stderr (its warnings).
+    pub fn start_with_stderr(args: &[&str]) -> (Clocked, std::process::ChildStderr) {
+        let mut dev = Clocked::spawn(args, Stdio::piped());
+        let err = dev.child.stderr.take().expect("stderr piped");
+        (dev, err)
+    }
+
+    fn spawn(args: &[&str], stderr: Stdio) -> Clocked {
         let mut child = bin()
             .arg("sim-device")
             .arg("--clock-stdin")
             .args(args)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::null())
+            .stderr(stderr)
             .spawn()
             .unwrap();
         let stdin = child.stdin.take().unwrap();
