@@ -104,7 +104,10 @@ impl Lcg {
 /// kill -9 at seeded points of the device's saves (SetConfig, a preset
 /// tare, TAC; the k-th change it makes to its flash file): after every
 /// restart the stored setting is there (no restart on factory defaults)
-/// and the flash file keeps its size.
+/// and the flash file keeps its size. The one pty test on the wall clock,
+/// on purpose: a pulled plug comes at any instant, in the middle of a
+/// tick's flash writes too, which a driven clock (stepping whole ticks)
+/// would never give. It asserts nothing about speed.
 #[test]
 fn a_device_killed_during_saves_never_comes_back_empty() {
     let dir = temp_dir("kill");
