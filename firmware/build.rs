@@ -4,7 +4,7 @@
 //! multiplication, comparison and conversion (libgcc's hand-written
 //! Thumb-2 assembly, `ieee754-df.S`) ahead of compiler_builtins' portable
 //! ones: the same correctly rounded IEEE-754 results in about half the
-//! instructions (BENCHMARKS.md, session 7). Division stays
+//! instructions (BENCHMARKS.md). Division stays
 //! compiler_builtins' (libgcc's is a bit-serial loop, five times slower).
 //!
 //! Without `arm-none-eabi-gcc` (Debian: gcc-arm-none-eabi) the image builds

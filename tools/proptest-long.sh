@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The long randomised property run (issue 18): run it before resolving any
+# The long randomised property run: run it before resolving any
 # physics or pipeline issue. CI runs every property test on one pinned seed
 # (PROPTEST_RNG_SEED in .ci/run), so that a change cannot fail CI on a case
 # it did not cause; this run draws a fresh seed per round instead.

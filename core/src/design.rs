@@ -186,7 +186,7 @@ mod tests {
     use super::*;
     use crate::range::p2_min;
 
-    /// Issue 18, finding 7: where the sleeve's friction holds the rod
+    /// Where the sleeve's friction holds the rod
     /// anywhere up to an end of the travel, the band reaches that end
     /// exactly (it used to stop 1e-9 lbar short); with no friction it is
     /// the balance alone.
@@ -206,7 +206,7 @@ mod tests {
         assert_eq!(d.band_from_m, d.a_eq_m);
     }
 
-    /// Issue 18, finding 1: on a rod where dF/da peaks inside the range,
+    /// On a rod where dF/da peaks inside the range,
     /// the headline is that peak (35.617 N/m at P2 = 1.087 N, from an
     /// independent mpmath computation), not the largest of a coarse table
     /// (35.523 N/m at 21 points, 33.009 at 4); and it is at least dF/da at

@@ -134,7 +134,7 @@ pub fn steelyard_crossings(s: &Scale, out: &mut [Crossing]) -> Result<usize> {
 mod crossing_tests {
     use super::*;
 
-    /// Issue 18, finding 7: on the reference rod S falls below the
+    /// On the reference rod S falls below the
     /// steelyard's and rises above it again; both crossings are reported
     /// (the rise at 32.7 N at alpha 0 and 75.5 N at 30 deg, the issue's
     /// independent figures), and at each the two sensitivities agree.

@@ -1,4 +1,4 @@
-//! The smallest stabilising spring over a range of weights (issue 18):
+//! The smallest stabilising spring over a range of weights:
 //! on random rods and ranges it is at least the sliding stiffness dF/da
 //! at any weight of the range, and it is dF/da somewhere in the range.
 

@@ -150,7 +150,7 @@ fn absurd_rods_are_refused_by_name() {
     }
 }
 
-/// Issue 18, finding 6: the edges that gave a wrong answer or exit code.
+/// The edges that gave a wrong answer or exit code.
 #[test]
 fn the_edges_of_issue_18_give_no_weight_or_the_right_one() {
     use elastica_core::invert::{LengthInverter, angles};
@@ -216,7 +216,7 @@ fn the_edges_of_issue_18_give_no_weight_or_the_right_one() {
     assert!((f.p2_n - 8.0).abs() < 1e-12 && f.chi2.is_finite(), "{f:?}");
 }
 
-/// Issue 18, finding 6: on a horizontal sleeve mode 2 reads the weight of
+/// On a horizontal sleeve mode 2 reads the weight of
 /// an absurdly short left arm too (P2 = P1^2 a / ... in the parabola
 /// limit: at P1 5 N, B 0.1 N m^2, lbar 0.5 m, a_eq 1e-60 m weighs 1e-59 N,
 /// as 1e-50 m weighs 1e-49 N, which the solvers always reached).
@@ -234,7 +234,7 @@ fn a_horizontal_sleeve_reads_the_shortest_arms() {
     }
 }
 
-/// Issue 18, finding 5: the sliding stiffness at the balance near and at
+/// The sliding stiffness at the balance near and at
 /// the horizontal, against tools/reference/stiffness_edges.py (mpmath, 60
 /// digits, no code shared). At 89.999999 deg dF/da's condition in 90 -
 /// alpha is 2.5e6, so about 1e-9 is due (the issue's figure of 8.3024e-5

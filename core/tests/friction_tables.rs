@@ -239,7 +239,7 @@ fn empty_storage_has_no_tables_and_never_panics() {
     assert_eq!(filled, FrictionInverter::new(&s));
 }
 
-/// Issue 18, finding 8: the case a run of the unchanged main found (psi0
+/// The case a run of the unchanged main found (psi0
 /// absent, psie 2.872 rad, a_eq 4.7e-271 m, sigma 3.9e-78), where the
 /// tables answered and the exact fit said Indeterminate. Without psi0 the
 /// fit is mode 3, the right arm's length equation, which does not rest on

@@ -1,5 +1,5 @@
 //! Every inversion with a centring spring on random stable sprung
-//! equilibria across the domain (issue 18): the spring's mode 1 (angles
+//! equilibria across the domain: the spring's mode 1 (angles
 //! and length), mode 2 (length) and fused fit, and mode 3 (the right arm,
 //! which needs no spring), recover the weight the equilibrium was built
 //! for, to their condition numbers, wherever the balance is stable, the
@@ -112,7 +112,7 @@ fn a_reading_on_an_unstable_balance_is_refused() {
     }
 }
 
-/// Issue 18, finding 3: at alpha = 0 (the left arm hangs straight) the
+/// At alpha = 0 (the left arm hangs straight) the
 /// fused fit with a spring found 20.0 N for a truth of 84.214 N with a
 /// chi-square of 2.9e5 and said nothing; it now finds the weight, and the
 /// start that misled it is restarted from.

@@ -1,5 +1,5 @@
 //! The virtual instrument over a real pseudo-terminal, attacked as a
-//! careless or hostile user would (issue 17): a display setting after a
+//! careless or hostile user would: a display setting after a
 //! tare, kills during saves, a client that never reads, a device that
 //! answers a setting late, options after an MT-SICS command.
 
@@ -363,7 +363,7 @@ fn options_after_an_mt_sics_command_are_options() {
 
 /// `config push` is all or nothing: a file whose values together are out
 /// of the instrument's domain is refused before anything is sent, and the
-/// values the device holds stay as they were (issue 19's three cases); a
+/// values the device holds stay as they were (three cases); a
 /// good file is applied whole, and `config pull` gives every key back.
 #[test]
 fn config_push_is_all_or_nothing() {

@@ -830,7 +830,7 @@ fn invert_with_a_centring_spring() {
     assert_eq!(run(&bad).status.code(), Some(2));
 }
 
-/// Issue 17, finding 5: readings that no state of the scale fits give no
+/// Readings that no state of the scale fits give no
 /// weight. The default (fused) fit of a sliding length far beyond the rod,
 /// or of a right tip at 400 deg, exits 3 with its chi-square; a reading
 /// the model fits still weighs.
@@ -892,7 +892,7 @@ fn a_fit_that_chi_square_rejects_gives_no_weight() {
     assert!((p2 - 8.0).abs() < 1e-3, "{p2}");
 }
 
-/// Issue 17, finding 3: every simulation parameter has a domain checked
+/// Every simulation parameter has a domain checked
 /// before anything runs (exit 2 naming the key and its range), a string
 /// where a number belongs is refused, and sim-device's own options are
 /// checked before it prints its port.
@@ -947,7 +947,7 @@ fn hostile_simulation_parameters_are_refused_before_anything_runs() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// Issue 18, finding 1: the smallest stabilising spring is the maximum of
+/// The smallest stabilising spring is the maximum of
 /// dF/da over the whole range, whatever `--points` is: 35.617 N/m at
 /// 1.087 N on this rod (independent mpmath), where a 4-row table's largest
 /// row is 7 % lower; `--points` outside 2 to 400 is refused.
@@ -985,7 +985,7 @@ fn the_smallest_spring_is_the_maximum_over_the_range_whatever_the_rows() {
     }
 }
 
-/// Issue 18, finding 4: stiffness mode checks the model's domain on the B
+/// Stiffness mode checks the model's domain on the B
 /// it computes, not on a placeholder: B = 1e5 N m^2 on a 1000 N, 100 m rod
 /// (B/(P1 lbar^2) = 0.01) is measured; a reading that would give a B
 /// below the domain is refused naming the B it gives, never "--b".
@@ -1036,7 +1036,7 @@ fn stiffness_mode_checks_the_b_it_computes() {
     assert!(err.contains("B = 0.1") && !err.contains("--b"), "{err}");
 }
 
-/// Issue 18, finding 7: a spring's rest length without its stiffness is
+/// A spring's rest length without its stiffness is
 /// refused, not ignored.
 #[test]
 fn a_spring_rest_length_alone_is_refused() {
@@ -1049,7 +1049,7 @@ fn a_spring_rest_length_alone_is_refused() {
     assert!(err.contains("--spring-n-per-m"), "{err}");
 }
 
-/// Issue 18, finding 7: `range` reports every crossing with the
+/// `range` reports every crossing with the
 /// steelyard (the reference rod's S falls below it at 13.97 N and rises
 /// above it again at 75.5 N), and `design --friction-n 0` says what a zero
 /// band means.
@@ -1072,7 +1072,7 @@ fn range_reports_every_steelyard_crossing_and_design_explains_no_friction() {
     assert!(out.contains("zero width"), "{out}");
 }
 
-/// Issue 18, findings 2 and 3: every mode with a spring covers its whole
+/// Every mode with a spring covers its whole
 /// stable domain (the right tip below the horizontal: 22.168410827047 N)
 /// and gives no weight to readings that no spring-held state fits (exit
 /// 3, never a bare weight or a complaint about a --p2 nobody gave).

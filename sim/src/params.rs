@@ -381,7 +381,7 @@ mod tests {
         }
     }
 
-    /// The values that hung or slowed the simulator (issue 17) are
+    /// The values that hung or slowed the simulator are
     /// refused, and nothing is changed by a refusal.
     #[test]
     fn hostile_values_are_refused() {

@@ -281,7 +281,7 @@ fn spring_balance(s: &Scale, p2: f64, k: f64, rest: f64, lo: f64, hi: f64) -> f6
 /// With a centring spring stiffer than dF/da (and no friction, damping on)
 /// the balance is stable: after a step load the rod settles to the static
 /// equilibrium F(a) = k (a - a_rest) within 1e-9 relative (noise-free).
-/// The test issue 3 asked of the bare rod, which cannot pass it (PHYSICS.md:
+/// The test first asked of the bare rod, which cannot pass it (PHYSICS.md:
 /// its balance is unstable), holds for a spring-stabilised one.
 #[test]
 fn a_spring_stabilised_rod_settles_to_its_static_equilibrium() {

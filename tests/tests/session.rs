@@ -372,7 +372,7 @@ fn a_newest_record_that_does_not_decode_falls_back_to_the_older() {
     assert!(app.pipeline().zero_tare().tared);
 }
 
-/// A firmware update keeps the calibration of firmware 0.3 (issue 12):
+/// A firmware update keeps the calibration of firmware 0.3:
 /// its format-3 record, bytes as that firmware wrote them (`record::encode`
 /// at commit a16f68b: 26 floats, no homing or spring, then the zero and
 /// tare; 239 bytes, the length of today's configuration alone), is read

@@ -516,7 +516,7 @@ fn regex_lite(heads: &'static [&'static str]) -> impl Fn(&str) -> bool {
     move |l: &str| l.ends_with("\r\n") && heads.iter().any(|h| l.starts_with(h))
 }
 
-/// Issue 17, finding 1: a display setting (unit, local gravity, baud
+/// A display setting (unit, local gravity, baud
 /// rate) changes how a weight is shown, not what it is: the zero and the
 /// tare stay, in force and stored; a key that changes the weighing clears
 /// them.
@@ -563,7 +563,7 @@ fn display_settings_keep_the_zero_and_the_tare() {
     assert!(!z.zeroed && !z.tared, "{z:?}");
 }
 
-/// Issue 17, finding 6: `T` on a negative net weight is below the taring
+/// `T` on a negative net weight is below the taring
 /// range (`T -`), as a negative preset tare is refused; nothing is taken.
 #[test]
 fn a_negative_net_weight_cannot_be_tared() {
@@ -589,7 +589,7 @@ fn a_negative_net_weight_cannot_be_tared() {
     );
 }
 
-/// Issue 17, finding 6: the display interval must suit the capacity (at
+/// The display interval must suit the capacity (at
 /// least 100 intervals up to Max) and every weight must fit MT-SICS's
 /// 10-character field: a 1,000,000 N interval on a 12 N scale and a
 /// 1e-9 N one shown in mg are refused, and the scale keeps weighing.

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Independent reference for the sliding stiffness dF/da at the balance near
-and at the horizontal (issue 18, finding 5), with mpmath at 60 digits.
+and at the horizontal, with mpmath at 60 digits.
 
 It shares no code with core: each arm's length is the Legendre form of
 eq. (215), K(k) - F(m, k), solved for its tip angle by bisection; the

@@ -247,7 +247,7 @@ mod tests {
         buf[..n].to_vec()
     }
 
-    /// Issue 17, finding 2: every kind of save, cut after every byte the
+    /// Every kind of save, cut after every byte the
     /// file takes in turn (the process killed there), leaves the old or
     /// the new record, never the factory defaults, and no damage
     /// unreported.
