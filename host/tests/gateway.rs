@@ -18,10 +18,6 @@ use std::io::{BufRead, BufReader, Write};
 use std::process::Stdio;
 use std::time::Duration;
 
-fn json(url: &str) -> serde_json::Value {
-    ureq::get(url).call().unwrap().into_json().unwrap()
-}
-
 #[test]
 fn one_holder_of_the_port_many_clients() {
     // weight-sequence: the 6 N pan (612 g), 0.2 N placed at 2 s.
@@ -29,7 +25,7 @@ fn one_holder_of_the_port_many_clients() {
     let g = serve(&dev.port);
     dev.wait_request(elastica_proto::kind::STREAM_START);
     run_clock(&mut dev, 1.5);
-    let r = json(&format!("{}/api/reading", g.http));
+    let r = g.json("/api/reading");
     assert_eq!(
         (r["shown"].as_str(), r["stable"].as_bool()),
         (Some("612 g"), Some(true)),

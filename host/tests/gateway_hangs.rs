@@ -65,11 +65,7 @@ fn half_open_connections_end_and_the_gateway_stays_reachable() {
     }
     assert!(closed(&mut partial), "a body that never came held open");
     // And the zero was not done.
-    let st: serde_json::Value = ureq::get(&format!("{}/api/status", g.http))
-        .call()
-        .unwrap()
-        .into_json()
-        .unwrap();
+    let st: serde_json::Value = g.json("/api/status");
     assert_eq!(st["zero"]["zero_n"], 0.0, "{st}");
 }
 

@@ -169,11 +169,7 @@ fn a_killed_device_is_said_at_once_and_its_successor_is_reopened() {
     let o = run(&["status", "--port", &port]);
     assert_eq!(o.status.code(), Some(4), "{}", text(&o));
     assert!(text(&o).contains("lost the instrument"), "{}", text(&o));
-    let st: serde_json::Value = ureq::get(&format!("{}/api/status", g.http))
-        .call()
-        .unwrap()
-        .into_json()
-        .unwrap();
+    let st: serde_json::Value = g.json("/api/status");
     assert_eq!(st["state"], "instrument_lost", "{st}");
     assert!(st.get("reading").is_none(), "{st}");
 
@@ -377,11 +373,7 @@ fn a_change_is_one_clients_from_begin_to_commit() {
         relay("b2", Message::ConfigBegin),
         Message::Ack { .. }
     ));
-    let v: serde_json::Value = ureq::get(&format!("{}/api/config/scale_interval_n", g.http))
-        .call()
-        .unwrap()
-        .into_json()
-        .unwrap();
+    let v: serde_json::Value = g.json("/api/config/scale_interval_n");
     assert_eq!(v["value"], 0.02);
 }
 
@@ -448,17 +440,9 @@ fn no_web_page_can_change_anything_and_the_relay_needs_the_secret() {
     ));
     assert!(huge.contains(" 413 "), "{huge}");
     // None of it touched the instrument: the gravity and zero stand.
-    let v: serde_json::Value = ureq::get(&format!("{}/api/config/gravity_mps2", g.http))
-        .call()
-        .unwrap()
-        .into_json()
-        .unwrap();
+    let v: serde_json::Value = g.json("/api/config/gravity_mps2");
     assert_ne!(v["value"], 9.5);
-    let st: serde_json::Value = ureq::get(&format!("{}/api/status", g.http))
-        .call()
-        .unwrap()
-        .into_json()
-        .unwrap();
+    let st: serde_json::Value = g.json("/api/status");
     assert_eq!(st["zero"]["zero_n"], 0.0, "{st}");
     // The gateway's own page, and a script, may.
     assert_eq!(
@@ -504,11 +488,7 @@ fn two_pushes_at_once_are_each_all_or_nothing() {
     let g = serve(&dev.port);
     dev.wait_request(kind::STREAM_START);
     let get = |k: &str| -> f64 {
-        let v: serde_json::Value = ureq::get(&format!("{}/api/config/{k}", g.http))
-            .call()
-            .unwrap()
-            .into_json()
-            .unwrap();
+        let v = g.json(&format!("/api/config/{k}"));
         v["value"].as_f64().unwrap()
     };
     let mut refused = 0;

@@ -48,6 +48,15 @@ impl Gateway {
         self.child.id()
     }
 
+    /// `GET path` (`/api/status`) as JSON; it must answer 200.
+    pub fn json(&self, path: &str) -> serde_json::Value {
+        ureq::get(&format!("{}{path}", self.http))
+            .call()
+            .unwrap()
+            .into_json()
+            .unwrap()
+    }
+
     /// The relay's secret, from the gateway's registry entry.
     pub fn secret(&self) -> String {
         elastica_host::gateway::registry::secret_for(&self.http).expect("a registry entry")
