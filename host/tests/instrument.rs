@@ -237,19 +237,7 @@ fn config_set_survives_a_device_restart_and_garbage_is_shrugged_off() {
     }
     let mut dev = Clocked::start(&["--scenario", "step-load", "--flash", f]);
     let port = dev.port.clone();
-    let o = dev.during(&[
-        "config",
-        "get",
-        "--port",
-        &port,
-        "scale_interval_n",
-        "--json",
-    ]);
-    assert_eq!(
-        json_num(&String::from_utf8(o.stdout).unwrap(), "value"),
-        0.02,
-        "not persisted"
-    );
+    assert_eq!(dev.config_value("scale_interval_n"), 0.02, "not persisted");
     let o = dev.during(&["config", "get", "--port", &port, "nonsense"]);
     assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).ok();
@@ -776,18 +764,6 @@ fn exit_codes_tell_bad_input_from_a_missing_device() {
 fn a_flash_file_of_the_wrong_size_keeps_its_calibration() {
     let dir = std::env::temp_dir().join(format!("elastica-size-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let get = |dev: &mut Clocked| {
-        let port = dev.port.clone();
-        let o = dev.during(&[
-            "config",
-            "get",
-            "--port",
-            &port,
-            "scale_interval_n",
-            "--json",
-        ]);
-        String::from_utf8(o.stdout).unwrap()
-    };
     for (name, cut) in [("short", Some(1024usize)), ("long", None)] {
         let flash = dir.join(format!("{name}.flash"));
         let f = flash.to_str().unwrap();
@@ -815,13 +791,13 @@ fn a_flash_file_of_the_wrong_size_keeps_its_calibration() {
         let s = String::from_utf8_lossy(&o.stdout);
         assert!(s.contains("store_damaged"), "{name}: {s}");
         assert!(
-            (json_num(&get(&mut dev), "value") == 0.02),
+            (dev.config_value("scale_interval_n") == 0.02),
             "{name}: calibration lost"
         );
         // A save (the zero) goes beside the good record, not over it.
         let o = dev.during(&["config", "set", "--port", &port, "stable_band_e", "1.5"]);
         assert!(o.status.success());
-        assert!((json_num(&get(&mut dev), "value") == 0.02), "{name}");
+        assert!((dev.config_value("scale_interval_n") == 0.02), "{name}");
         assert_eq!(
             std::fs::read(&flash).unwrap().len(),
             2048,

@@ -275,6 +275,17 @@ impl Clocked {
     }
 }
 
+impl Clocked {
+    /// `config get KEY --json` on the device (its clock running while it
+    /// asks): the value.
+    pub fn config_value(&mut self, key: &str) -> f64 {
+        let port = self.port.clone();
+        let o = self.during(&["config", "get", "--port", &port, key, "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        json_num(&String::from_utf8_lossy(&o.stdout), "value")
+    }
+}
+
 /// Runs the device's clock on from where it stands to `to_s` (s) in 50 ms
 /// steps.
 pub fn run_clock(dev: &mut Clocked, to_s: f64) {
