@@ -270,10 +270,7 @@ impl Instrument {
 
     /// The instrument's settings as last read.
     pub fn settings(&self) -> Settings {
-        match self.state.lock() {
-            Ok(s) => s.settings,
-            Err(p) => p.into_inner().settings,
-        }
+        self.with_state(|s| s.settings)
     }
 
     fn with_state<R>(&self, f: impl FnOnce(&mut State) -> R) -> R {
@@ -291,30 +288,22 @@ impl Instrument {
     /// A frame from the instrument.
     fn on_frame(&self, seq: u16, msg: Message) {
         let now = self.clock.now_ms();
-        let back = self.with_state(|s| {
-            match msg {
-                Message::Measurement(m) | Message::MeasurementRaw(m, _) => {
-                    s.reading = Some(Received { seq, m, at_ms: now });
-                }
-                Message::Guidance(g) => s.guidance = Some(g),
-                _ => return false,
+        // A reading after a loss is the instrument back.
+        let back = match msg {
+            Message::Measurement(m) | Message::MeasurementRaw(m, _) => self.with_state(|s| {
+                s.reading = Some(Received { seq, m, at_ms: now });
+                std::mem::take(&mut s.said_lost)
+            }),
+            Message::Guidance(g) => {
+                self.with_state(|s| s.guidance = Some(g));
+                false
             }
-            let back =
-                s.said_lost && matches!(msg, Message::Measurement(_) | Message::MeasurementRaw(..));
-            if back {
-                s.said_lost = false;
-            }
-            back
-        });
+            _ => return,
+        };
         if back {
             self.say(Event::Back);
         }
-        if matches!(
-            msg,
-            Message::Measurement(_) | Message::MeasurementRaw(..) | Message::Guidance(_)
-        ) {
-            self.say(Event::Frame(seq, msg));
-        }
+        self.say(Event::Frame(seq, msg));
     }
 
     /// The link is gone (why).
