@@ -96,6 +96,10 @@ fn mt_sics_connections_are_tasks_not_threads() {
     let g = serve(&dev.port);
     dev.wait_request(kind::STREAM_START);
     run_clock(&mut dev, 1.5);
+    // One dialogue first: the runtime's threads (its workers, the one a
+    // blocking request hands its worker's tasks to) are all there by then.
+    let mut first = TcpStream::connect(&g.sics).unwrap();
+    assert_eq!(ask(&mut first, "SI"), "S S        612 g");
     let before = threads(g.pid());
     let mut idle: Vec<TcpStream> = (0..150)
         .map(|_| TcpStream::connect(&g.sics).unwrap())
@@ -111,6 +115,7 @@ fn mt_sics_connections_are_tasks_not_threads() {
     // first close.
     let mut last = idle.pop().unwrap();
     idle.clear();
+    drop(first);
     assert_eq!(ask(&mut last, "SI"), "S S        612 g");
 }
 
