@@ -517,12 +517,16 @@ fn garbage_and_corrupted_frames_from_the_device_are_rejected_and_counted() {
     // numbers) and ~15 bursts, every one a rejected run.
     assert!((8..=24).contains(&dropped), "{err}");
     assert!(rejected >= 2 * dropped - 2, "{err}");
+    drop(dev);
     // The clean line for comparison: nothing dropped, nothing rejected.
+    // The device has run a little before monitor opens its port, so that
+    // whatever it wrote at its start is on the line already and drained.
     let mut dev = Clocked::start(&["--scenario", "step-load"]);
     let port = dev.port.clone();
+    dev.run_to(0.1);
     let o = dev.client(
         &["monitor", "--port", &port, "--count", "50", "--rate", "10"],
-        0.0,
+        0.1,
         0.05,
     );
     let err = String::from_utf8_lossy(&o.stderr);
